@@ -1,0 +1,48 @@
+"""Contact regimes of a response (MODEL.md section 7).
+
+With delta/b the dimensionless transmission error and unit half gap (Eq. 12):
+
+* drive contact: delta/b > 1; separation: |delta/b| <= 1; back contact: delta/b < -1;
+* regime ``no impact`` (always in drive contact), ``single-sided impact`` (separation, never back
+  contact) or ``double-sided impact`` (back contact: reverse contact, the speed limit).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+NO_IMPACT = "no impact"
+SINGLE_SIDED = "single-sided impact"
+DOUBLE_SIDED = "double-sided impact"
+
+
+@dataclass(frozen=True)
+class ContactSummary:
+    regime: str
+    min_delta: float
+    max_delta: float
+    fraction_drive: float
+    fraction_separated: float
+    fraction_back: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def contact_regime(delta) -> ContactSummary:
+    """Classify the samples ``delta`` (= delta/b) of a steady response."""
+    d = np.asarray(delta, dtype=float)
+    if d.size == 0:
+        raise ValueError("contact_regime needs at least one sample")
+    drive = np.mean(d > 1.0)
+    back = np.mean(d < -1.0)
+    lo, hi = float(np.min(d)), float(np.max(d))
+    if lo < -1.0:
+        regime = DOUBLE_SIDED
+    elif lo <= 1.0:
+        regime = SINGLE_SIDED
+    else:
+        regime = NO_IMPACT
+    return ContactSummary(regime, lo, hi, float(drive), float(1.0 - drive - back), float(back))

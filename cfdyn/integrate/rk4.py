@@ -1,0 +1,172 @@
+"""The generic fixed-step RK4 loop, inlined into each model's cached driver.
+
+Contract of a model kernel (see ``cfdyn/models/__init__.py``):
+
+* ``rhs(y, tab, row, stage, prm, dydt) -> delta`` writes ``dy/dtau`` in place and returns the
+  dimensionless transmission error ``delta/b`` at ``y`` (used for the divergence check);
+* ``mesh(y, tab, row, stage, prm) -> (delta, ddelta, force)``, the observables recorded;
+* ``tab[row, stage, :]`` holds the time-dependent coefficients of step ``row`` of the forcing
+  period at its start (stage 0, right limits), midpoint (stage 1) and end (stage 2, left limits).
+
+Time comes from the integer step counter ``j0 + s`` and never from ``t += dt``, so samples at
+mesh and forcing periods land exactly on steps.  The classical RK4 tableau (Butcher 1/2, 1/2, 1;
+weights 1/6, 1/3, 1/3, 1/6) has global order 4 on smooth right-hand sides.
+
+Status codes: 0 finished, 1 non-finite state, 2 ``|delta/b|`` beyond ``bound``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+STATUS_OK = 0
+STATUS_NONFINITE = 1
+STATUS_BOUND = 2
+STATUS_TEXT = {
+    STATUS_OK: "ok",
+    STATUS_NONFINITE: "diverged (non-finite state)",
+    STATUS_BOUND: "diverged (|delta/b| beyond the bound)",
+}
+
+
+@njit(inline="always")
+def contact_side(delta):
+    """0 back contact (delta/b < -1), 1 separated, 2 drive contact (delta/b > 1)."""
+    if delta > 1.0:
+        return 2
+    if delta < -1.0:
+        return 0
+    return 1
+
+
+@njit(inline="always")
+def rk4_step(rhs, y, yout, tab, row, prm, h, k1, k2, k3, k4, yt):
+    """One classical RK4 step of length ``h`` with the stage coefficients ``tab[row, 0:3]``.
+
+    Returns ``delta/b`` at the start (from the first stage) for the divergence check.
+    """
+    n = y.shape[0]
+    half = 0.5 * h
+    d = rhs(y, tab, row, 0, prm, k1)
+    for q in range(n):
+        yt[q] = y[q] + half * k1[q]
+    rhs(yt, tab, row, 1, prm, k2)
+    for q in range(n):
+        yt[q] = y[q] + half * k2[q]
+    rhs(yt, tab, row, 1, prm, k3)
+    for q in range(n):
+        yt[q] = y[q] + h * k3[q]
+    rhs(yt, tab, row, 2, prm, k4)
+    sixth = h / 6.0
+    for q in range(n):
+        yout[q] = y[q] + sixth * (k1[q] + 2.0 * (k2[q] + k3[q]) + k4[q])
+    return d
+
+
+@njit(inline="always")
+def hermite_crossing(d0, v0, d1, v1, level):
+    """Fraction ``theta`` of the step where the cubic Hermite interpolant of delta/b through
+    ``(d0, h v0)`` and ``(d1, h v1)`` crosses ``level`` (bisection on the bracketed root)."""
+    lo = 0.0
+    hi = 1.0
+    g_lo = d0 - level
+    for _ in range(60):
+        t = 0.5 * (lo + hi)
+        t2 = t * t
+        t3 = t2 * t
+        g = ((2.0 * t3 - 3.0 * t2 + 1.0) * d0 + (t3 - 2.0 * t2 + t) * v0
+             + (-2.0 * t3 + 3.0 * t2) * d1 + (t3 - t2) * v1 - level)
+        if (g < 0.0) == (g_lo < 0.0):
+            lo = t
+            g_lo = g
+        else:
+            hi = t
+    return 0.5 * (lo + hi)
+
+
+@njit(inline="always")
+def interpolate_stages(tab, row, s0, s1, scratch):
+    """Coefficients at fractions ``s0, (s0+s1)/2, s1`` of step ``row`` into ``scratch[0]``, by
+    the quadratic through the tabulated start, midpoint and end values (error O(dt^3))."""
+    nc = tab.shape[2]
+    sm = 0.5 * (s0 + s1)
+    for c in range(nc):
+        c0 = tab[row, 0, c]
+        c1 = tab[row, 1, c]
+        c2 = tab[row, 2, c]
+        b1 = -3.0 * c0 + 4.0 * c1 - c2
+        b2 = 2.0 * c0 - 4.0 * c1 + 2.0 * c2
+        scratch[0, 0, c] = c0 + s0 * (b1 + s0 * b2)
+        scratch[0, 1, c] = c0 + sm * (b1 + sm * b2)
+        scratch[0, 2, c] = c0 + s1 * (b1 + s1 * b2)
+
+
+@njit(inline="always")
+def rk4_run(rhs, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs):
+    """Advance ``y`` in place by ``n_steps`` RK4 steps, recording every ``stride``-th state.
+
+    Record ``i`` is the state before step ``s = i*stride`` (time ``(j0 + s) dt``), so a record
+    of whole forcing periods has no repeated end point.  Returns ``(status, steps_done)``.
+
+    Backlash kinks: a step whose ends lie on different sides of ``delta/b = +-1`` is redone as
+    two RK4 sub-steps split at the crossing (located on the cubic Hermite interpolant of
+    delta/b; coefficients inside the step from the quadratic through the tabulated stages).
+    Each part then has a smooth right-hand side, which keeps the global order 4 with impacts;
+    without the split the order drops to about 2 (docs/accuracy.md).
+    """
+    n = y.shape[0]
+    rows = tab.shape[0]
+    record = out_y.shape[0] > 0
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    yt = np.empty(n)
+    y1 = np.empty(n)
+    ym = np.empty(n)
+    scratch = np.empty((1, 3, tab.shape[2]))
+    row = j0 % rows
+    until_record = 0
+    i_rec = 0
+    d_start, v_start, _ = mesh(y, tab, row, 0, prm)
+    for s in range(n_steps):
+        if record and until_record == 0:
+            for q in range(n):
+                out_y[i_rec, q] = y[q]
+            d, dd, force = mesh(y, tab, row, 0, prm)
+            out_obs[i_rec, 0] = d
+            out_obs[i_rec, 1] = dd
+            out_obs[i_rec, 2] = force
+            i_rec += 1
+            until_record = stride
+        until_record -= 1
+        d = rk4_step(rhs, y, y1, tab, row, prm, dt, k1, k2, k3, k4, yt)
+        if d != d:
+            return STATUS_NONFINITE, s
+        if abs(d) > bound:
+            return STATUS_BOUND, s
+        d_end, v_end, _ = mesh(y1, tab, row, 2, prm)
+        side0 = contact_side(d_start)
+        side1 = contact_side(d_end)
+        if side0 != side1 and d_end == d_end:
+            # the first boundary met between the two sides
+            level = 1.0 if (side0 == 2 or (side0 == 1 and side1 == 2)) else -1.0
+            theta = hermite_crossing(d_start, dt * v_start, d_end, dt * v_end, level)
+            if 1e-9 < theta < 1.0 - 1e-9:
+                interpolate_stages(tab, row, 0.0, theta, scratch)
+                rk4_step(rhs, y, ym, scratch, 0, prm, theta * dt, k1, k2, k3, k4, yt)
+                interpolate_stages(tab, row, theta, 1.0, scratch)
+                rk4_step(rhs, ym, y1, scratch, 0, prm, (1.0 - theta) * dt, k1, k2, k3, k4, yt)
+                d_end, v_end, _ = mesh(y1, tab, row, 2, prm)
+        for q in range(n):
+            y[q] = y1[q]
+        row += 1
+        if row == rows:
+            row = 0
+        d_start = d_end
+        v_start = v_end
+    for q in range(n):
+        if y[q] != y[q] or abs(y[q]) == np.inf:
+            return STATUS_NONFINITE, n_steps
+    return STATUS_OK, n_steps

@@ -1,0 +1,163 @@
+"""The 5-DOF bending-torsion model of the curve-face gear pair (MODEL.md section 3).
+
+Dimensionless states (lengths over b, time tau = omega_n t, ' = d/dtau)::
+
+    y = [x1, y1, x2, y2, p, x1', y1', x2', y2', p']
+
+Transmission error (Eq. 11 with rb2 = R cos alpha_n) and its rate (cf. Eq. 33)::
+
+    delta  = c (x1 - x2) + s (y1 - y2) + p - e,             c = cos alpha_n, s = sin alpha_n
+    delta' = c (x1' - x2') + s (y1' - y2') + p' - nu e_1 + nu (c_1 (x1 - x2) + s_1 (y1 - y2))
+
+with ``nu = omega_h / z1`` and ``_1`` the phi1-derivatives.  Mesh force in units of k_mm b,
+backlash Eq. 12 with unit half gap, damping always acting (Eq. 25)::
+
+    F = kbar(tau) f(delta) + 2 zeta_m delta'
+
+Equations of motion (Eq. 25 with its sign slips fixed so that action equals reaction, Eq. 32
+with the nominal mesh force of MODEL.md section 2)::
+
+    x1'' + 2 zeta_x1 x1' + kappa_x1 x1 = -c mu1 F          mu_j = me0 / m_j
+    y1'' + 2 zeta_y1 y1' + kappa_y1 y1 = -s mu1 F          kappa_ij = k_ij / (m_j omega_n^2)
+    x2'' + 2 zeta_x2 x2' + kappa_x2 x2 = +c mu2 F          2 zeta_ij = c_ij / (m_j omega_n)
+    y2'' + 2 zeta_y2 y2' + kappa_y2 y2 = +s mu2 F
+    p''  = (me0/me) (F_A + nu^2 F_B - F)                  F_nom = (T2 + I2 alpha2) / rb2
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..integrate.rk4 import rk4_run
+from .gear_build import build_gear_system
+from .gear_coefficients import (
+    C_COS,
+    C_DCOS,
+    C_DSIN,
+    C_E,
+    C_E1,
+    C_FA,
+    C_FB,
+    C_KBAR,
+    C_MINV,
+    C_SIN,
+)
+
+NAME = "bending-torsion"
+STATE_NAMES = ("x1", "y1", "x2", "y2", "p", "vx1", "vy1", "vx2", "vy2", "vp")
+(P_NU, P_NU2, P_ZM2, P_ZX1, P_ZY1, P_ZX2, P_ZY2, P_KX1, P_KY1, P_KX2, P_KY2, P_MU1,
+ P_MU2) = range(13)
+N_PRM = 13
+
+
+@njit(cache=True)
+def backlash(delta):
+    """``f(delta)`` of Eq. 12 with unit half gap."""
+    if delta > 1.0:
+        return delta - 1.0
+    if delta < -1.0:
+        return delta + 1.0
+    return 0.0
+
+
+@njit(inline="always")
+def mesh(y, tab, row, stage, prm):
+    """``(delta/b, d(delta/b)/dtau, F/(k_mm b))`` at state ``y``."""
+    c = tab[row, stage, C_COS]
+    s = tab[row, stage, C_SIN]
+    nu = prm[P_NU]
+    dx = y[0] - y[2]
+    dy = y[1] - y[3]
+    delta = c * dx + s * dy + y[4] - tab[row, stage, C_E]
+    ddelta = (c * (y[5] - y[7]) + s * (y[6] - y[8]) + y[9]
+              + nu * (tab[row, stage, C_DCOS] * dx + tab[row, stage, C_DSIN] * dy
+                      - tab[row, stage, C_E1]))
+    force = tab[row, stage, C_KBAR] * backlash(delta) + prm[P_ZM2] * ddelta
+    return delta, ddelta, force
+
+
+@njit(cache=True)
+def rhs(y, tab, row, stage, prm, dydt):
+    """Right-hand side ``dy/dtau`` in place; returns ``delta/b``."""
+    delta, _, force = mesh(y, tab, row, stage, prm)
+    c = tab[row, stage, C_COS]
+    s = tab[row, stage, C_SIN]
+    f1 = prm[P_MU1] * force
+    f2 = prm[P_MU2] * force
+    dydt[0] = y[5]
+    dydt[1] = y[6]
+    dydt[2] = y[7]
+    dydt[3] = y[8]
+    dydt[4] = y[9]
+    dydt[5] = -prm[P_ZX1] * y[5] - prm[P_KX1] * y[0] - c * f1
+    dydt[6] = -prm[P_ZY1] * y[6] - prm[P_KY1] * y[1] - s * f1
+    dydt[7] = -prm[P_ZX2] * y[7] - prm[P_KX2] * y[2] + c * f2
+    dydt[8] = -prm[P_ZY2] * y[8] - prm[P_KY2] * y[3] + s * f2
+    dydt[9] = tab[row, stage, C_MINV] * (
+        tab[row, stage, C_FA] + prm[P_NU2] * tab[row, stage, C_FB] - force
+    )
+    return delta
+
+
+@njit(cache=True)
+def observe(y, tab, row, stage, prm):
+    """Jitted wrapper of ``mesh`` for Python callers."""
+    return mesh(y, tab, row, stage, prm)
+
+
+@njit(cache=True)
+def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs):
+    """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""
+    return rk4_run(rhs, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)
+
+
+def kernel_scalars(scales, omega_h: float) -> np.ndarray:
+    """The scalar vector ``prm`` (layout P_*) for one gear and mesh frequency."""
+    p = scales.params
+    w2 = scales.omega_n**2
+    prm = np.empty(N_PRM)
+    nu = omega_h / p.z1
+    prm[P_NU] = nu
+    prm[P_NU2] = nu * nu
+    prm[P_ZM2] = 2.0 * scales.zeta_m
+    prm[P_ZX1] = p.c_x1 / (p.m1 * scales.omega_n)
+    prm[P_ZY1] = p.c_y1 / (p.m1 * scales.omega_n)
+    prm[P_ZX2] = p.c_x2 / (p.m2 * scales.omega_n)
+    prm[P_ZY2] = p.c_y2 / (p.m2 * scales.omega_n)
+    prm[P_KX1] = p.k_x1 / (p.m1 * w2)
+    prm[P_KY1] = p.k_y1 / (p.m1 * w2)
+    prm[P_KX2] = p.k_x2 / (p.m2 * w2)
+    prm[P_KY2] = p.k_y2 / (p.m2 * w2)
+    prm[P_MU1] = scales.me0 / p.m1
+    prm[P_MU2] = scales.me0 / p.m2
+    return prm
+
+
+def static_delta(force: float, kbar: float) -> float:
+    """Inverse of ``kbar f(delta) = force`` on the contact side (0 for zero force)."""
+    if force > 0.0:
+        return 1.0 + force / kbar
+    if force < 0.0:
+        return -1.0 + force / kbar
+    return 0.0
+
+
+def rest_state(coef: np.ndarray, prm: np.ndarray) -> np.ndarray:
+    """At rest with the supports and the mesh deflected by the nominal force at tau = 0."""
+    force = coef[C_FA] + prm[P_NU2] * coef[C_FB]
+    c, s = coef[C_COS], coef[C_SIN]
+    x1 = -c * prm[P_MU1] * force / prm[P_KX1]
+    y1 = -s * prm[P_MU1] * force / prm[P_KY1]
+    x2 = c * prm[P_MU2] * force / prm[P_KX2]
+    y2 = s * prm[P_MU2] * force / prm[P_KY2]
+    delta = static_delta(force, coef[C_KBAR])
+    p = delta + coef[C_E] - c * (x1 - x2) - s * (y1 - y2)
+    return np.array([x1, y1, x2, y2, p, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def build(params, omega_h, steps_per_mesh=None):
+    """Bind this model to ``params`` at mesh frequency ``omega_h``."""
+    import sys
+
+    return build_gear_system(sys.modules[__name__], params, omega_h, steps_per_mesh)

@@ -1,0 +1,72 @@
+"""Binding of the two gear models to parameters: coefficient tables, scalars, rest state."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..derived import GearScales
+from ..geometry import arc_length_phase
+from . import gear_coefficients as gc
+from .base import System, check_omega_h, check_steps_per_mesh, default_steps_per_mesh, phase_grid
+
+
+def mesh_phase(params, phi1):
+    """Mesh fraction (cycles) and ``dTheta/dphi1``, ``d2Theta/dphi1^2`` at pinion angles ``phi1``.
+
+    Uniform (the paper): ``Theta = z1 phi1``.  Arc-length option: ``Theta = 2 pi z1 s(phi1)``
+    with ``s`` the arc-length fraction of the pitch curve (teeth evenly spaced along it).
+    """
+    phi1 = np.asarray(phi1, dtype=float)
+    if params.mesh_phase == "arc-length":
+        s, s1, s2 = arc_length_phase(phi1, params.k, params.n1)
+        frac = params.z1 * s
+        return frac, 2.0 * np.pi * params.z1 * s1, 2.0 * np.pi * params.z1 * s2
+    return (params.z1 * phi1 / (2.0 * np.pi), np.full_like(phi1, float(params.z1)),
+            np.zeros_like(phi1))
+
+
+def build_gear_system(model, params, omega_h, steps_per_mesh=None) -> System:
+    """Tabulate the coefficients of a gear model over one forcing period (3 stages a step)."""
+    omega_h = check_omega_h(omega_h)
+    steps_per_mesh = check_steps_per_mesh(steps_per_mesh) or default_steps_per_mesh(omega_h)
+    warnings = params.check()
+    scales = GearScales(params)
+    g = gc.constants_vector(scales.geometry, params, scales.omega_n, scales.me0)
+    P = scales.mesh_per_period
+    phi1, frac, left = phase_grid(steps_per_mesh, P, params.z1)
+    if params.mesh_phase == "arc-length":
+        frac, dth, ddth = mesh_phase(params, phi1)
+    else:
+        dth = np.full(phi1.shape, float(params.z1))
+        ddth = np.zeros(phi1.shape)
+    tab = np.empty((phi1.size, gc.N_COEF))
+    gc.fill_table(phi1.ravel(), np.ascontiguousarray(frac).ravel(), dth.ravel(), ddth.ravel(),
+                  np.ascontiguousarray(left).ravel(), g, tab)
+    table = np.ascontiguousarray(tab.reshape(phi1.shape[0], 3, gc.N_COEF))
+
+    nu = omega_h / params.z1
+
+    def coefficients_at(tau: float) -> np.ndarray:
+        ph = nu * tau
+        if params.mesh_phase == "arc-length":
+            f, d1, d2 = (float(x) for x in mesh_phase(params, ph))
+        else:
+            f, d1, d2 = omega_h * tau / (2.0 * np.pi), float(params.z1), 0.0
+        out = np.empty(gc.N_COEF)
+        gc.gear_point(ph, f, d1, d2, False, g, out)
+        return out
+
+    prm = model.kernel_scalars(scales, omega_h)
+    return System(
+        model=model,
+        params=params,
+        omega_h=omega_h,
+        steps_per_mesh=steps_per_mesh,
+        mesh_per_period=P,
+        table=table,
+        prm=prm,
+        static_state=model.rest_state(table[0, 0], prm),
+        coefficients_at=coefficients_at,
+        scales=scales,
+        warnings=warnings,
+    )

@@ -1,0 +1,103 @@
+"""The classic dimensionless single-DOF gear pair with backlash, in DTE form.
+
+    delta'' + 2 zeta delta' + kbar(tau) f(delta) = F_m + F_a cos(omega_h tau) - e''(tau)
+
+with unit half gap, ``e = e_r cos(omega_h tau + phi_e)`` and
+``kbar = 1 + sum_i kappa_i cos(i omega_h tau - psi_i)`` (e.g. Kahraman & Singh, J. Sound Vib.
+142 (1990) 49-75, in the form of issue 2).  States ``y = [delta, delta']``.  Coefficient columns
+are functions of the mesh phase ``theta = omega_h tau``; derivatives with respect to theta are
+scaled by ``omega_h`` and ``omega_h^2`` in the kernel.  The recorded force is the mesh force
+``kbar f(delta) + 2 zeta delta'``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..integrate.rk4 import rk4_run
+from .base import System, check_omega_h, check_steps_per_mesh, default_steps_per_mesh, phase_grid
+from .bending_torsion import backlash, static_delta
+
+NAME = "sdof"
+STATE_NAMES = ("delta", "vdelta")
+S_KBAR, S_E, S_E1, S_E2, S_FORCE = range(5)
+N_COEF = 5
+P_W, P_W2, P_Z2 = range(3)
+
+
+@njit(inline="always")
+def mesh(y, tab, row, stage, prm):
+    """``(delta, delta', F)`` at state ``y``."""
+    force = tab[row, stage, S_KBAR] * backlash(y[0]) + prm[P_Z2] * y[1]
+    return y[0], y[1], force
+
+
+@njit(cache=True)
+def rhs(y, tab, row, stage, prm, dydt):
+    """Right-hand side ``dy/dtau`` in place; returns ``delta``."""
+    delta, ddelta, force = mesh(y, tab, row, stage, prm)
+    dydt[0] = ddelta
+    dydt[1] = tab[row, stage, S_FORCE] - prm[P_W2] * tab[row, stage, S_E2] - force
+    return delta
+
+
+@njit(cache=True)
+def observe(y, tab, row, stage, prm):
+    """Jitted wrapper of ``mesh`` for Python callers."""
+    return mesh(y, tab, row, stage, prm)
+
+
+@njit(cache=True)
+def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs):
+    """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""
+    return rk4_run(rhs, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)
+
+
+def coefficients(theta, params) -> np.ndarray:
+    """Columns ``kbar, e, de/dtheta, d2e/dtheta2, F_m + F_a cos theta`` at mesh phases theta."""
+    theta = np.asarray(theta, dtype=float)
+    out = np.empty((*theta.shape, N_COEF))
+    kbar = np.ones_like(theta)
+    for i, (amp, psi) in enumerate(zip(params.kappa, params.psi, strict=True), start=1):
+        kbar = kbar + amp * np.cos(i * theta - psi)
+    arg = theta + params.phi_e
+    out[..., S_KBAR] = kbar
+    out[..., S_E] = params.e_r * np.cos(arg)
+    out[..., S_E1] = -params.e_r * np.sin(arg)
+    out[..., S_E2] = -params.e_r * np.cos(arg)
+    out[..., S_FORCE] = params.F_m + params.F_a * np.cos(theta)
+    return out
+
+
+def build(params, omega_h, steps_per_mesh=None) -> System:
+    """Bind the sdof model to ``params`` at mesh frequency ``omega_h``."""
+    import sys
+
+    omega_h = check_omega_h(omega_h)
+    steps_per_mesh = check_steps_per_mesh(steps_per_mesh) or default_steps_per_mesh(omega_h)
+    warnings = params.check()
+    _, frac, _ = phase_grid(steps_per_mesh, 1, 1)
+    table = np.ascontiguousarray(coefficients(2.0 * math.pi * frac, params))
+    prm = np.array([omega_h, omega_h * omega_h, 2.0 * params.zeta])
+
+    def coefficients_at(tau: float) -> np.ndarray:
+        return coefficients(omega_h * tau, params)
+
+    c0 = table[0, 0]
+    rest = np.array([static_delta(c0[S_FORCE], c0[S_KBAR]), 0.0])
+    return System(
+        model=sys.modules[__name__],
+        params=params,
+        omega_h=omega_h,
+        steps_per_mesh=steps_per_mesh,
+        mesh_per_period=1,
+        table=table,
+        prm=prm,
+        static_state=rest,
+        coefficients_at=coefficients_at,
+        scales=None,
+        warnings=warnings,
+    )

@@ -1,0 +1,73 @@
+"""The torsional gear model: supports rigid, the relative torsional coordinate p alone.
+
+Dimensionless states ``y = [p, p']`` (p over b, tau = omega_n t).  With the coefficients of
+``gear_coefficients`` (MODEL.md sections 2-5)::
+
+    delta  = p - e,                delta' = p' - nu e_1
+    F      = kbar(tau) f(delta) + 2 zeta_m delta'
+    p''    = (me0/me) (F_A + nu^2 F_B - F)
+
+At k = 0 with a constant stiffness this is exactly the classic single-DOF gear pair
+``delta'' + 2 zeta delta' + f(delta) = F_m + e_r omega_h^2 cos(omega_h tau + phi_e)``
+(MODEL.md section 3), which the test suite checks against the ``sdof`` model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..integrate.rk4 import rk4_run
+from .bending_torsion import P_NU, P_NU2, P_ZM2, backlash, kernel_scalars, static_delta
+from .gear_build import build_gear_system
+from .gear_coefficients import C_E, C_E1, C_FA, C_FB, C_KBAR, C_MINV
+
+NAME = "torsional"
+STATE_NAMES = ("p", "vp")
+
+__all__ = ["NAME", "STATE_NAMES", "build", "integrate", "kernel_scalars", "rhs"]
+
+
+@njit(inline="always")
+def mesh(y, tab, row, stage, prm):
+    """``(delta/b, d(delta/b)/dtau, F/(k_mm b))`` at state ``y``."""
+    delta = y[0] - tab[row, stage, C_E]
+    ddelta = y[1] - prm[P_NU] * tab[row, stage, C_E1]
+    force = tab[row, stage, C_KBAR] * backlash(delta) + prm[P_ZM2] * ddelta
+    return delta, ddelta, force
+
+
+@njit(cache=True)
+def rhs(y, tab, row, stage, prm, dydt):
+    """Right-hand side ``dy/dtau`` in place; returns ``delta/b``."""
+    delta, _, force = mesh(y, tab, row, stage, prm)
+    dydt[0] = y[1]
+    dydt[1] = tab[row, stage, C_MINV] * (
+        tab[row, stage, C_FA] + prm[P_NU2] * tab[row, stage, C_FB] - force
+    )
+    return delta
+
+
+@njit(cache=True)
+def observe(y, tab, row, stage, prm):
+    """Jitted wrapper of ``mesh`` for Python callers."""
+    return mesh(y, tab, row, stage, prm)
+
+
+@njit(cache=True)
+def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs):
+    """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""
+    return rk4_run(rhs, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)
+
+
+def rest_state(coef: np.ndarray, prm: np.ndarray) -> np.ndarray:
+    """At rest with the mesh deflected by the nominal force at tau = 0."""
+    force = coef[C_FA] + prm[P_NU2] * coef[C_FB]
+    return np.array([static_delta(force, coef[C_KBAR]) + coef[C_E], 0.0])
+
+
+def build(params, omega_h, steps_per_mesh=None):
+    """Bind this model to ``params`` at mesh frequency ``omega_h``."""
+    import sys
+
+    return build_gear_system(sys.modules[__name__], params, omega_h, steps_per_mesh)

@@ -1,0 +1,80 @@
+"""The paper's response panels: time history chart and phase diagram (Figs. 6-10 conventions).
+
+Time history: delta/b against tau.  Phase diagram: d(delta/b)/dtau against delta/b.  The
+backlash band |delta/b| <= 1 (tooth separation) is shaded; below -1 is back-flank contact.
+Functions take data and an optional Axes and return the Axes: no computation, no I/O.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+
+BAND_COLOR = "0.88"
+
+
+def _band(ax, horizontal: bool):
+    if horizontal:
+        ax.axhspan(-1.0, 1.0, color=BAND_COLOR, zorder=0, label=r"backlash $|\delta/b|\leq 1$")
+        ax.axhline(1.0, color="0.5", lw=0.8, ls="--", zorder=1)
+        ax.axhline(-1.0, color="0.5", lw=0.8, ls="--", zorder=1)
+    else:
+        ax.axvspan(-1.0, 1.0, color=BAND_COLOR, zorder=0, label=r"backlash $|\delta/b|\leq 1$")
+        ax.axvline(1.0, color="0.5", lw=0.8, ls="--", zorder=1)
+        ax.axvline(-1.0, color="0.5", lw=0.8, ls="--", zorder=1)
+
+
+def plot_time_history(tau, delta, ax=None, label=None, **kw):
+    """delta/b against tau, with the backlash band."""
+    ax = ax or plt.gca()
+    _band(ax, horizontal=True)
+    ax.plot(tau, delta, lw=0.9, label=label, **kw)
+    ax.set_xlabel(r"dimensionless time $\tau = \omega_n t$")
+    ax.set_ylabel(r"dimensionless DTE $\delta/b$")
+    ax.set_title("time history chart", fontsize=10)
+    ax.set_xlim(tau[0], tau[-1])
+    return ax
+
+
+def plot_phase_diagram(delta, ddelta, ax=None, label=None, **kw):
+    """d(delta/b)/dtau against delta/b, with the backlash band."""
+    ax = ax or plt.gca()
+    _band(ax, horizontal=False)
+    ax.plot(delta, ddelta, lw=0.8, label=label, **kw)
+    ax.set_xlabel(r"$\delta/b$")
+    ax.set_ylabel(r"$d(\delta/b)/d\tau$")
+    ax.set_title("phase diagram", fontsize=10)
+    return ax
+
+
+def parameter_caption(system) -> str:
+    """One line naming the model and the values shown; assumed values (MODEL.md 6) starred."""
+    p = system.params
+    if system.scales is None:
+        kap = ",".join(f"{x:g}" for x in p.kappa)
+        return (rf"sdof model, $\omega_h$ = {system.omega_h:g}, $\zeta$ = {p.zeta:g}, "
+                rf"$F_m$ = {p.F_m:g}, $F_a$ = {p.F_a:g}, $e_r/b$ = {p.e_r:g}, $\kappa$ = {kap}")
+    rpm = system.rpm
+    return (
+        rf"{system.name} model, $\omega_h$ = {system.omega_h:g} ({rpm:,.0f} rpm pinion), "
+        rf"k = {p.k:g}*, $n_1$ = {p.n1}*, $z_1/z_2$ = {p.z1}/{p.z2}, $T_2$ = {p.T2:g} N m, "
+        rf"b = {p.b * 1e3:g} mm*, $e_r$ = {p.e_r * 1e6:g} µm*"
+        "\n* assumed value (not in the paper, MODEL.md section 6); "
+        f"forcing period = {system.mesh_per_period} mesh periods"
+    )
+
+
+def plot_response(record, path=None, title: str | None = None):
+    """The paper's panel pair for one record: time history beside phase diagram."""
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True)
+    plot_time_history(record.tau, record.delta, ax=ax1, color="C0")
+    plot_phase_diagram(record.delta, record.ddelta, ax=ax2, color="C0")
+    ax1.legend(loc="upper right", fontsize=8, framealpha=0.9)
+    fig.suptitle(title or parameter_caption(record.system), fontsize=9)
+    if path is not None:
+        fig.savefig(path, dpi=150)
+        plt.close(fig)
+    return fig

@@ -1,0 +1,154 @@
+"""Time integration of a bound ``System``: transient, then a decimated record of whole periods."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import IntegrationError, ParameterError
+from .integrate.rk4 import STATUS_OK, STATUS_TEXT
+from .models.base import System
+
+DEFAULT_TRANSIENT_PERIODS = 30
+DEFAULT_RECORD_PERIODS = 2
+DEFAULT_SAMPLES_PER_MESH = None  # None: record every step
+
+
+@dataclass
+class Record:
+    """A recorded response.  ``tau`` and states are dimensionless (MODEL.md section 5).
+
+    ``delta`` is delta/b, ``ddelta`` is d(delta/b)/dtau, ``force`` the mesh force over k_mm b.
+    ``j0`` is the step counter of the first sample; sample ``i`` is at step ``j0 + i*stride``.
+    """
+
+    system: System
+    tau: np.ndarray
+    states: np.ndarray
+    delta: np.ndarray
+    ddelta: np.ndarray
+    force: np.ndarray
+    stride: int
+    j0: int
+    status: int
+    final_state: np.ndarray
+    final_step: int
+
+    @property
+    def ok(self) -> bool:
+        return self.status == STATUS_OK
+
+    @property
+    def samples_per_period(self) -> int:
+        return self.system.steps_per_period // self.stride
+
+    @property
+    def samples_per_mesh(self) -> int:
+        return self.system.steps_per_mesh // self.stride
+
+
+def _as_state(system: System, y0) -> np.ndarray:
+    if y0 is None:
+        return system.static_state.copy()
+    y = np.ascontiguousarray(np.asarray(y0, dtype=np.float64)).copy()
+    if y.shape != (system.n_states,):
+        raise ParameterError(
+            f"option 'init' has {y.size} values: allowed is {system.n_states} values "
+            f"({', '.join(system.state_names)})"
+        )
+    if not np.all(np.isfinite(y)):
+        raise ParameterError("option 'init' has non-finite values: allowed are finite numbers")
+    return y
+
+
+def stride_for(system: System, samples_per_mesh: int | None) -> int:
+    """Steps between samples: a divisor of steps_per_mesh giving about ``samples_per_mesh``
+    (every step when None)."""
+    n = system.steps_per_mesh
+    if samples_per_mesh is None:
+        return 1
+    want = int(samples_per_mesh)
+    if want < 1:
+        raise ParameterError(
+            f"option 'samples_per_mesh' = {samples_per_mesh!r} is out of range: allowed >= 1"
+        )
+    target = max(1, n // want)
+    for s in range(target, 0, -1):
+        if n % s == 0:
+            return s
+    return 1
+
+
+def advance(system: System, y: np.ndarray, j0: int, n_steps: int, stride: int = 1,
+            record: bool = True):
+    """Run the model's cached driver: ``n_steps`` from step ``j0``, state ``y`` updated in place.
+
+    Returns ``(status, steps_done, states, obs)``; ``states`` and ``obs`` hold the samples
+    recorded before the steps ``j0 + i*stride`` (empty when ``record`` is False).
+    """
+    n_rec = -(-n_steps // stride) if record else 0
+    out_y = np.empty((n_rec, system.n_states))
+    out_obs = np.empty((n_rec, 3))
+    status, done = system.model.integrate(
+        y, system.table, np.int64(j0), np.int64(n_steps), np.int64(stride), system.prm,
+        float(system.dt), float(system.bound), out_y, out_obs,
+    )
+    if record and status != STATUS_OK:
+        n_ok = -(-int(done) // stride)
+        out_y, out_obs = out_y[:n_ok], out_obs[:n_ok]
+    return int(status), int(done), out_y, out_obs
+
+
+def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
+             periods: int = DEFAULT_RECORD_PERIODS, samples_per_mesh: int | None = None,
+             y0=None, raise_on_divergence: bool = True) -> Record:
+    """Integrate from ``y0`` (default: rest at the static deflection), drop ``transient``
+    forcing periods, and record ``periods`` forcing periods.
+
+    Raises ``IntegrationError`` (with the partial ``Record`` as ``.partial``) if the response
+    diverges, unless ``raise_on_divergence`` is False.
+    """
+    for name, v, lo in (("transient", transient, 0), ("periods", periods, 1)):
+        if isinstance(v, bool) or int(v) != v or v < lo:
+            raise ParameterError(
+                f"option '{name}' = {v!r} is out of range: allowed is an integer >= {lo} "
+                "(forcing periods)"
+            )
+    y = _as_state(system, y0)
+    stride = stride_for(system, samples_per_mesh)
+    n_per = system.steps_per_period
+    j = 0
+    status, done, _, _ = advance(system, y, 0, int(transient) * n_per, record=False)
+    j += done
+    states = np.empty((0, system.n_states))
+    obs = np.empty((0, 3))
+    if status == STATUS_OK:
+        status, done, states, obs = advance(system, y, j, int(periods) * n_per, stride)
+        j_rec = j
+        j += done
+    else:
+        j_rec = j
+    idx = j_rec + stride * np.arange(states.shape[0], dtype=np.int64)
+    rec = Record(
+        system=system,
+        tau=idx * system.dt,
+        states=states,
+        delta=obs[:, 0].copy(),
+        ddelta=obs[:, 1].copy(),
+        force=obs[:, 2].copy(),
+        stride=stride,
+        j0=j_rec,
+        status=status,
+        final_state=y,
+        final_step=j,
+    )
+    if status != STATUS_OK and raise_on_divergence:
+        where = "during the transient" if states.shape[0] == 0 else "while recording"
+        rpm = f" ({system.rpm:.0f} rpm)" if system.rpm is not None else ""
+        raise IntegrationError(
+            f"the response {STATUS_TEXT[status]} at omega_h = {system.omega_h:g}{rpm}, "
+            f"step {j} (tau = {j * system.dt:.6g}) {where}",
+            status=status, step=j, partial=rec,
+        )
+    return rec

@@ -1,0 +1,150 @@
+"""The jitted fixed-step RK4 against mathematics and against scipy's DOP853."""
+
+import numpy as np
+import pytest
+
+from cfdyn.integrate.reference import solve_reference
+from cfdyn.models import bending_torsion, build_system, sdof, torsional
+from cfdyn.simulate import advance, simulate
+
+
+def state_after(system, periods):
+    y = system.static_state.copy()
+    status, _, _, _ = advance(system, y, 0, periods * system.steps_per_period, record=False)
+    assert status == 0
+    return y
+
+
+def delta_of(system, y, tau):
+    """delta/b of state y at time tau, through the model's own observable."""
+    tab = np.empty((1, 3, system.table.shape[2]))
+    tab[0, 0] = system.coefficients_at(tau)
+    return system.model.observe(np.ascontiguousarray(y), tab, 0, 0, system.prm)[0]
+
+
+def test_rk4_observed_order_is_four_on_a_smooth_case():
+    """In permanent contact the right-hand side is smooth: the global error of RK4 after one
+    forcing period falls as dt^4.  The slope of log(error) against log(dt) is 4 +- 0.3."""
+    ref_sys = build_system("bending-torsion", 0.3)
+    sol = solve_reference(ref_sys, ref_sys.static_state, ref_sys.forcing_period,
+                          rtol=1e-13, atol=1e-14)
+    y_ref = sol.y[:, -1]
+    ns = np.array([60, 80, 120, 160])
+    errs = []
+    for n in ns:
+        s = build_system("bending-torsion", 0.3, steps_per_mesh=int(n))
+        errs.append(np.max(np.abs(state_after(s, 1) - y_ref)))
+    slope = np.polyfit(np.log(2 * np.pi / (0.3 * ns)), np.log(errs), 1)[0]
+    assert abs(slope - 4.0) < 0.3, (slope, errs)
+
+
+def test_agrees_with_dop853_in_contact():
+    """No impact (omega_h = 0.3): delta/b agrees with DOP853 (rtol 1e-11) to 1e-6 after 20
+    forcing periods (360 mesh periods) at the default step."""
+    s = build_system("bending-torsion", 0.3)
+    periods = 20
+    tau = periods * s.forcing_period
+    sol = solve_reference(s, s.static_state, tau, rtol=1e-11, atol=1e-12)
+    y = state_after(s, periods)
+    d_ref = delta_of(s, sol.y[:, -1], tau)
+    assert d_ref > 1.0
+    assert abs(delta_of(s, y, tau) - d_ref) < 1e-6
+
+
+@pytest.mark.slow
+def test_agrees_with_dop853_with_tooth_separation():
+    """Periodic response with tooth separation (omega_h = 0.42, min delta/b about 0.57): the
+    backlash kinks do not spoil agreement: delta/b within 1e-5 after 20 forcing periods."""
+    s = build_system("bending-torsion", 0.42)
+    periods = 20
+    tau = periods * s.forcing_period
+    t_eval = np.arange(s.steps_per_period) * s.dt + (periods - 1) * s.forcing_period
+    sol = solve_reference(s, s.static_state, tau, t_eval=t_eval, rtol=1e-11, atol=1e-12)
+    d_ref = np.array([delta_of(s, sol.y[:, i], t) for i, t in enumerate(sol.t)])
+    assert d_ref.min() < 1.0  # the teeth separate in this case
+    rec = simulate(s, transient=periods - 1, periods=1)
+    assert np.max(np.abs(rec.delta - d_ref)) < 1e-5
+
+
+def test_static_deflection_with_every_excitation_off():
+    """k = 0, constant stiffness, no transmission error: starting from zero displacement the
+    damped response settles at delta_s/b = 1 + T2/(R cos(alpha_u) k_mm b)."""
+    values = {"k": 0.0, "n_harmonics": 0, "e_r": 0.0}
+    s = build_system("bending-torsion", 0.3, values)
+    rec = simulate(s, transient=300, periods=1, y0=np.zeros(10))
+    p = s.params
+    R = p.module * p.z2 / 2
+    expect = 1 + p.T2 / (R * np.cos(np.radians(p.alpha_u)) * p.k_mm * p.b)
+    np.testing.assert_allclose(rec.delta, expect, rtol=1e-10)
+
+
+def test_torsional_reduces_to_sdof():
+    """At k = 0 with constant stiffness the torsional model is the classic single-DOF gear pair
+    with F_m = T2/(rb2 k_mm b), zeta = zeta_m and e_r/b (MODEL.md section 3): same delta/b to
+    1e-9, through a regime with impacts.  The two integrate different coordinates (p = delta + e
+    against delta), so RK4's truncation errors differ by O(dt^4): 8e-7 at 100 steps a mesh
+    period, 3e-9 at 400; 800 steps puts the difference below 1e-9 if the reduction is exact."""
+    values = {"k": 0.0, "n_harmonics": 0, "e_r": 2e-5}
+    for w in (0.3, 1.1):
+        t = build_system("torsional", w, values, steps_per_mesh=800)
+        sc = t.scales
+        sd = build_system("sdof", w, {"zeta": sc.zeta_m, "F_m": sc.static_force / (
+            t.params.k_mm * t.params.b), "e_r": 2e-5 / t.params.b, "kappa": "", "psi": ""},
+            steps_per_mesh=800)
+        rt = simulate(t, transient=40, periods=3)
+        rs = simulate(sd, transient=40, periods=3)
+        np.testing.assert_allclose(rt.delta, rs.delta, rtol=0, atol=1e-9)
+    assert rs.delta.min() < 1.0  # the second case separates: the kinks are exercised
+
+
+def test_action_equals_reaction():
+    """The mesh force acts with opposite signs on pinion and wheel and equals the force that
+    the torsional equation sees: m1 a1 + m2 a2 = support forces (the mesh force cancels), and
+    the pinion's tangential mesh force is -cos(alpha_n) (F_nom - me p'')."""
+    s = build_system("bending-torsion", 0.45)
+    rng = np.random.default_rng(1)
+    p, prm = s.params, s.prm
+    bt = bending_torsion
+    for _ in range(20):
+        y = rng.normal(0, 1.5, 10)
+        y[4] += 1.5
+        row, stage = int(rng.integers(s.table.shape[0])), int(rng.integers(3))
+        dydt = np.empty(10)
+        bt.rhs(y, s.table, row, stage, prm, dydt)
+        sup = [
+            dydt[5 + j] + prm[bt.P_ZX1 + j] * y[5 + j] + prm[bt.P_KX1 + j] * y[j]
+            for j in range(4)
+        ]  # = mesh force on each coordinate / mass (dimensionless)
+        assert p.m1 * sup[0] + p.m2 * sup[2] == pytest.approx(0.0, abs=1e-12)
+        assert p.m1 * sup[1] + p.m2 * sup[3] == pytest.approx(0.0, abs=1e-12)
+        c = s.table[row, stage, 0]
+        co = s.table[row, stage]
+        from cfdyn.models.gear_coefficients import C_FA, C_FB, C_MINV
+
+        force = co[C_FA] + prm[bt.P_NU2] * co[C_FB] - dydt[9] / co[C_MINV]
+        assert sup[0] / prm[bt.P_MU1] == pytest.approx(-c * force, rel=1e-10, abs=1e-12)
+        _, _, f_mesh = bt.observe(y, s.table, row, stage, prm)
+        assert force == pytest.approx(f_mesh, rel=1e-10, abs=1e-12)
+
+
+def test_each_driver_compiles_once_for_two_parameter_sets():
+    """New parameter values are data: no recompilation (STYLE.md)."""
+    for mod, a, b in (
+        (bending_torsion, {"k": 0.1}, {"k": 0.25, "T2": 500.0}),
+        (torsional, {"k": 0.1}, {"k": 0.2}),
+        (sdof, {"zeta": 0.05}, {"zeta": 0.1, "kappa": "0.1,0.05", "psi": "0,1"}),
+    ):
+        simulate(build_system(mod.NAME, 0.3, a), transient=1, periods=1)
+        simulate(build_system(mod.NAME, 0.71, b), transient=1, periods=1)
+        assert len(mod.integrate.signatures) == 1, mod.NAME
+
+
+def test_divergence_is_a_status_and_keeps_the_partial_record():
+    """An unstable run reports where it diverged instead of returning garbage."""
+    from cfdyn.errors import IntegrationError
+
+    s = build_system("bending-torsion", 3.0, {"b": 1e-7})
+    with pytest.raises(IntegrationError, match="diverged") as info:
+        simulate(s, transient=0, periods=5)
+    part = info.value.partial
+    assert part.status != 0 and np.all(np.isfinite(part.delta))
