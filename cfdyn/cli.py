@@ -235,6 +235,56 @@ def simulate(
         typer.echo(f"figure written to {plot}")
 
 
+@app.command()
+def bench(as_json: JsonOpt = False,
+          startup: Annotated[bool, typer.Option(help="Also time cold and warm start-up.")] = True):
+    """Benchmark the kernels: ns per RK4 step, ratio to scipy DOP853, start-up times."""
+    from .bench import run_all
+
+    res = run_all(startup=startup)
+    if as_json:
+        _print_json(res)
+        return
+    m = res["machine"]
+    typer.echo(f"machine: {m['cpu']}, {m['cores']} cores; numpy {m['numpy']}, "
+               f"numba {m['numba']}; {m['date_utc']}")
+    for name, r in res["rk4"].items():
+        typer.echo(f"  {name:16s} {r['seconds_per_step'] * 1e9:8.1f} ns per RK4 step "
+                   f"({r['steps_per_mesh']} steps per mesh period)")
+    d = res["dop853"]
+    typer.echo(f"  DOP853 (rtol 1e-11): {d['dop853_seconds_per_mesh_period'] * 1e3:.2f} ms per "
+               f"mesh period; RK4 {d['rk4_seconds_per_mesh_period'] * 1e6:.1f} us; ratio "
+               f"{d['speedup_per_mesh_period']:.0f}x; states differ by "
+               f"{d['max_state_difference']:.1e}")
+    if "startup" in res:
+        st = res["startup"]
+        typer.echo(f"  start-up: cold {st['cold_start_seconds']:.1f} s, warm "
+                   f"{st['warm_start_seconds']:.1f} s (cfdyn simulate); cfdyn info "
+                   f"{st['info_seconds']:.2f} s")
+
+
+@app.command("clear-cache")
+def clear_cache():
+    """Delete numba's compiled kernels of cfdyn (after editing kernels, or if stale)."""
+    import shutil
+    from pathlib import Path as _P
+
+    roots = []
+    env = __import__("os").environ.get("NUMBA_CACHE_DIR")
+    if env:
+        roots.append(_P(env))
+    roots.append(_P(__file__).resolve().parent)
+    removed = 0
+    for root in roots:
+        for d in root.rglob("__pycache__"):
+            for f in list(d.glob("*.nbi")) + list(d.glob("*.nbc")):
+                f.unlink()
+                removed += 1
+        if env and root == _P(env) and root.exists():
+            shutil.rmtree(root, ignore_errors=True)
+    typer.echo(f"removed {removed} cached kernel files")
+
+
 def main() -> None:
     """Console-script entry point."""
     app(prog_name="cfdyn")

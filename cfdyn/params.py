@@ -162,15 +162,15 @@ class SdofParams:
                     assumption=True)
 
     def check(self) -> list[str]:
-        if len(self.kappa) != len(self.psi):
-            raise ParameterError(
-                f"parameter 'psi' has {len(self.psi)} values but kappa has {len(self.kappa)}: "
-                "give one phase per stiffness harmonic"
-            )
         if sum(abs(x) for x in self.kappa) >= 1.0:
             raise ParameterError(
                 f"parameter 'kappa' = {','.join(f'{x:g}' for x in self.kappa)} makes the "
                 "stiffness negative: allowed is sum|kappa_i| < 1"
+            )
+        if len(self.kappa) != len(self.psi):
+            raise ParameterError(
+                f"parameter 'psi' has {len(self.psi)} values but kappa has {len(self.kappa)}: "
+                "give one phase per stiffness harmonic"
             )
         return []
 

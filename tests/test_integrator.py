@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cfdyn.integrate.reference import solve_reference
+from cfdyn.integrate.reference import solve_reference, solve_reference_piecewise
 from cfdyn.models import bending_torsion, build_system, sdof, torsional
 from cfdyn.simulate import advance, simulate
 
@@ -39,31 +39,53 @@ def test_rk4_observed_order_is_four_on_a_smooth_case():
 
 
 def test_agrees_with_dop853_in_contact():
-    """No impact (omega_h = 0.3): delta/b agrees with DOP853 (rtol 1e-11) to 1e-6 after 20
-    forcing periods (360 mesh periods) at the default step."""
+    """No impact (omega_h = 0.3): delta/b agrees with DOP853 (rtol 1e-11) to 1e-6 at every step
+    of the 20th forcing period (after 342 mesh periods) at the default step."""
     s = build_system("bending-torsion", 0.3)
-    periods = 20
-    tau = periods * s.forcing_period
-    sol = solve_reference(s, s.static_state, tau, rtol=1e-11, atol=1e-12)
-    y = state_after(s, periods)
-    d_ref = delta_of(s, sol.y[:, -1], tau)
-    assert d_ref > 1.0
-    assert abs(delta_of(s, y, tau) - d_ref) < 1e-6
-
-
-@pytest.mark.slow
-def test_agrees_with_dop853_with_tooth_separation():
-    """Periodic response with tooth separation (omega_h = 0.42, min delta/b about 0.57): the
-    backlash kinks do not spoil agreement: delta/b within 1e-5 after 20 forcing periods."""
-    s = build_system("bending-torsion", 0.42)
     periods = 20
     tau = periods * s.forcing_period
     t_eval = np.arange(s.steps_per_period) * s.dt + (periods - 1) * s.forcing_period
     sol = solve_reference(s, s.static_state, tau, t_eval=t_eval, rtol=1e-11, atol=1e-12)
     d_ref = np.array([delta_of(s, sol.y[:, i], t) for i, t in enumerate(sol.t)])
+    assert d_ref.min() > 1.0  # permanent contact
+    rec = simulate(s, transient=periods - 1, periods=1)
+    assert np.max(np.abs(rec.delta - d_ref)) < 1e-6
+
+
+@pytest.mark.slow
+def test_agrees_with_dop853_with_tooth_separation():
+    """Periodic response with tooth separation (omega_h = 0.42, min delta/b about 0.57): the
+    backlash kinks do not spoil agreement: delta/b within 1e-5 at every step of the 20th
+    forcing period.  The reference restarts DOP853 at each kink (events), so it keeps order 8."""
+    s = build_system("bending-torsion", 0.42)
+    periods = 20
+    tau = periods * s.forcing_period
+    t_eval = np.arange(s.steps_per_period) * s.dt + (periods - 1) * s.forcing_period
+    t, y = solve_reference_piecewise(s, s.static_state, tau, t_eval, rtol=1e-11, atol=1e-12)
+    d_ref = np.array([delta_of(s, y[:, i], ti) for i, ti in enumerate(t)])
     assert d_ref.min() < 1.0  # the teeth separate in this case
     rec = simulate(s, transient=periods - 1, periods=1)
     assert np.max(np.abs(rec.delta - d_ref)) < 1e-5
+
+
+def test_rk4_keeps_order_four_through_impacts():
+    """With back-flank impacts (omega_h = 0.7, delta/b down to -1.87) the kink splitting keeps
+    RK4's order: errors against the kink-restarted DOP853 fall with slope 4 +- 0.3."""
+    periods = 2
+    base = build_system("bending-torsion", 0.7, steps_per_mesh=60)
+    t_eval = np.arange(base.steps_per_period) * base.dt + (periods - 1) * base.forcing_period
+    t, y = solve_reference_piecewise(base, base.static_state, periods * base.forcing_period,
+                                     t_eval, rtol=1e-12, atol=1e-13)
+    d_ref = np.array([delta_of(base, y[:, i], ti) for i, ti in enumerate(t)])
+    assert d_ref.min() < -1.0
+    ns = np.array([60, 120, 240])
+    errs = []
+    for n in ns:
+        s = build_system("bending-torsion", 0.7, steps_per_mesh=int(n))
+        r = simulate(s, transient=periods - 1, periods=1)
+        errs.append(np.max(np.abs(r.delta[:: n // 60] - d_ref)))
+    slope = np.polyfit(np.log(1.0 / ns), np.log(errs), 1)[0]
+    assert abs(slope - 4.0) < 0.3, (slope, errs)
 
 
 def test_static_deflection_with_every_excitation_off():

@@ -25,12 +25,13 @@ import numpy as np
 
 from ..errors import ParameterError
 
-# Accuracy study (docs/accuracy.md): the RK4 error of delta/b on the default gear is set by the
-# step relative to the fastest free vibration (|lambda| = 1.39 in units of omega_n, in contact)
-# and by the highest stiffness harmonic.  A step of at most 0.1 in tau, and at least 64 steps a
-# mesh period, keep delta/b within about 1e-7 of DOP853 (rtol 1e-13) in contact.
+# Accuracy study (docs/accuracy.md, benchmarks/accuracy_study.py): the RK4 error of delta/b on
+# the default gear falls as dt^4 (impacts included, thanks to the kink splitting) and is set by
+# the step relative to the fastest free vibration (|lambda| = 1.39 in units of omega_n).  A step
+# of at most 0.06 in tau, and at least 64 steps a mesh period, keep delta/b within 1e-6 of DOP853
+# over whole orbits, in contact and through impacts.
 DEFAULT_MIN_STEPS_PER_MESH = 64
-DEFAULT_MAX_DTAU = 0.1
+DEFAULT_MAX_DTAU = 0.06
 DIVERGENCE_BOUND = 1.0e3
 
 

@@ -1,0 +1,95 @@
+"""The command line: bad input gives one clear line and exit status 2; outputs are complete."""
+
+import json
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "cfdyn.cli", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+@pytest.mark.parametrize(
+    "args,words",
+    [
+        (["info", "--set", "k=1.2"], ["'k'", "1.2", "0 <= x < 1"]),
+        (["info", "--set", "z1=abc"], ["'z1'", "abc", "integer"]),
+        (["info", "--set", "kk=0.2"], ["unknown parameter 'kk'", "did you mean 'k'"]),
+        (["info", "--set", "z2=37"], ["'z2'", "37", "whole number"]),
+        (["info", "--set", "n1=2", "--set", "k=0.2"], ["pressure angle", "(0, 90)"]),
+        (["info", "--set", "n1=3", "--set", "k=0.2"], ["not convex"]),
+        (["info", "--set", "alpha_u=95"], ["'alpha_u'", "95", "0 < x < 90"]),
+        (["info", "--model", "sdof", "--set", "kappa=0.7,0.5"], ["'kappa'", "sum|kappa_i| < 1"]),
+        (["info", "--model", "spur"], ["unknown model 'spur'"]),
+        (["simulate", "--omega-h", "-1"], ["'omega_h'", "-1", "> 0"]),
+        (["simulate", "--periods", "0"], ["'periods'", "0", ">= 1"]),
+        (["simulate", "--init", "1,2"], ["'init'", "10 values"]),
+        (["info", "--config", "/nonexistent.toml"], ["--config", "no such file"]),
+    ],
+)
+def test_bad_input_one_line_exit_2(args, words):
+    res = run(*args)
+    assert res.returncode == 2, res.stderr
+    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1, res.stderr
+    assert "Traceback" not in res.stderr
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+def test_info_json_keys_and_values():
+    """k = 0 face gear: a = m z1/2 and R = m z2/2 in the JSON output (SI)."""
+    res = run("info", "--json", "--set", "k=0")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["a_m"] == pytest.approx(0.036, rel=1e-12)
+    assert out["R_m"] == pytest.approx(0.072, rel=1e-12)
+    assert out["alpha_n_range_deg"] == pytest.approx([20.0, 20.0])
+    assert out["forcing_period_mesh_periods"] == 1
+    assert out["rpm_per_omega_h"] == pytest.approx(
+        60 * out["omega_n_rad_s"] / (2 * np.pi * 18), rel=1e-12)
+    assert "b" in out["assumptions"]
+
+
+def test_simulate_json_hdf5_and_plot(tmp_path):
+    h5 = tmp_path / "r.h5"
+    png = tmp_path / "r.png"
+    res = run("simulate", "--omega-h", "0.3", "--transient", "5", "--periods", "1",
+              "--out", str(h5), "--plot", str(png), "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["contact_regime"] == "no impact"
+    assert out["status"] == "ok"
+    assert png.stat().st_size > 10000
+    with h5py.File(h5) as f:
+        for key in ("tau", "states", "delta_over_b", "ddelta_over_b", "mesh_force"):
+            assert key in f
+        assert f["states"].shape[1] == 10
+        assert np.min(f["delta_over_b"]) == pytest.approx(out["min_delta_over_b"])
+        for key in ("cfdyn_version", "git_commit", "numpy_version", "numba_version",
+                    "h5py_version", "command_line", "created_utc", "params"):
+            assert key in f.attrs
+        assert json.loads(f.attrs["params"])["T2"] == 700.0
+
+
+def test_config_file_and_set_override(tmp_path):
+    cfg = tmp_path / "gear.toml"
+    cfg.write_text("[params]\nk = 0.2\nT2 = 500.0\n")
+    res = run("info", "--json", "--config", str(cfg), "--set", "T2=650")
+    out = json.loads(res.stdout)
+    assert out["params"]["k"] == 0.2 and out["params"]["T2"] == 650.0
+
+
+def test_divergence_exits_1_and_saves_what_was_computed(tmp_path):
+    h5 = tmp_path / "d.h5"
+    res = run("simulate", "--omega-h", "3", "--set", "b=1e-7", "--transient", "0",
+              "--out", str(h5))
+    assert res.returncode == 1
+    assert "diverged" in res.stderr and "Traceback" not in res.stderr
+    with h5py.File(h5) as f:
+        assert f.attrs["status"] != 0
