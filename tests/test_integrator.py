@@ -170,3 +170,30 @@ def test_divergence_is_a_status_and_keeps_the_partial_record():
         simulate(s, transient=0, periods=5)
     part = info.value.partial
     assert part.status != 0 and np.all(np.isfinite(part.delta))
+
+
+def test_on_disk_cache_hits_in_a_new_process(tmp_path):
+    """STYLE.md pattern: a second process loads every driver from the on-disk cache (no
+    compilation), which is what makes warm start-up about a second."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "from cfdyn.models import build_system, MODELS\n"
+        "from cfdyn.simulate import simulate\n"
+        "for name, mod in MODELS.items():\n"
+        "    simulate(build_system(name, 0.3), transient=1, periods=1)\n"
+        "    st = mod.integrate.stats\n"
+        "    print(name, sum(st.cache_hits.values()), sum(st.cache_misses.values()))\n"
+    )
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    first = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, check=True)
+    second = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                            text=True, check=True)
+    for line in first.stdout.splitlines():
+        assert line.split()[2] == "1"  # compiled in the first process
+    for line in second.stdout.splitlines():
+        _, hits, misses = line.split()
+        assert (hits, misses) == ("1", "0"), line

@@ -77,8 +77,7 @@ def mesh(y, tab, row, stage, prm):
     return delta, ddelta, force
 
 
-@njit(cache=True)
-def rhs(y, tab, row, stage, prm, dydt):
+def _rhs(y, tab, row, stage, prm, dydt):
     """Right-hand side ``dy/dtau`` in place; returns ``delta/b``."""
     delta, _, force = mesh(y, tab, row, stage, prm)
     c = tab[row, stage, C_COS]
@@ -100,6 +99,12 @@ def rhs(y, tab, row, stage, prm, dydt):
     return delta
 
 
+# inlined into the drivers (a called rhs costs reference counting of its array arguments on
+# every stage); the cached twin serves Python callers such as the scipy reference
+rhs_inline = njit(inline="always")(_rhs)
+rhs = njit(cache=True)(_rhs)
+
+
 @njit(cache=True)
 def observe(y, tab, row, stage, prm):
     """Jitted wrapper of ``mesh`` for Python callers."""
@@ -109,7 +114,7 @@ def observe(y, tab, row, stage, prm):
 @njit(cache=True)
 def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs):
     """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""
-    return rk4_run(rhs, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)
+    return rk4_run(rhs_inline, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)
 
 
 def kernel_scalars(scales, omega_h: float) -> np.ndarray:

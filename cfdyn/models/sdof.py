@@ -35,13 +35,18 @@ def mesh(y, tab, row, stage, prm):
     return y[0], y[1], force
 
 
-@njit(cache=True)
-def rhs(y, tab, row, stage, prm, dydt):
+def _rhs(y, tab, row, stage, prm, dydt):
     """Right-hand side ``dy/dtau`` in place; returns ``delta``."""
     delta, ddelta, force = mesh(y, tab, row, stage, prm)
     dydt[0] = ddelta
     dydt[1] = tab[row, stage, S_FORCE] - prm[P_W2] * tab[row, stage, S_E2] - force
     return delta
+
+
+# inlined into the drivers (a called rhs costs reference counting of its array arguments on
+# every stage); the cached twin serves Python callers such as the scipy reference
+rhs_inline = njit(inline="always")(_rhs)
+rhs = njit(cache=True)(_rhs)
 
 
 @njit(cache=True)
@@ -53,7 +58,7 @@ def observe(y, tab, row, stage, prm):
 @njit(cache=True)
 def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs):
     """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""
-    return rk4_run(rhs, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)
+    return rk4_run(rhs_inline, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)
 
 
 def coefficients(theta, params) -> np.ndarray:

@@ -37,8 +37,7 @@ def mesh(y, tab, row, stage, prm):
     return delta, ddelta, force
 
 
-@njit(cache=True)
-def rhs(y, tab, row, stage, prm, dydt):
+def _rhs(y, tab, row, stage, prm, dydt):
     """Right-hand side ``dy/dtau`` in place; returns ``delta/b``."""
     delta, _, force = mesh(y, tab, row, stage, prm)
     dydt[0] = y[1]
@@ -46,6 +45,12 @@ def rhs(y, tab, row, stage, prm, dydt):
         tab[row, stage, C_FA] + prm[P_NU2] * tab[row, stage, C_FB] - force
     )
     return delta
+
+
+# inlined into the drivers (a called rhs costs reference counting of its array arguments on
+# every stage); the cached twin serves Python callers such as the scipy reference
+rhs_inline = njit(inline="always")(_rhs)
+rhs = njit(cache=True)(_rhs)
 
 
 @njit(cache=True)
@@ -57,7 +62,7 @@ def observe(y, tab, row, stage, prm):
 @njit(cache=True)
 def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs):
     """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""
-    return rk4_run(rhs, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)
+    return rk4_run(rhs_inline, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)
 
 
 def rest_state(coef: np.ndarray, prm: np.ndarray) -> np.ndarray:

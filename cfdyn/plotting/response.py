@@ -72,7 +72,7 @@ def plot_response(record, path=None, title: str | None = None):
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True)
     plot_time_history(record.tau, record.delta, ax=ax1, color="C0")
     plot_phase_diagram(record.delta, record.ddelta, ax=ax2, color="C0")
-    ax1.legend(loc="upper right", fontsize=8, framealpha=0.9)
+    ax1.legend(loc="lower right", fontsize=8, framealpha=0.9)
     fig.suptitle(title or parameter_caption(record.system), fontsize=9)
     if path is not None:
         fig.savefig(path, dpi=150)
