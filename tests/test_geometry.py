@@ -85,3 +85,25 @@ def test_invalid_geometry_runs_only_when_asked_and_keeps_the_warning():
 def test_tooth_numbers_must_give_whole_n2():
     with pytest.raises(ParameterError, match="n2"):
         make_params("bending-torsion", {"z2": 37})
+
+
+def test_arc_length_phase_against_quadrature():
+    """s(phi) = S(phi)/S(2 pi) from the Fourier expansion equals direct quadrature; its
+    derivative is the normalised arc-length integrand (used by mesh_phase=arc-length)."""
+    from cfdyn.geometry import arc_length_phase, pitch_radius_derivatives
+
+    k, n1 = 0.3, 1
+
+    def g(phi):
+        r, r1, _ = pitch_radius_derivatives(phi, k, n1)
+        return math.hypot(r, r1)
+
+    total, _ = quad(g, 0, 2 * np.pi, epsabs=0, epsrel=1e-13, limit=200)
+    phi = np.array([0.0, 0.7, 2.0, np.pi, 5.5, 2 * np.pi])
+    s, s1, s2 = arc_length_phase(phi, k, n1)
+    expect = [quad(g, 0, p, epsabs=0, epsrel=1e-13, limit=200)[0] / total for p in phi]
+    np.testing.assert_allclose(s, expect, atol=1e-12)
+    np.testing.assert_allclose(s1, [g(p) / total for p in phi], rtol=1e-11)
+    h = 1e-5
+    fd = (arc_length_phase(phi + h, k, n1)[1] - arc_length_phase(phi - h, k, n1)[1]) / (2 * h)
+    np.testing.assert_allclose(s2, fd, atol=1e-8)

@@ -197,3 +197,19 @@ def test_on_disk_cache_hits_in_a_new_process(tmp_path):
     for line in second.stdout.splitlines():
         _, hits, misses = line.split()
         assert (hits, misses) == ("1", "0"), line
+
+
+@pytest.mark.parametrize("option", [{"stiffness_wave": "rectangular"},
+                                    {"mesh_phase": "arc-length"}])
+def test_options_keep_order_four_in_contact(option):
+    """The exact rectangular stiffness (jumps on step boundaries, right limit at a step's start,
+    left limit at its end) and the arc-length mesh phase keep RK4's order 4: a wrong side at a
+    jump would drop it to 1."""
+    ns = [60, 120, 240]
+    finals = []
+    for n in [*ns, 960]:
+        s = build_system("bending-torsion", 0.3, option, steps_per_mesh=n)
+        finals.append(state_after(s, 1))
+    errs = [np.max(np.abs(f - finals[-1])) for f in finals[:-1]]
+    slope = np.polyfit(np.log(1.0 / np.array(ns)), np.log(errs), 1)[0]
+    assert abs(slope - 4.0) < 0.3, (slope, errs)
