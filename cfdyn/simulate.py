@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -80,24 +81,52 @@ def stride_for(system: System, samples_per_mesh: int | None) -> int:
     return 1
 
 
+class Segment(NamedTuple):
+    """What one call of a model's driver produced."""
+
+    status: int
+    steps: int  # steps done
+    states: np.ndarray  # (n_rec, n_states) samples before steps j0 + i*stride
+    obs: np.ndarray  # (n_rec, 3): delta/b, d(delta/b)/dtau, force/(k_mm b)
+    sections: np.ndarray  # (n_sec, 1 + n_states): fractional step, state at the crossing
+
+
+SECTION_OBSERVABLES = {"delta": 0, "ddelta": 1, "force": 2}
+
+
 def advance(system: System, y: np.ndarray, j0: int, n_steps: int, stride: int = 1,
-            record: bool = True):
+            record: bool = True, section: tuple[str, float, int] | None = None,
+            max_sections: int = 0) -> Segment:
     """Run the model's cached driver: ``n_steps`` from step ``j0``, state ``y`` updated in place.
 
-    Returns ``(status, steps_done, states, obs)``; ``states`` and ``obs`` hold the samples
-    recorded before the steps ``j0 + i*stride`` (empty when ``record`` is False).
+    ``section = (observable, level, direction)`` with observable one of ``delta``, ``ddelta``,
+    ``force``, direction +1 (upward), -1 (downward) or 0 (both) collects up to
+    ``max_sections`` hyperplane crossings, each located inside its step as accurately as the
+    integrator (``cfdyn.integrate.rk4.refine_section``).
     """
     n_rec = -(-n_steps // stride) if record else 0
     out_y = np.empty((n_rec, system.n_states))
     out_obs = np.empty((n_rec, 3))
-    status, done = system.model.integrate(
+    if section is None:
+        sec_index, sec_level, sec_dir, max_sections = 0, 0.0, 0, 0
+    else:
+        name, sec_level, sec_dir = section
+        if name not in SECTION_OBSERVABLES:
+            raise ParameterError(
+                f"option 'section' observable = {name!r} is not allowed: allowed is one of "
+                + ", ".join(SECTION_OBSERVABLES)
+            )
+        sec_index = SECTION_OBSERVABLES[name]
+    out_sec = np.empty((int(max_sections), 1 + system.n_states))
+    status, done, n_sec = system.model.integrate(
         y, system.table, np.int64(j0), np.int64(n_steps), np.int64(stride), system.prm,
-        float(system.dt), float(system.bound), out_y, out_obs,
+        float(system.dt), float(system.bound), out_y, out_obs, np.int64(sec_index),
+        float(sec_level), np.int64(sec_dir), out_sec,
     )
     if record and status != STATUS_OK:
         n_ok = -(-int(done) // stride)
         out_y, out_obs = out_y[:n_ok], out_obs[:n_ok]
-    return int(status), int(done), out_y, out_obs
+    return Segment(int(status), int(done), out_y, out_obs, out_sec[: int(n_sec)])
 
 
 def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
@@ -119,12 +148,12 @@ def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
     stride = stride_for(system, samples_per_mesh)
     n_per = system.steps_per_period
     j = 0
-    status, done, _, _ = advance(system, y, 0, int(transient) * n_per, record=False)
+    status, done, *_ = advance(system, y, 0, int(transient) * n_per, record=False)
     j += done
     states = np.empty((0, system.n_states))
     obs = np.empty((0, 3))
     if status == STATUS_OK:
-        status, done, states, obs = advance(system, y, j, int(periods) * n_per, stride)
+        status, done, states, obs, _ = advance(system, y, j, int(periods) * n_per, stride)
         j_rec = j
         j += done
     else:

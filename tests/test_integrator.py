@@ -10,7 +10,7 @@ from cfdyn.simulate import advance, simulate
 
 def state_after(system, periods):
     y = system.static_state.copy()
-    status, _, _, _ = advance(system, y, 0, periods * system.steps_per_period, record=False)
+    status = advance(system, y, 0, periods * system.steps_per_period, record=False).status
     assert status == 0
     return y
 

@@ -103,21 +103,79 @@ def interpolate_stages(tab, row, s0, s1, scratch):
 
 
 @njit(inline="always")
-def rk4_run(rhs, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs):
-    """Advance ``y`` in place by ``n_steps`` RK4 steps, recording every ``stride``-th state.
+def pick(values, index):
+    """Component ``index`` of the observable tuple ``(delta, ddelta, force)``."""
+    if index == 0:
+        return values[0]
+    if index == 1:
+        return values[1]
+    return values[2]
+
+
+@njit(inline="always")
+def refine_section(rhs, mesh, y, tab, row, prm, dt, index, level, g0, g1, scratch, ysub,
+                   k1, k2, k3, k4, yt):
+    """Fraction ``theta`` of the step where observable ``index`` crosses ``level``, and the state
+    there in ``ysub``.  Each trial point is an RK4 sub-step of ``theta dt`` from the step's start
+    (coefficients from the quadratic through the tabulated stages), so the section point is as
+    accurate as the integrator itself; the root is found by the Illinois variant of regula falsi.
+    """
+    a = 0.0
+    b = 1.0
+    fa = g0 - level
+    fb = g1 - level
+    side = 0
+    theta = 0.5
+    for _ in range(60):
+        theta = (a * fb - b * fa) / (fb - fa)
+        if not (a < theta < b):
+            theta = 0.5 * (a + b)
+        interpolate_stages(tab, row, 0.0, theta, scratch)
+        rk4_step(rhs, y, ysub, scratch, 0, prm, theta * dt, k1, k2, k3, k4, yt)
+        ft = pick(mesh(ysub, scratch, 0, 2, prm), index) - level
+        if abs(ft) < 1e-14 or b - a < 1e-15:
+            break
+        if (ft < 0.0) == (fb < 0.0):
+            b = theta
+            fb = ft
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        else:
+            a = theta
+            fa = ft
+            if side == -1:
+                fb *= 0.5
+            side = -1
+    return theta
+
+
+@njit(inline="always")
+def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
+            out_obs, sec_index, sec_level, sec_dir, out_sec):
+    """Advance ``y`` in place by ``n_steps`` RK4 steps; record states and section points.
 
     Record ``i`` is the state before step ``s = i*stride`` (time ``(j0 + s) dt``), so a record
-    of whole forcing periods has no repeated end point.  Returns ``(status, steps_done)``.
+    of whole forcing periods has no repeated end point.  Nothing is recorded when ``out_y`` has
+    no rows.
 
-    Backlash kinks: a step whose ends lie on different sides of ``delta/b = +-1`` is redone as
-    two RK4 sub-steps split at the crossing (located on the cubic Hermite interpolant of
-    delta/b; coefficients inside the step from the quadratic through the tabulated stages).
-    Each part then has a smooth right-hand side, which keeps the global order 4 with impacts;
-    without the split the order drops to about 2 (docs/accuracy.md).
+    Sections: when ``out_sec`` has rows, every crossing of ``level`` by observable ``sec_index``
+    (0 delta/b, 1 d(delta/b)/dtau, 2 force) in direction ``sec_dir`` (+1 upward, -1 downward, 0
+    both) is located inside its step (``refine_section``) and stored as a row
+    ``[step + theta, state...]``, until ``out_sec`` is full.
+
+    Backlash kinks (``split_kinks``): a step whose ends lie on different sides of
+    ``delta/b = +-1`` is redone as two RK4 sub-steps split at the crossing (located on the cubic
+    Hermite interpolant of delta/b; coefficients inside the step from the quadratic through the
+    tabulated stages).  Each part then has a smooth right-hand side, which keeps the global order
+    4 through impacts; without the split the order drops to about 2 (docs/accuracy.md).
+
+    Returns ``(status, steps_done, sections_found)``.
     """
     n = y.shape[0]
     rows = tab.shape[0]
     record = out_y.shape[0] > 0
+    max_sec = out_sec.shape[0]
     k1 = np.empty(n)
     k2 = np.empty(n)
     k3 = np.empty(n)
@@ -129,44 +187,58 @@ def rk4_run(rhs, mesh, y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_o
     row = j0 % rows
     until_record = 0
     i_rec = 0
-    d_start, v_start, _ = mesh(y, tab, row, 0, prm)
+    n_sec = 0
+    obs_start = mesh(y, tab, row, 0, prm)
     for s in range(n_steps):
         if record and until_record == 0:
             for q in range(n):
                 out_y[i_rec, q] = y[q]
-            d, dd, force = mesh(y, tab, row, 0, prm)
-            out_obs[i_rec, 0] = d
-            out_obs[i_rec, 1] = dd
-            out_obs[i_rec, 2] = force
+            out_obs[i_rec, 0] = obs_start[0]
+            out_obs[i_rec, 1] = obs_start[1]
+            out_obs[i_rec, 2] = obs_start[2]
             i_rec += 1
             until_record = stride
         until_record -= 1
         d = rk4_step(rhs, y, y1, tab, row, prm, dt, k1, k2, k3, k4, yt)
         if d != d:
-            return STATUS_NONFINITE, s
+            return STATUS_NONFINITE, s, n_sec
         if abs(d) > bound:
-            return STATUS_BOUND, s
-        d_end, v_end, _ = mesh(y1, tab, row, 2, prm)
-        side0 = contact_side(d_start)
-        side1 = contact_side(d_end)
-        if side0 != side1 and d_end == d_end:
-            # the first boundary met between the two sides
-            level = 1.0 if (side0 == 2 or (side0 == 1 and side1 == 2)) else -1.0
-            theta = hermite_crossing(d_start, dt * v_start, d_end, dt * v_end, level)
-            if 1e-9 < theta < 1.0 - 1e-9:
-                interpolate_stages(tab, row, 0.0, theta, scratch)
-                rk4_step(rhs, y, ym, scratch, 0, prm, theta * dt, k1, k2, k3, k4, yt)
-                interpolate_stages(tab, row, theta, 1.0, scratch)
-                rk4_step(rhs, ym, y1, scratch, 0, prm, (1.0 - theta) * dt, k1, k2, k3, k4, yt)
-                d_end, v_end, _ = mesh(y1, tab, row, 2, prm)
+            return STATUS_BOUND, s, n_sec
+        obs_end = mesh(y1, tab, row, 2, prm)
+        if split_kinks:
+            side0 = contact_side(obs_start[0])
+            side1 = contact_side(obs_end[0])
+            if side0 != side1 and obs_end[0] == obs_end[0]:
+                # the first boundary met between the two sides
+                level = 1.0 if (side0 == 2 or (side0 == 1 and side1 == 2)) else -1.0
+                theta = hermite_crossing(obs_start[0], dt * obs_start[1], obs_end[0],
+                                         dt * obs_end[1], level)
+                if 1e-9 < theta < 1.0 - 1e-9:
+                    interpolate_stages(tab, row, 0.0, theta, scratch)
+                    rk4_step(rhs, y, ym, scratch, 0, prm, theta * dt, k1, k2, k3, k4, yt)
+                    interpolate_stages(tab, row, theta, 1.0, scratch)
+                    rk4_step(rhs, ym, y1, scratch, 0, prm, (1.0 - theta) * dt, k1, k2, k3, k4,
+                             yt)
+                    obs_end = mesh(y1, tab, row, 2, prm)
+        if n_sec < max_sec:
+            g0 = pick(obs_start, sec_index)
+            g1 = pick(obs_end, sec_index)
+            up = g0 < sec_level <= g1
+            down = g0 > sec_level >= g1
+            if (up and sec_dir >= 0) or (down and sec_dir <= 0):
+                theta = refine_section(rhs, mesh, y, tab, row, prm, dt, sec_index, sec_level,
+                                       g0, g1, scratch, ym, k1, k2, k3, k4, yt)
+                out_sec[n_sec, 0] = (j0 + s) + theta
+                for q in range(n):
+                    out_sec[n_sec, 1 + q] = ym[q]
+                n_sec += 1
         for q in range(n):
             y[q] = y1[q]
         row += 1
         if row == rows:
             row = 0
-        d_start = d_end
-        v_start = v_end
+        obs_start = obs_end
     for q in range(n):
         if y[q] != y[q] or abs(y[q]) == np.inf:
-            return STATUS_NONFINITE, n_steps
-    return STATUS_OK, n_steps
+            return STATUS_NONFINITE, n_steps, n_sec
+    return STATUS_OK, n_steps, n_sec
