@@ -38,6 +38,17 @@ ConfigOpt = Annotated[
     Path | None, typer.Option("--config", help="TOML file of parameter values.")
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object (SI values).")]
+OmegaOpt = Annotated[
+    float | None,
+    typer.Option("--omega-h", "-w", help="Dimensionless mesh frequency omega_h (default 0.3; "
+                 "the forcing frequency omega for duffing and mathieu)."),
+]
+TransientOpt = Annotated[int, typer.Option(help="Forcing periods dropped as transient.")]
+PeriodsOpt = Annotated[int, typer.Option(help="Forcing periods recorded.")]
+StepsOpt = Annotated[int | None, typer.Option(
+    help="RK4 steps per mesh period (default: max(64, 2 pi/(0.06 omega_h)), see "
+         "docs/accuracy.md).")]
+PlotOpt = Annotated[Path | None, typer.Option(help="Save the figure (PNG or PDF).")]
 
 
 def _fail(message: str, code: int) -> None:
@@ -158,23 +169,22 @@ def _parse_init(text: str | None):
 @app.command()
 @reports_errors
 def simulate(
-    omega_h: Annotated[float, typer.Option("--omega-h", "-w",
-                                           help="Dimensionless mesh frequency omega_h.")] = 0.3,
+    omega_h: OmegaOpt = None,
     model: ModelOpt = "bending-torsion",
     set_: SetOpt = None,
     config: ConfigOpt = None,
-    transient: Annotated[int, typer.Option(help="Forcing periods dropped as transient.")] = 30,
-    periods: Annotated[int, typer.Option(help="Forcing periods recorded.")] = 2,
-    steps_per_mesh: Annotated[int | None, typer.Option(
-        help="RK4 steps per mesh period (default: max(64, 2 pi/(0.1 omega_h)), see "
-             "docs/accuracy.md).")] = None,
+    transient: TransientOpt = 30,
+    periods: PeriodsOpt = 2,
+    steps_per_mesh: StepsOpt = None,
     samples_per_mesh: Annotated[int | None, typer.Option(
         help="Recorded samples per mesh period (default: every step).")] = None,
     init: Annotated[str | None, typer.Option(
         help="Initial state, comma-separated dimensionless values (default: rest at the "
              "static deflection).")] = None,
     out: Annotated[Path | None, typer.Option(help="Write the record to this HDF5 file.")] = None,
-    plot: Annotated[Path | None, typer.Option(help="Save the response figure (PNG, PDF).")] = None,
+    plot: Annotated[Path | None, typer.Option(
+        help="Save the response panel: time history, phase diagram, Poincare section at the "
+             "forcing period (100 more periods) and spectrum.")] = None,
     as_json: JsonOpt = False,
 ):
     """Integrate the response at one mesh frequency: time history, phase diagram, HDF5 record."""
@@ -216,10 +226,15 @@ def simulate(
 
         write_record(out, record, extra={"contact": contact.as_dict()})
     if plot is not None:
-        from .plotting.response import plot_response
+        from .analysis.poincare import stroboscopic
+        from .analysis.spectrum import record_spectrum
+        from .plotting.panel import plot_panel
 
+        section = stroboscopic(system, transient=0, periods=100, y0=record.final_state)
+        spec = record_spectrum(record)
+        z1 = system.params.z1 if system.scales is not None else None
         plot.parent.mkdir(parents=True, exist_ok=True)
-        plot_response(record, plot)
+        plot_panel(record, section, spec, plot, peaks=spec.peaks(z1))
     if as_json:
         _print_json(result)
         return
@@ -233,6 +248,164 @@ def simulate(
         typer.echo(f"record written to {out}")
     if plot is not None:
         typer.echo(f"figure written to {plot}")
+
+
+def _system(model, omega_h, set_, config, steps_per_mesh):
+    from .models import build_system
+
+    return build_system(model, omega_h, _values(config, set_), steps_per_mesh=steps_per_mesh)
+
+
+@app.command()
+@reports_errors
+def poincare(
+    omega_h: OmegaOpt = None,
+    model: ModelOpt = "bending-torsion",
+    set_: SetOpt = None,
+    config: ConfigOpt = None,
+    section: Annotated[str, typer.Option(
+        help="forcing | mesh (stroboscopic) | max (delta/b maxima) | hyperplane (see "
+             "--observable, --level, --direction).")] = "forcing",
+    observable: Annotated[str, typer.Option(help="delta, ddelta or force (hyperplane).")] = "delta",
+    level: Annotated[float, typer.Option(help="Level of the hyperplane.")] = 1.0,
+    direction: Annotated[int, typer.Option(help="+1 upward, -1 downward, 0 both.")] = -1,
+    transient: TransientOpt = 100,
+    periods: Annotated[int, typer.Option(help="Forcing periods sectioned.")] = 200,
+    steps_per_mesh: StepsOpt = None,
+    plot: PlotOpt = None,
+    as_json: JsonOpt = False,
+):
+    """Poincare section: stroboscopic at the forcing or mesh period, or a hyperplane."""
+    from .analysis import poincare as pc
+
+    system = _system(model, omega_h, set_, config, steps_per_mesh)
+    if section in ("forcing", "mesh"):
+        sec = pc.stroboscopic(system, transient, periods, at=section)
+    elif section == "max":
+        sec = pc.maxima_section(system, transient=transient, periods=periods)
+    elif section == "hyperplane":
+        sec = pc.hyperplane(system, observable, level, direction, transient, periods)
+    else:
+        from .errors import ParameterError
+
+        raise ParameterError(f"option '--section' = {section} is not allowed: allowed is "
+                             "forcing, mesh, max or hyperplane")
+    if plot is not None:
+        from .plotting.panel import plot_section
+        from .plotting.response import parameter_caption, plt
+
+        fig, ax = plt.subplots(figsize=(6.5, 5), constrained_layout=True)
+        plot_section(sec, ax=ax)
+        fig.suptitle(parameter_caption(system), fontsize=8)
+        plot.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(plot, dpi=150)
+    out = {"model": system.name, "omega_h": system.omega_h, "rpm": system.rpm,
+           "section": sec.kind, "points": len(sec), "tau": sec.tau.tolist(),
+           "delta_over_b": sec.delta.tolist(), "ddelta_over_b": sec.ddelta.tolist()}
+    if as_json:
+        _print_json(out)
+        return
+    typer.echo(f"{sec.kind}: {len(sec)} points; delta/b in [{sec.delta.min():.6g}, "
+               f"{sec.delta.max():.6g}]" if len(sec) else f"{sec.kind}: no points")
+    if plot is not None:
+        typer.echo(f"figure written to {plot}")
+
+
+@app.command()
+@reports_errors
+def spectrum(
+    omega_h: OmegaOpt = None,
+    model: ModelOpt = "bending-torsion",
+    set_: SetOpt = None,
+    config: ConfigOpt = None,
+    observable: Annotated[str, typer.Option(help="delta, ddelta, force or a state name.")]
+    = "delta",
+    window: Annotated[str, typer.Option(help="rect (whole periods) or hann.")] = "rect",
+    transient: TransientOpt = 100,
+    periods: PeriodsOpt = 20,
+    steps_per_mesh: StepsOpt = None,
+    peaks: Annotated[int, typer.Option(help="Number of labelled peaks.")] = 12,
+    plot: PlotOpt = None,
+    as_json: JsonOpt = False,
+):
+    """Amplitude spectrum over whole forcing periods, in mesh orders and Hz, peaks labelled."""
+    from .analysis.spectrum import record_spectrum
+    from .simulate import simulate as run
+
+    system = _system(model, omega_h, set_, config, steps_per_mesh)
+    rec = run(system, transient=transient, periods=periods,
+              samples_per_mesh=min(64, system.steps_per_mesh))
+    spec = record_spectrum(rec, observable, window)
+    z1 = system.params.z1 if system.scales is not None else None
+    pk = spec.peaks(z1, n=peaks)
+    if plot is not None:
+        from .plotting.panel import plot_spectrum
+        from .plotting.response import parameter_caption, plt
+
+        fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+        plot_spectrum(spec, ax=ax, peaks=pk)
+        fig.suptitle(parameter_caption(system), fontsize=8)
+        plot.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(plot, dpi=150)
+    out = {"model": system.name, "omega_h": system.omega_h, "rpm": system.rpm,
+           "window": window, "resolution_orders": float(spec.orders[1]), "peaks": pk}
+    if as_json:
+        _print_json(out)
+        return
+    typer.echo(f"spectrum of {observable}: resolution {spec.orders[1]:.4g} mesh orders")
+    for p in pk:
+        hz = f" ({p['hz']:.1f} Hz)" if "hz" in p else ""
+        typer.echo(f"  {p['order']:9.5f} orders{hz}: {p['amplitude']:.4g}  {p['label']}")
+
+
+@app.command()
+@reports_errors
+def classify(
+    omega_h: OmegaOpt = None,
+    model: ModelOpt = "bending-torsion",
+    set_: SetOpt = None,
+    config: ConfigOpt = None,
+    transient: TransientOpt = 200,
+    periods: Annotated[int, typer.Option(help="Forcing periods analysed.")] = 300,
+    max_period: Annotated[int, typer.Option(help="Largest n of period-n.")] = 32,
+    tol: Annotated[float, typer.Option(
+        help="Repeat tolerance of the section, relative to the attractor size.")] = 1e-5,
+    lyapunov: Annotated[bool, typer.Option(help="Compute the largest exponent.")] = True,
+    steps_per_mesh: StepsOpt = None,
+    plot: PlotOpt = None,
+    as_json: JsonOpt = False,
+):
+    """Motion type (period-n, quasi-periodic, chaotic) with its evidence, and contact regime."""
+    from .analysis.classify import classify as run_classify
+
+    system = _system(model, omega_h, set_, config, steps_per_mesh)
+    c = run_classify(system, transient=transient, periods=periods, max_period=max_period,
+                     tol=tol, lyapunov=lyapunov)
+    if plot is not None:
+        from .analysis.poincare import stroboscopic
+        from .analysis.spectrum import record_spectrum
+        from .plotting.panel import plot_panel
+        from .simulate import simulate as run
+
+        rec = run(system, transient=transient, periods=2)
+        sec = stroboscopic(system, transient=0, periods=100, y0=rec.final_state)
+        spec = record_spectrum(rec)
+        z1 = system.params.z1 if system.scales is not None else None
+        plot.parent.mkdir(parents=True, exist_ok=True)
+        plot_panel(rec, sec, spec, plot, classification=c, peaks=spec.peaks(z1))
+    out = {"model": system.name, **c.as_dict()}
+    if as_json:
+        _print_json(out)
+        return
+    rpm = f" ({system.rpm:,.0f} rpm)" if system.rpm is not None else ""
+    lam = ("" if c.lyapunov_per_period is None
+           else f"; largest exponent {c.lyapunov_per_period:.4g} per forcing period")
+    K = "" if c.zero_one_K is None else f"; 0-1 test K = {c.zero_one_K:.3f}"
+    typer.echo(f"{system.name} at omega_h = {system.omega_h:g}{rpm}: {c.label} "
+               f"({c.confidence} confidence){lam}{K}; {c.off_grid_lines} off-grid spectral "
+               f"lines; {c.contact.get('regime', 'no backlash')}")
+    for d in c.disagreements:
+        typer.echo(f"  disagreement: {d}")
 
 
 @app.command()

@@ -175,10 +175,55 @@ class SdofParams:
         return []
 
 
+@dataclass(frozen=True)
+class DuffingParams:
+    """Forced Duffing oscillator ``x'' + delta x' + alpha x + beta x^3 = gamma cos(omega t)``.
+
+    Defaults: the double-well chaotic case delta = 0.3, alpha = -1, beta = 1, gamma = 0.5,
+    omega = 1.2 (Guckenheimer & Holmes, section 2.2).
+    """
+
+    delta: float = _nonneg(0.3, "1", "damping")
+    alpha: float = _p(-1.0, float, "1", "linear stiffness")
+    beta: float = _p(1.0, float, "1", "cubic stiffness")
+    gamma: float = _p(0.5, float, "1", "forcing amplitude")
+    omega: float = _positive(1.2, "1", "forcing frequency")
+
+    def check(self) -> list[str]:
+        return []
+
+
+@dataclass(frozen=True)
+class LorenzParams:
+    """Lorenz system ``x' = sigma (y - x)``, ``y' = x (rho - z) - y``, ``z' = x y - beta z``."""
+
+    sigma: float = _p(10.0, float, "1", "Prandtl number")
+    rho: float = _p(28.0, float, "1", "Rayleigh number")
+    beta: float = _p(8.0 / 3.0, float, "1", "geometric factor")
+
+    def check(self) -> list[str]:
+        return []
+
+
+@dataclass(frozen=True)
+class MathieuParams:
+    """Damped Mathieu equation ``x'' + 2 zeta x' + (1 + eps cos(omega t)) x = 0``."""
+
+    zeta: float = _nonneg(0.05, "1", "damping ratio")
+    eps: float = _p(0.1, float, "1", "parametric modulation depth")
+    omega: float = _positive(2.0, "1", "modulation frequency")
+
+    def check(self) -> list[str]:
+        return []
+
+
 PARAM_CLASSES: dict[str, type] = {
     "bending-torsion": GearParams,
     "torsional": GearParams,
     "sdof": SdofParams,
+    "duffing": DuffingParams,
+    "lorenz": LorenzParams,
+    "mathieu": MathieuParams,
 }
 
 

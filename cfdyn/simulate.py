@@ -131,9 +131,12 @@ def advance(system: System, y: np.ndarray, j0: int, n_steps: int, stride: int = 
 
 def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
              periods: int = DEFAULT_RECORD_PERIODS, samples_per_mesh: int | None = None,
-             y0=None, raise_on_divergence: bool = True) -> Record:
+             y0=None, raise_on_divergence: bool = True, stride: int | None = None) -> Record:
     """Integrate from ``y0`` (default: rest at the static deflection), drop ``transient``
     forcing periods, and record ``periods`` forcing periods.
+
+    ``stride`` (steps between samples) overrides ``samples_per_mesh``; ``stride =
+    steps_per_period`` gives the stroboscopic Poincare section at the forcing period.
 
     Raises ``IntegrationError`` (with the partial ``Record`` as ``.partial``) if the response
     diverges, unless ``raise_on_divergence`` is False.
@@ -145,7 +148,11 @@ def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
                 "(forcing periods)"
             )
     y = _as_state(system, y0)
-    stride = stride_for(system, samples_per_mesh)
+    if stride is None:
+        stride = stride_for(system, samples_per_mesh)
+    elif isinstance(stride, bool) or int(stride) != stride or stride < 1:
+        raise ParameterError(f"option 'stride' = {stride!r} is out of range: allowed >= 1")
+    stride = int(stride)
     n_per = system.steps_per_period
     j = 0
     status, done, *_ = advance(system, y, 0, int(transient) * n_per, record=False)

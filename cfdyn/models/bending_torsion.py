@@ -30,6 +30,7 @@ import numpy as np
 from numba import njit
 
 from ..integrate.rk4 import rk4_run
+from ..integrate.tangent import tangent_rhs, tangent_run
 from .gear_build import build_gear_system
 from .gear_coefficients import (
     C_COS,
@@ -103,6 +104,51 @@ def _rhs(y, tab, row, stage, prm, dydt):
 # every stage); the cached twin serves Python callers such as the scipy reference
 rhs_inline = njit(inline="always")(_rhs)
 rhs = njit(cache=True)(_rhs)
+
+
+@njit(cache=True)
+def backlash_slope(delta):
+    """``f'(delta)``: 1 in contact, 0 in separation (Eq. 12)."""
+    return 1.0 if (delta > 1.0 or delta < -1.0) else 0.0
+
+
+@njit(inline="always")
+def jvp(y, v, tab, row, stage, prm, out):
+    """Jacobian-vector product ``J(y, tau) v`` of ``rhs`` (piecewise linear backlash)."""
+    c = tab[row, stage, C_COS]
+    s = tab[row, stage, C_SIN]
+    nu = prm[P_NU]
+    delta = c * (y[0] - y[2]) + s * (y[1] - y[3]) + y[4] - tab[row, stage, C_E]
+    dx = v[0] - v[2]
+    dy = v[1] - v[3]
+    d_delta = c * dx + s * dy + v[4]
+    d_ddelta = (c * (v[5] - v[7]) + s * (v[6] - v[8]) + v[9]
+                + nu * (tab[row, stage, C_DCOS] * dx + tab[row, stage, C_DSIN] * dy))
+    d_force = tab[row, stage, C_KBAR] * backlash_slope(delta) * d_delta + prm[P_ZM2] * d_ddelta
+    f1 = prm[P_MU1] * d_force
+    f2 = prm[P_MU2] * d_force
+    out[0] = v[5]
+    out[1] = v[6]
+    out[2] = v[7]
+    out[3] = v[8]
+    out[4] = v[9]
+    out[5] = -prm[P_ZX1] * v[5] - prm[P_KX1] * v[0] - c * f1
+    out[6] = -prm[P_ZY1] * v[6] - prm[P_KY1] * v[1] - s * f1
+    out[7] = -prm[P_ZX2] * v[7] - prm[P_KX2] * v[2] + c * f2
+    out[8] = -prm[P_ZY2] * v[8] - prm[P_KY2] * v[3] + s * f2
+    out[9] = -tab[row, stage, C_MINV] * d_force
+
+
+@njit(inline="always")
+def tangent(Y, tab, row, stage, prm, dY):
+    return tangent_rhs(rhs_inline, jvp, 10, Y, tab, row, stage, prm, dY)
+
+
+@njit(cache=True)
+def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, history):
+    """Cached driver of the variational equations (``cfdyn.integrate.tangent``)."""
+    return tangent_run(tangent, mesh, True, Y, tab, j0, n_blocks, renorm, prm, dt, bound, 10,
+                       log_sums, history)
 
 
 @njit(cache=True)

@@ -18,8 +18,9 @@ import numpy as np
 from numba import njit
 
 from ..integrate.rk4 import rk4_run
+from ..integrate.tangent import tangent_rhs, tangent_run
 from .base import System, check_omega_h, check_steps_per_mesh, default_steps_per_mesh, phase_grid
-from .bending_torsion import backlash, static_delta
+from .bending_torsion import backlash, backlash_slope, static_delta
 
 NAME = "sdof"
 STATE_NAMES = ("delta", "vdelta")
@@ -47,6 +48,25 @@ def _rhs(y, tab, row, stage, prm, dydt):
 # every stage); the cached twin serves Python callers such as the scipy reference
 rhs_inline = njit(inline="always")(_rhs)
 rhs = njit(cache=True)(_rhs)
+
+
+@njit(inline="always")
+def jvp(y, v, tab, row, stage, prm, out):
+    """Jacobian-vector product: the trace is -2 zeta, so the exponents sum to -2 zeta."""
+    out[0] = v[1]
+    out[1] = -(tab[row, stage, S_KBAR] * backlash_slope(y[0]) * v[0] + prm[P_Z2] * v[1])
+
+
+@njit(inline="always")
+def tangent(Y, tab, row, stage, prm, dY):
+    return tangent_rhs(rhs_inline, jvp, 2, Y, tab, row, stage, prm, dY)
+
+
+@njit(cache=True)
+def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, history):
+    """Cached driver of the variational equations (``cfdyn.integrate.tangent``)."""
+    return tangent_run(tangent, mesh, True, Y, tab, j0, n_blocks, renorm, prm, dt, bound, 2,
+                       log_sums, history)
 
 
 @njit(cache=True)

@@ -18,7 +18,16 @@ import numpy as np
 from numba import njit
 
 from ..integrate.rk4 import rk4_run
-from .bending_torsion import P_NU, P_NU2, P_ZM2, backlash, kernel_scalars, static_delta
+from ..integrate.tangent import tangent_rhs, tangent_run
+from .bending_torsion import (
+    P_NU,
+    P_NU2,
+    P_ZM2,
+    backlash,
+    backlash_slope,
+    kernel_scalars,
+    static_delta,
+)
 from .gear_build import build_gear_system
 from .gear_coefficients import C_E, C_E1, C_FA, C_FB, C_KBAR, C_MINV
 
@@ -51,6 +60,27 @@ def _rhs(y, tab, row, stage, prm, dydt):
 # every stage); the cached twin serves Python callers such as the scipy reference
 rhs_inline = njit(inline="always")(_rhs)
 rhs = njit(cache=True)(_rhs)
+
+
+@njit(inline="always")
+def jvp(y, v, tab, row, stage, prm, out):
+    """Jacobian-vector product ``J(y, tau) v`` of ``rhs``."""
+    delta = y[0] - tab[row, stage, C_E]
+    d_force = tab[row, stage, C_KBAR] * backlash_slope(delta) * v[0] + prm[P_ZM2] * v[1]
+    out[0] = v[1]
+    out[1] = -tab[row, stage, C_MINV] * d_force
+
+
+@njit(inline="always")
+def tangent(Y, tab, row, stage, prm, dY):
+    return tangent_rhs(rhs_inline, jvp, 2, Y, tab, row, stage, prm, dY)
+
+
+@njit(cache=True)
+def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, history):
+    """Cached driver of the variational equations (``cfdyn.integrate.tangent``)."""
+    return tangent_run(tangent, mesh, True, Y, tab, j0, n_blocks, renorm, prm, dt, bound, 2,
+                       log_sums, history)
 
 
 @njit(cache=True)

@@ -1,0 +1,157 @@
+"""Motion classification of a steady response, with the evidence that decides it.
+
+Labels: ``period-n`` (the stroboscopic section at the forcing period repeats after n forcing
+periods, n <= max_period), ``quasi-periodic``, ``chaotic``, ``diverged``, and ``period>N`` for a
+response that contracts (negative largest exponent) without repeating within ``max_period``.
+
+Evidence, each an independent indicator:
+
+* ``n``: the smallest n with ``max_i |P_{i+n} - P_i| <= tol * size`` over the stroboscopic points
+  P (all states), ``size`` the extent of the attractor in each state;
+* ``lambda_1``: the largest Lyapunov exponent (variational equations), per forcing period;
+* ``K``: the 0-1 test on the stroboscopic delta/b samples;
+* ``off_grid_lines``: spectral lines of delta/b (rectangular window over whole periods) that are
+  not harmonics of the forcing frequency over n: zero for a period-n response.
+
+Decision: a repeating section wins (``period-n``).  Otherwise ``lambda_1 T > +thr`` means
+``chaotic`` and ``|lambda_1 T| <= thr`` means ``quasi-periodic``, where ``thr`` is the larger of
+0.01 and three times the exponent's convergence estimate.  Confidence is ``high`` when every
+indicator agrees (K > 0.5 for chaos, K < 0.5 otherwise; no off-grid lines for period-n) and
+``low`` when one disagrees, which is then named.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..errors import IntegrationError
+from ..models.base import System
+from ..simulate import simulate
+from .contact import contact_regime
+from .lyapunov import lyapunov_spectrum
+from .spectrum import amplitude_spectrum
+from .zero_one import zero_one_test
+
+DEFAULT_TOL = 1e-5
+
+
+@dataclass
+class Classification:
+    label: str
+    confidence: str
+    period: int | None
+    lyapunov_per_period: float | None
+    lyapunov_uncertainty_per_period: float | None
+    zero_one_K: float | None
+    off_grid_lines: int
+    contact: dict
+    disagreements: list[str] = field(default_factory=list)
+    omega_h: float | None = None
+    rpm: float | None = None
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def repeat_period(points: np.ndarray, max_period: int, tol: float) -> int | None:
+    """Smallest n <= max_period with ``P_{i+n} = P_i`` to ``tol`` times the attractor size."""
+    pts = np.asarray(points, dtype=float)
+    size = np.ptp(pts, axis=0)
+    scale = np.where(size > 0, size, 1.0)
+    if np.all(size <= 1e-12 * (1.0 + np.max(np.abs(pts), axis=0))):
+        return 1
+    for n in range(1, max_period + 1):
+        if pts.shape[0] <= 2 * n:
+            break
+        diff = np.abs(pts[n:] - pts[:-n]) / scale
+        if np.max(diff) <= tol:
+            return n
+    return None
+
+
+def off_grid_lines(delta: np.ndarray, samples_per_period: int, periods: int, n: int | None,
+                   rel: float = 1e-4) -> int:
+    """Spectral lines above ``rel`` x the largest line that are not on the harmonics of the
+    forcing frequency divided by ``n`` (1 if None)."""
+    spec = amplitude_spectrum(delta, samples_per_period / 1.0)
+    a = spec.amplitude.copy()
+    a[0] = 0.0
+    top = a.max()
+    if top <= 0:
+        return 0
+    bins = np.arange(a.size)
+    per = periods // (n or 1)
+    lines = bins[(a > rel * top)]
+    if per <= 0:
+        return int(lines.size)
+    return int(np.sum(lines % per != 0))
+
+
+def classify(system: System, transient: int = 200, periods: int = 300, max_period: int = 32,
+             tol: float = DEFAULT_TOL, lyapunov: bool = True, zero_one: bool = True,
+             samples_per_mesh: int = 32, seed: int = 0, y0=None) -> Classification:
+    """Classify the steady response of ``system`` after ``transient`` forcing periods."""
+    spm = min(samples_per_mesh, system.steps_per_mesh)
+    stride = system.steps_per_mesh // spm
+    while system.steps_per_mesh % stride:
+        stride -= 1
+    try:
+        rec = simulate(system, transient=transient, periods=periods, y0=y0, stride=stride)
+    except IntegrationError as exc:
+        return Classification("diverged", "high", None, None, None, None, 0,
+                              {"error": str(exc)}, omega_h=system.omega_h, rpm=system.rpm)
+    per_period = system.steps_per_period // stride
+    strob = rec.states[::per_period]
+    n = repeat_period(strob, max_period, tol)
+    has_backlash = system.scales is not None or system.name == "sdof"
+    contact = contact_regime(rec.delta).as_dict() if has_backlash else {}
+    lam = lam_unc = None
+    if lyapunov:
+        res = lyapunov_spectrum(system, n_exponents=1, transient=0, periods=min(periods, 200),
+                                y0=rec.final_state, seed=seed)
+        lam = float(res.per_forcing_period[0])
+        lam_unc = float(res.uncertainty[0] * system.forcing_period)
+    K = None
+    if zero_one and strob.shape[0] >= 20:
+        K = zero_one_test(rec.delta[::per_period], seed=seed)
+    off = off_grid_lines(rec.delta, per_period, periods, n)
+    thr = max(0.01, 3.0 * (lam_unc or 0.0))
+    disagree = []
+    if n is not None:
+        label = f"period-{n}"
+        if lam is not None and lam > thr:
+            disagree.append(f"largest exponent {lam:.3g} per forcing period is positive")
+        if K is not None and K > 0.5:
+            disagree.append(f"0-1 test K = {K:.2f} suggests chaos")
+        if off:
+            disagree.append(f"{off} spectral lines off the forcing/{n} grid")
+    elif lam is None:
+        label = "quasi-periodic" if (K is None or K < 0.5) else "chaotic"
+    elif lam > thr:
+        label = "chaotic"
+        if K is not None and K < 0.5:
+            disagree.append(f"0-1 test K = {K:.2f} suggests regular motion")
+    elif lam >= -thr:
+        label = "quasi-periodic"
+        if K is not None and K > 0.5:
+            disagree.append(f"0-1 test K = {K:.2f} suggests chaos")
+    else:
+        label = f"period>{max_period}"
+        disagree.append(f"the section did not repeat within {max_period} forcing periods "
+                        f"although the largest exponent is {lam:.3g} per period (long period "
+                        "or slow transient)")
+    return Classification(
+        label=label,
+        confidence="high" if not disagree else "low",
+        period=n,
+        lyapunov_per_period=lam,
+        lyapunov_uncertainty_per_period=lam_unc,
+        zero_one_K=K,
+        off_grid_lines=off,
+        contact=contact,
+        disagreements=disagree,
+        omega_h=system.omega_h,
+        rpm=system.rpm,
+    )

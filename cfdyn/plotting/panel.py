@@ -1,0 +1,80 @@
+"""The full response panel: time history, phase diagram, Poincare section and spectrum."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .response import parameter_caption, plot_phase_diagram, plot_time_history, plt
+
+
+def plot_section(section, ax=None, color="C3", label=None, orbit=None):
+    """Poincare points in the phase plane (d(delta/b)/dtau against delta/b); ``orbit`` =
+    (delta, ddelta) of the recorded response is drawn faintly behind them for scale."""
+    ax = ax or plt.gca()
+    ax.axvspan(-1.0, 1.0, color="0.88", zorder=0)
+    if orbit is not None:
+        ax.plot(orbit[0], orbit[1], lw=0.4, color="0.6", zorder=1, label="orbit")
+    ax.plot(section.delta, section.ddelta, ".", ms=4, color=color, zorder=2,
+            label=label or f"{len(section)} section points")
+    ax.set_xlabel(r"$\delta/b$")
+    ax.set_ylabel(r"$d(\delta/b)/d\tau$")
+    ax.set_title(f"Poincare section: {section.kind}", fontsize=10)
+    ax.legend(loc="best", fontsize=8)
+    return ax
+
+
+def plot_spectrum(spec, ax=None, max_order: float = 6.0, peaks=None):
+    """Amplitude of delta/b against frequency in mesh orders (log scale), peaks labelled."""
+    ax = ax or plt.gca()
+    sel = spec.orders <= max_order
+    amp = np.maximum(spec.amplitude[sel], 1e-12)
+    ax.semilogy(spec.orders[sel], amp, lw=0.8, color="C0")
+    ax.set_xlabel("frequency [mesh orders]  (1 = mesh frequency)")
+    ax.set_ylabel(r"amplitude of $\delta/b$")
+    ax.set_title(f"spectrum ({spec.window} window, whole forcing periods)", fontsize=10)
+    ax.set_xlim(0, max_order)
+    top = amp.max()
+    ax.set_ylim(max(top * 1e-6, 1e-12), top * 5)
+    labelled = []
+    for pk in sorted(peaks or [], key=lambda p: -p["amplitude"]):
+        o = pk["order"]
+        if not 0 < o <= max_order or any(abs(o - x) < 0.06 * max_order for x in labelled):
+            continue
+        labelled.append(o)
+        ax.annotate(pk["label"], (o, pk["amplitude"]), fontsize=7, xytext=(3, 3),
+                    textcoords="offset points")
+        if len(labelled) == 4:
+            break
+    if spec.hz is not None and spec.orders.size > 1:
+        mesh_hz = spec.hz[1] / spec.orders[1]
+        sec = ax.secondary_xaxis("top", functions=(lambda o: o * mesh_hz,
+                                                   lambda f: f / mesh_hz))
+        sec.set_xlabel("frequency [Hz]", fontsize=8)
+        sec.tick_params(labelsize=7)
+    return ax
+
+
+def plot_panel(record, section, spec, path=None, classification=None, peaks=None):
+    """2 x 2 figure: the paper's two charts, the section and the spectrum."""
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), constrained_layout=True)
+    plot_time_history(record.tau, record.delta, ax=axes[0, 0], color="C0")
+    axes[0, 0].legend(loc="lower right", fontsize=8)
+    plot_phase_diagram(record.delta, record.ddelta, ax=axes[0, 1], color="C0", label="orbit")
+    axes[0, 1].plot(section.delta, section.ddelta, ".", ms=5, color="C3",
+                    label="Poincare points")
+    axes[0, 1].legend(loc="best", fontsize=8)
+    plot_section(section, ax=axes[1, 0], orbit=(record.delta, record.ddelta))
+    plot_spectrum(spec, ax=axes[1, 1], peaks=peaks)
+    title = parameter_caption(record.system)
+    if classification is not None:
+        c = classification
+        lam = ("" if c.lyapunov_per_period is None
+               else rf", $\lambda_1 T$ = {c.lyapunov_per_period:.3g}")
+        K = "" if c.zero_one_K is None else f", K = {c.zero_one_K:.2f}"
+        regime = c.contact.get("regime", "")
+        title += f"\nmotion: {c.label} ({c.confidence} confidence){lam}{K}; {regime}"
+    fig.suptitle(title, fontsize=9)
+    if path is not None:
+        fig.savefig(path, dpi=150)
+        plt.close(fig)
+    return fig
