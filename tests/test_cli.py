@@ -93,3 +93,28 @@ def test_divergence_exits_1_and_saves_what_was_computed(tmp_path):
     assert "diverged" in res.stderr and "Traceback" not in res.stderr
     with h5py.File(h5) as f:
         assert f.attrs["status"] != 0
+
+
+def test_classify_json_gives_label_evidence_and_contact(tmp_path):
+    png = tmp_path / "c.png"
+    res = run("classify", "--omega-h", "0.45", "--transient", "30", "--periods", "40",
+              "--json", "--plot", str(png))
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["label"] == "period-1"
+    assert out["contact"]["regime"] == "double-sided impact"
+    for key in ("lyapunov_per_period", "zero_one_K", "off_grid_lines", "confidence"):
+        assert key in out
+    assert png.stat().st_size > 10000
+
+
+def test_poincare_and_spectrum_json():
+    res = run("poincare", "--omega-h", "0.3", "--transient", "10", "--periods", "5", "--json")
+    out = json.loads(res.stdout)
+    assert out["points"] == 5 and max(out["delta_over_b"]) - min(out["delta_over_b"]) < 1e-6
+    res = run("spectrum", "--omega-h", "0.3", "--transient", "10", "--periods", "4", "--json")
+    out = json.loads(res.stdout)
+    labels = [p["label"] for p in out["peaks"]]
+    assert "1 x f_m" in labels and "1 x f_1" in labels
+    res = run("poincare", "--section", "sideways")
+    assert res.returncode == 2 and "sideways" in res.stderr

@@ -55,13 +55,16 @@ class Classification:
         return asdict(self)
 
 
-def repeat_period(points: np.ndarray, max_period: int, tol: float) -> int | None:
-    """Smallest n <= max_period with ``P_{i+n} = P_i`` to ``tol`` times the attractor size."""
+def repeat_period(points: np.ndarray, max_period: int, tol: float,
+                  size: np.ndarray | None = None) -> int | None:
+    """Smallest n <= max_period with ``P_{i+n} = P_i`` to ``tol`` times the attractor size.
+
+    ``size`` is the extent of the whole orbit in each state (default: of the points); states
+    that do not move are compared in absolute terms.
+    """
     pts = np.asarray(points, dtype=float)
-    size = np.ptp(pts, axis=0)
+    size = np.ptp(pts, axis=0) if size is None else np.asarray(size, dtype=float)
     scale = np.where(size > 0, size, 1.0)
-    if np.all(size <= 1e-12 * (1.0 + np.max(np.abs(pts), axis=0))):
-        return 1
     for n in range(1, max_period + 1):
         if pts.shape[0] <= 2 * n:
             break
@@ -89,34 +92,8 @@ def off_grid_lines(delta: np.ndarray, samples_per_period: int, periods: int, n: 
     return int(np.sum(lines % per != 0))
 
 
-def classify(system: System, transient: int = 200, periods: int = 300, max_period: int = 32,
-             tol: float = DEFAULT_TOL, lyapunov: bool = True, zero_one: bool = True,
-             samples_per_mesh: int = 32, seed: int = 0, y0=None) -> Classification:
-    """Classify the steady response of ``system`` after ``transient`` forcing periods."""
-    spm = min(samples_per_mesh, system.steps_per_mesh)
-    stride = system.steps_per_mesh // spm
-    while system.steps_per_mesh % stride:
-        stride -= 1
-    try:
-        rec = simulate(system, transient=transient, periods=periods, y0=y0, stride=stride)
-    except IntegrationError as exc:
-        return Classification("diverged", "high", None, None, None, None, 0,
-                              {"error": str(exc)}, omega_h=system.omega_h, rpm=system.rpm)
-    per_period = system.steps_per_period // stride
-    strob = rec.states[::per_period]
-    n = repeat_period(strob, max_period, tol)
-    has_backlash = system.scales is not None or system.name == "sdof"
-    contact = contact_regime(rec.delta).as_dict() if has_backlash else {}
-    lam = lam_unc = None
-    if lyapunov:
-        res = lyapunov_spectrum(system, n_exponents=1, transient=0, periods=min(periods, 200),
-                                y0=rec.final_state, seed=seed)
-        lam = float(res.per_forcing_period[0])
-        lam_unc = float(res.uncertainty[0] * system.forcing_period)
-    K = None
-    if zero_one and strob.shape[0] >= 20:
-        K = zero_one_test(rec.delta[::per_period], seed=seed)
-    off = off_grid_lines(rec.delta, per_period, periods, n)
+def decide(n, lam, lam_unc, K, off, max_period):
+    """The label and the list of disagreeing indicators (see the module docstring)."""
     thr = max(0.01, 3.0 * (lam_unc or 0.0))
     disagree = []
     if n is not None:
@@ -142,6 +119,38 @@ def classify(system: System, transient: int = 200, periods: int = 300, max_perio
         disagree.append(f"the section did not repeat within {max_period} forcing periods "
                         f"although the largest exponent is {lam:.3g} per period (long period "
                         "or slow transient)")
+    return label, disagree
+
+
+def classify(system: System, transient: int = 200, periods: int = 300, max_period: int = 32,
+             tol: float = DEFAULT_TOL, lyapunov: bool = True, zero_one: bool = True,
+             samples_per_mesh: int = 32, seed: int = 0, y0=None) -> Classification:
+    """Classify the steady response of ``system`` after ``transient`` forcing periods."""
+    spm = min(samples_per_mesh, system.steps_per_mesh)
+    stride = system.steps_per_mesh // spm
+    while system.steps_per_mesh % stride:
+        stride -= 1
+    try:
+        rec = simulate(system, transient=transient, periods=periods, y0=y0, stride=stride)
+    except IntegrationError as exc:
+        return Classification("diverged", "high", None, None, None, None, 0,
+                              {"error": str(exc)}, omega_h=system.omega_h, rpm=system.rpm)
+    per_period = system.steps_per_period // stride
+    strob = rec.states[::per_period]
+    n = repeat_period(strob, max_period, tol, size=np.ptp(rec.states, axis=0))
+    has_backlash = system.scales is not None or system.name == "sdof"
+    contact = contact_regime(rec.delta).as_dict() if has_backlash else {}
+    lam = lam_unc = None
+    if lyapunov:
+        res = lyapunov_spectrum(system, n_exponents=1, transient=0, periods=min(periods, 200),
+                                y0=rec.final_state, seed=seed)
+        lam = float(res.per_forcing_period[0])
+        lam_unc = float(res.uncertainty[0] * system.forcing_period)
+    K = None
+    if zero_one and strob.shape[0] >= 20:
+        K = zero_one_test(rec.delta[::per_period], seed=seed)
+    off = off_grid_lines(rec.delta, per_period, periods, n)
+    label, disagree = decide(n, lam, lam_unc, K, off, max_period)
     return Classification(
         label=label,
         confidence="high" if not disagree else "low",

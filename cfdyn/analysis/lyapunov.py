@@ -77,7 +77,7 @@ def lyapunov_spectrum(system: System, n_exponents: int | None = None, transient:
         Y[n * (k + 1):n * (k + 2)] = q[:, k]
     log_sums = np.zeros(m)
     history = np.zeros((n_blocks, m))
-    status, done = system.model.integrate_tangent(
+    status, _ = system.model.integrate_tangent(
         Y, system.table, np.int64(rec.final_step), np.int64(n_blocks), np.int64(renorm),
         system.prm, float(system.dt), float(system.bound), log_sums, history)
     if status != STATUS_OK:

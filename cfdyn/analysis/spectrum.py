@@ -50,10 +50,10 @@ class Spectrum:
 def label_line(order: float, z1: int | None, resolution: float) -> str:
     """Name a line: ``h x f_m``, ``h x f_m +- s x f_1`` (pinion rotation sidebands), or the
     nearest such combination flagged as off the grid."""
-    h = int(round(order))
+    h = round(order)
     if z1 is None:
         return f"{order:.4g} x f_forcing"
-    s = int(round((order - h) * z1))
+    s = round((order - h) * z1)
     on_grid = abs(order - (h + s / z1)) <= 0.5 * resolution + 1e-12
     if s == 0:
         name = f"{h} x f_m" if h else "DC"
