@@ -408,6 +408,281 @@ def classify(
         typer.echo(f"  disagreement: {d}")
 
 
+campaign_app = typer.Typer(help="Run, inspect and resume campaigns stored in HDF5.",
+                           no_args_is_help=True)
+app.add_typer(campaign_app, name="campaign")
+
+QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")]
+WorkersOpt = Annotated[int | None, typer.Option(help="Worker processes (default: all cores, "
+                                                     "at most one per branch).")]
+
+
+def _progress(quiet: bool):
+    """A rich progress callback on a terminal, else None."""
+    if quiet or not sys.stderr.isatty():
+        return None, None
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    prog = Progress(TextColumn("points"), BarColumn(), MofNCompleteColumn(),
+                    TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),
+                    TextColumn("left"), TimeRemainingColumn(), transient=False)
+    task = prog.add_task("points", total=None, rate="")
+    t0 = [None, 0]
+
+    def update(done, total):
+        import time as _t
+
+        if t0[0] is None:
+            t0[0], t0[1] = _t.monotonic(), done
+        dt = _t.monotonic() - t0[0]
+        rate = (done - t0[1]) / dt if dt > 0 else 0.0
+        prog.update(task, completed=done, total=total, rate=f"{rate:.1f}/s")
+
+    return prog, update
+
+
+def campaign_caption(spec) -> str:
+    """Model, fixed values (assumed ones starred), and the integration settings."""
+    from .params import assumed_names, make_params
+
+    params = make_params(spec.model, spec.params)
+    swept = {a.name for a in spec.axes}
+    assumed = set(assumed_names(params))
+    units = {"T2": (1.0, " N m"), "b": (1e3, " mm"), "e_r": (1e6, " um")}
+    if spec.model == "sdof":
+        units = {}
+    keys = [k for k in ("k", "n1", "z1", "z2", "T2", "b", "e_r", "zeta", "F_m", "gamma")
+            if hasattr(params, k) and k not in swept]
+    vals = ", ".join(
+        f"{k} = {getattr(params, k) * units.get(k, (1.0, ''))[0]:g}{units.get(k, (1, ''))[1]}"
+        f"{'*' if k in assumed else ''}" for k in keys)
+    fixed = f", omega_h = {spec.omega_h:g}" if spec.omega_h is not None else ""
+    return (f"{spec.model} model{fixed}, {vals}; {spec.transient} forcing periods of transient, "
+            f"{spec.record} recorded per point" + ("\n* assumed value (MODEL.md section 6)"
+                                                  if assumed & set(keys) else ""))
+
+
+def _campaign_figure(camp, plot: Path):
+    from .plotting.orbit import plot_orbit_diagram
+
+    rpm = None
+    if camp.spec.model in ("bending-torsion", "torsional"):
+        from .derived import GearScales
+        from .params import make_params
+
+        rpm = GearScales(make_params(camp.spec.model, camp.spec.params)).rpm_per_omega_h
+    plot.parent.mkdir(parents=True, exist_ok=True)
+    if camp.axis2 is None:
+        plot_orbit_diagram(camp, plot, title=campaign_caption(camp.spec), rpm_per_unit=rpm)
+        return [plot]
+    out = []
+    for i2, v in enumerate(camp.axis2):
+        p = plot.with_name(f"{plot.stem}_{camp.spec.axes[1].name}{i2:03d}{plot.suffix}")
+        title = campaign_caption(camp.spec) + f"; {camp.spec.axes[1].name} = {v:g}"
+        plot_orbit_diagram(camp, p, rpm_per_unit=rpm, title=title,
+                           branch_filter=lambda br, i2=i2: br["index2"] == i2)
+        out.append(p)
+    return out
+
+
+def _campaign_summary(camp) -> dict:
+    import numpy as np
+
+    from .plotting.orbit import motion_class
+
+    out = {"file": str(camp.path), "model": camp.spec.model, "axes": {
+        a.name: [min(a.values), max(a.values), a.size] for a in camp.spec.axes},
+        **camp.counts(), "branches": []}
+    for b, br in enumerate(camp.branches):
+        labels = camp["label"][b]
+        regime = camp["regime"][b]
+        rows = []
+        start = 0
+        for i in range(1, labels.size + 1):
+            if i == labels.size or (motion_class(labels[i]), regime[i]) != (
+                    motion_class(labels[start]), regime[start]):
+                rows.append({"from": float(camp.axis[start]), "to": float(camp.axis[i - 1]),
+                             "motion": labels[start] or "pending/failed",
+                             "contact": camp.regime_name(regime[start])})
+                start = i
+        back = np.where(regime == 2)[0]
+        out["branches"].append({**br, "intervals": rows,
+                                "first_double_sided": float(camp.axis[back[0]])
+                                if back.size else None})
+    return out
+
+
+def _report(camp, as_json: bool, plot: Path | None):
+    files = _campaign_figure(camp, plot) if plot is not None else []
+    summary = _campaign_summary(camp)
+    summary["figures"] = [str(f) for f in files]
+    if as_json:
+        _print_json(summary)
+        return
+    c = camp.counts()
+    typer.echo(f"{camp.path}: {c['done']} of {c['total']} points done, {c['failed']} failed, "
+               f"{c['pending']} pending")
+    for br in summary["branches"]:
+        typer.echo(f"  branch {br['direction']} (ic {br['ic']}, axis-2 index {br['index2']}):")
+        for r in br["intervals"]:
+            typer.echo(f"    {camp.axis_name} {r['from']:.4g} .. {r['to']:.4g}: {r['motion']}, "
+                       f"{r['contact']}")
+    for f in files:
+        typer.echo(f"figure written to {f}")
+
+
+def _run_and_report(path, data, workers, quiet, as_json, plot):
+    from .campaign import open_campaign, run_campaign
+
+    prog, update = _progress(quiet or as_json)
+    if prog is not None:
+        with prog:
+            run_campaign(path, data, workers=workers, progress=update)
+    else:
+        run_campaign(path, data, workers=workers)
+    _report(open_campaign(path), as_json, plot)
+
+
+@app.command()
+@reports_errors
+def bifurcation(
+    param: Annotated[str, typer.Option(help="Parameter swept: omega_h or any numeric model "
+                                            "parameter (k, e_r, b, T2, zeta, F_m, ...).")]
+    = "omega_h",
+    start: Annotated[float | None, typer.Option(help="First value.")] = None,
+    stop: Annotated[float | None, typer.Option(help="Last value.")] = None,
+    points: Annotated[int, typer.Option(help="Number of values (inclusive linspace).")] = 141,
+    values: Annotated[str | None, typer.Option(help="Comma-separated values instead of "
+                                                    "start/stop/points.")] = None,
+    direction: Annotated[str, typer.Option(help="up, down or both (overlaid: hysteresis).")]
+    = "both",
+    initial_conditions: Annotated[int, typer.Option(
+        "--ic", help="Random starts per point besides the continued sweeps (coexisting "
+                     "attractors).")] = 1,
+    model: ModelOpt = "bending-torsion",
+    set_: SetOpt = None,
+    config: ConfigOpt = None,
+    omega_h: Annotated[float | None, typer.Option(
+        "--omega-h", "-w", help="Fixed omega_h when sweeping another parameter.")] = None,
+    section: Annotated[str, typer.Option(help="forcing | mesh (stroboscopic) | max "
+                                              "(maxima of delta/b).")] = "forcing",
+    observable: Annotated[str, typer.Option(help="Section observable (delta).")] = "delta",
+    transient: Annotated[int, typer.Option(help="Forcing periods of transient per point.")]
+    = 40,
+    record: Annotated[int, typer.Option(help="Forcing periods analysed per point.")] = 30,
+    steps_per_mesh: Annotated[int, typer.Option(help="0: default step.")] = 0,
+    lyapunov: Annotated[bool, typer.Option(help="Largest exponent at each point.")] = False,
+    out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/bifurcation_"
+                                                  "PARAM.h5).")] = None,
+    plot: Annotated[Path | None, typer.Option(help="Figure (default results/bifurcation_"
+                                                   "PARAM.png).")] = None,
+    workers: WorkersOpt = None,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Orbit (bifurcation) diagram over one parameter, continued up and down (a one-axis
+    campaign stored in HDF5, resumable with `cfdyn campaign resume`)."""
+    from .campaign import build_spec, new_campaign
+    from .errors import ParameterError
+
+    if observable != "delta":
+        raise ParameterError(f"option '--observable' = {observable} is not allowed: allowed is "
+                             "delta")
+    if values is not None:
+        axis = {"name": param, "values": [float(v) for v in values.split(",") if v.strip()]}
+    else:
+        if param == "omega_h":
+            start = 0.1 if start is None else start
+            stop = 1.5 if stop is None else stop
+        if start is None or stop is None:
+            raise ParameterError(f"option '--start'/'--stop' missing: sweeping '{param}' needs "
+                                 "both (or --values)")
+        axis = {"name": param, "start": start, "stop": stop, "points": points}
+    spec = build_spec(model, [axis], _values(config, set_), direction=direction,
+                      initial_conditions=initial_conditions, transient=transient,
+                      record=record, steps_per_mesh=steps_per_mesh, section=section,
+                      lyapunov=lyapunov, omega_h=omega_h,
+                      name=f"orbit diagram over {param}")
+    out = out or Path("results") / f"bifurcation_{param}.h5"
+    plot = plot or out.with_suffix(".png")
+    if out.exists():
+        raise ParameterError(f"option '--out' = {out} exists: remove it, choose another file, "
+                             "or continue it with `cfdyn campaign resume`")
+    _run_and_report(out, new_campaign(out, spec), workers, quiet, as_json, plot)
+
+
+@campaign_app.command("run")
+@reports_errors
+def campaign_run(
+    spec_file: Annotated[Path, typer.Argument(help="Campaign spec (TOML).")],
+    out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/SPEC.h5).")]
+    = None,
+    plot: PlotOpt = None,
+    workers: WorkersOpt = None,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Run a campaign spec into a new HDF5 file."""
+    from .campaign import load_spec, new_campaign
+    from .errors import ParameterError
+
+    spec = load_spec(spec_file)
+    out = out or Path("results") / f"{spec_file.stem}.h5"
+    if out.exists():
+        raise ParameterError(f"option '--out' = {out} exists: remove it or continue it with "
+                             "`cfdyn campaign resume`")
+    data = new_campaign(out, spec, spec_text=spec_file.read_text())
+    _run_and_report(out, data, workers, quiet, as_json, plot or out.with_suffix(".png"))
+
+
+@campaign_app.command("resume")
+@reports_errors
+def campaign_resume(
+    file: Annotated[Path, typer.Argument(help="Campaign HDF5 file.")],
+    plot: PlotOpt = None,
+    workers: WorkersOpt = None,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Finish an interrupted campaign without recomputing finished points."""
+    from .campaign import load_campaign
+
+    _run_and_report(file, load_campaign(file), workers, quiet, as_json, plot)
+
+
+@campaign_app.command("status")
+@reports_errors
+def campaign_status(file: Annotated[Path, typer.Argument(help="Campaign HDF5 file.")],
+                    as_json: JsonOpt = False):
+    """Points done, failed and pending (journal of an interrupted run included)."""
+    from .campaign import open_campaign
+
+    camp = open_campaign(file)
+    c = camp.counts()
+    if as_json:
+        _print_json({"file": str(file), **c})
+        return
+    typer.echo(f"{file}: {c['done']} of {c['total']} done, {c['failed']} failed, "
+               f"{c['pending']} pending")
+
+
+@campaign_app.command("show")
+@reports_errors
+def campaign_show(file: Annotated[Path, typer.Argument(help="Campaign HDF5 file.")],
+                  plot: PlotOpt = None, as_json: JsonOpt = False):
+    """Summarise a campaign (motion and contact intervals per branch) and draw its figure."""
+    from .campaign import open_campaign
+
+    _report(open_campaign(file), as_json, plot)
+
+
 @app.command()
 def bench(as_json: JsonOpt = False,
           startup: Annotated[bool, typer.Option(help="Also time cold and warm start-up.")] = True):

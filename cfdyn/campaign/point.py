@@ -1,0 +1,134 @@
+"""One point of a sweep: a pure, deterministic function of the spec, the point and a start state.
+
+Results depend only on their inputs, never on which worker ran them or when, which is what makes
+resumed and parallel campaigns equal to serial ones bit for bit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis.classify import decide, repeat_period
+from ..analysis.contact import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED, contact_regime
+from ..analysis.poincare import observables_at
+from ..analysis.zero_one import zero_one_test
+from ..errors import CfdynError, IntegrationError
+from ..integrate.rk4 import STATUS_TEXT
+from ..models import build_system
+from ..params import make_params
+from ..simulate import advance
+
+REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}
+REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
+STATUS_PENDING, STATUS_DONE, STATUS_FAILED = 0, 1, 2
+LABEL_LEN = 24
+
+
+@dataclass
+class PointTask:
+    """What a worker needs for one point: where it is and where to start."""
+
+    branch: int
+    index: int  # position on axis 1
+    index2: int  # position on axis 2 (0 if one axis)
+    values: dict  # axis name -> value
+    y0: np.ndarray | None  # start state (None: rest at the static deflection)
+    ic: int  # initial-condition number (random starts when > 0)
+
+
+def point_system(spec, values: dict):
+    """The bound system of one point (parameters validated)."""
+    vals = dict(spec.params)
+    omega_h = spec.omega_h
+    for name, v in values.items():
+        if name == "omega_h":
+            omega_h = v
+        else:
+            vals[name] = v
+    params = make_params(spec.model, vals)
+    return build_system(spec.model, omega_h, params=params,
+                        steps_per_mesh=spec.steps_per_mesh or None)
+
+
+def random_start(system, spec, task: PointTask) -> np.ndarray:
+    """A reproducible random start around the rest state, unit spread in delta/b."""
+    rng = np.random.default_rng([spec.seed, task.branch, task.index, task.index2, task.ic])
+    y = system.static_state.copy()
+    return y + rng.normal(0.0, 1.0, y.size)
+
+
+def compute_point(spec, task: PointTask) -> dict:
+    """Integrate, section and classify one point; failures become data, never exceptions."""
+    out = {"branch": task.branch, "index": task.index, "index2": task.index2}
+    try:
+        system = point_system(spec, task.values)
+    except CfdynError as exc:
+        return {**out, "status": STATUS_FAILED, "reason": str(exc), "final_state": None}
+    if task.ic > 0:
+        y0 = random_start(system, spec, task)
+    elif task.y0 is not None and task.y0.size == system.n_states:
+        y0 = task.y0
+    else:
+        y0 = None
+    spm = min(32, system.steps_per_mesh)
+    stride = system.steps_per_mesh // spm
+    while system.steps_per_mesh % stride:
+        stride -= 1
+    y = (system.static_state if y0 is None else np.asarray(y0, dtype=float)).copy()
+    n_per = system.steps_per_period
+    try:
+        seg = advance(system, y, 0, spec.transient * n_per, record=False)
+        if seg.status != 0:
+            raise IntegrationError(f"diverged during the transient: {STATUS_TEXT[seg.status]}")
+        j0 = seg.steps
+        section = ("ddelta", 0.0, -1) if spec.section == "max" else None
+        seg = advance(system, y, j0, spec.record * n_per, stride, section=section,
+                      max_sections=spec.max_sections if section else 0)
+        if seg.status != 0:
+            raise IntegrationError(f"diverged while recording: {STATUS_TEXT[seg.status]}")
+        states, delta = seg.states, seg.obs[:, 0]
+        per_period = n_per // stride
+        strob = states[::per_period]
+        strob_delta = delta[::per_period]
+        if spec.section == "forcing":
+            sec = strob_delta
+        elif spec.section == "mesh":
+            sec = delta[:: system.steps_per_mesh // stride]
+        else:
+            tau = seg.sections[:, 0] * system.dt
+            sec = observables_at(system, tau, seg.sections[:, 1:])[:, 0]
+        n = repeat_period(strob, spec.max_period, spec.tol, size=np.ptp(states, axis=0))
+        lam = unc = None
+        if spec.lyapunov:
+            from ..analysis.lyapunov import lyapunov_spectrum
+
+            res = lyapunov_spectrum(system, n_exponents=1, transient=0,
+                                    periods=min(spec.record, 100), y0=y,
+                                    seed=spec.seed)
+            lam = float(res.per_forcing_period[0])
+            unc = float(res.uncertainty[0] * system.forcing_period)
+        K = zero_one_test(strob_delta) if (n is None and strob_delta.size >= 20) else None
+        label, _ = decide(n, lam, unc, K, 0, spec.max_period)
+        contact = contact_regime(delta)
+    except CfdynError as exc:
+        return {**out, "status": STATUS_FAILED, "reason": str(exc)[:200], "final_state": None}
+    sec = np.asarray(sec, dtype=float)[: spec.max_sections]
+    return {
+        **out,
+        "status": STATUS_DONE,
+        "reason": "",
+        "label": label[:LABEL_LEN],
+        "period": -1 if n is None else int(n),
+        "regime": REGIME_CODES[contact.regime],
+        "min_delta": contact.min_delta,
+        "max_delta": contact.max_delta,
+        "fraction_back": contact.fraction_back,
+        "fraction_separated": contact.fraction_separated,
+        "lyapunov": np.nan if lam is None else lam,
+        "zero_one_K": np.nan if K is None else K,
+        "rpm": np.nan if system.rpm is None else system.rpm,
+        "sections": sec,
+        "final_state": y.copy(),
+    }

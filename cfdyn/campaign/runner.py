@@ -1,0 +1,213 @@
+"""The campaign runner: plans branches, hands points to an executor, and is the single writer.
+
+Branches.  Along axis 1, each branch carries the state from one point to the next
+(continuation): ``up`` visits the values in increasing order, ``down`` in decreasing order.  With
+``initial_conditions = N > 1`` there are ``N - 1`` more branches whose every point starts from its
+own reproducible random state, to reveal coexisting attractors.  With two axes, every value of
+axis 2 has its own branches.  Branches are independent: they run in parallel, one point of each
+in flight at a time, so the result does not depend on the number of workers.
+
+Executors.  ``SerialExecutor`` runs points in this process; ``ProcessExecutor`` on a pool of
+worker processes (both cores).  Anything with ``submit(fn, *args) -> Future`` and
+``shutdown()`` works, e.g. a distributed engine's client.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing as mp
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..provenance import provenance
+from .point import STATUS_DONE, STATUS_PENDING, PointTask, compute_point, point_system
+from .spec import CampaignSpec, spec_from_toml_text
+from .store import (
+    CampaignData,
+    WriterLock,
+    append_journal,
+    journal_path,
+    read_campaign_file,
+    read_journal,
+    write_campaign,
+)
+
+CHECKPOINT_SECONDS = 20.0
+
+
+class SerialExecutor:
+    """Runs each point at once in this process (returns completed futures)."""
+
+    def submit(self, fn, *args):
+        fut = cf.Future()
+        try:
+            fut.set_result(fn(*args))
+        except BaseException as exc:  # surfaced by the runner
+            fut.set_exception(exc)
+        return fut
+
+    def shutdown(self):
+        pass
+
+
+class ProcessExecutor:
+    """A pool of worker processes (spawned: safe with the progress thread of the parent)."""
+
+    def __init__(self, workers: int):
+        self.pool = cf.ProcessPoolExecutor(max_workers=workers,
+                                           mp_context=mp.get_context("spawn"))
+
+    def submit(self, fn, *args):
+        return self.pool.submit(fn, *args)
+
+    def shutdown(self):
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+def plan_branches(spec: CampaignSpec) -> list[dict]:
+    dirs = ["up", "down"] if spec.direction == "both" else [spec.direction]
+    n2 = spec.axes[1].size if len(spec.axes) == 2 else 1
+    out = []
+    for i2 in range(n2):
+        out += [{"direction": d, "ic": 0, "index2": i2} for d in dirs]
+        out += [{"direction": "ic", "ic": k, "index2": i2}
+                for k in range(1, spec.initial_conditions)]
+    return out
+
+
+def visiting_order(branch: dict, n1: int) -> list[int]:
+    return list(range(n1 - 1, -1, -1)) if branch["direction"] == "down" else list(range(n1))
+
+
+def _task(spec, data: CampaignData, b: int, i: int) -> PointTask:
+    br = data.branches[b]
+    values = {spec.axes[0].name: spec.axes[0].values[i]}
+    if len(spec.axes) == 2:
+        values[spec.axes[1].name] = spec.axes[1].values[br["index2"]]
+    y0 = None
+    if br["ic"] == 0:
+        order = visiting_order(br, spec.axes[0].size)
+        pos = order.index(i)
+        if pos > 0:
+            prev = order[pos - 1]
+            if data.status[b, prev] == STATUS_DONE:
+                y0 = data.final_state[b, prev].copy()
+                y0 = y0[np.isfinite(y0)]
+    return PointTask(b, i, br["index2"], values, y0, br["ic"])
+
+
+def _n_states(spec) -> int:
+    from ..models import get_model
+
+    return len(get_model(spec.model).STATE_NAMES)
+
+
+def new_campaign(path: Path, spec: CampaignSpec, spec_text: str | None = None,
+                 command_line: list[str] | None = None) -> CampaignData:
+    text = spec_text if spec_text is not None else spec.to_toml()
+    attrs = provenance(command_line)
+    data = CampaignData(text, spec, plan_branches(spec), _n_states(spec), attrs)
+    return data
+
+
+def load_campaign(path: Path) -> CampaignData:
+    """The campaign's state: the HDF5 file with the journal's points applied."""
+    path = Path(path)
+    if not path.exists():
+        raise ParameterError(f"campaign file '{path}': no such file")
+    try:
+        spec_text, branches, arrays, attrs = read_campaign_file(path)
+    except (OSError, KeyError) as exc:
+        raise ParameterError(f"campaign file '{path}' is not a cfdyn campaign: {exc}") from None
+    spec = spec_from_toml_text(spec_text, str(path))
+    data = CampaignData(spec_text, spec, branches, arrays["final_state"].shape[2],
+                        {k: v for k, v in attrs.items()
+                         if k not in ("spec", "model", "name", "checkpoint_utc")})
+    data.status[...] = arrays["status"]
+    data.reason[...] = arrays["reason"]
+    data.label[...] = arrays["label"]
+    for k in data.scalars:
+        data.scalars[k][...] = arrays[k]
+    data.n_sections[...] = arrays["n_sections"]
+    data.sections[...] = arrays["sections"]
+    data.final_state[...] = arrays["final_state"]
+    for r in read_journal(path):
+        data.apply(r)
+    return data
+
+
+def _warm_cache(spec: CampaignSpec) -> None:
+    """Compile (or load) the kernels once here, before workers start, so they share the cache."""
+    try:
+        system = point_system(spec, {a.name: a.values[0] for a in spec.axes})
+    except Exception:
+        return
+    from ..simulate import advance
+
+    advance(system, system.static_state.copy(), 0, 2, record=True,
+            section=("ddelta", 0.0, -1), max_sections=1)
+    if spec.lyapunov:
+        from ..analysis.lyapunov import lyapunov_spectrum
+
+        lyapunov_spectrum(system, 1, transient=0, periods=1)
+
+
+def run_campaign(path: str | Path, data: CampaignData, workers: int | None = None,
+                 progress: Callable[[int, int], None] | None = None,
+                 executor=None, checkpoint_seconds: float = CHECKPOINT_SECONDS) -> CampaignData:
+    """Compute every pending point of ``data``, writing ``path`` as the single writer."""
+    path = Path(path)
+    spec = data.spec
+    n1 = spec.axes[0].size
+    with WriterLock(path):
+        if not path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_campaign(path, data)
+        queues = []
+        for b, br in enumerate(data.branches):
+            queues.append([i for i in visiting_order(br, n1) if data.status[b, i] ==
+                           STATUS_PENDING])
+        if executor is None:
+            workers = workers or min(2, os.cpu_count() or 1)
+            active = sum(1 for q in queues if q)
+            if workers > 1 and active > 1:
+                _warm_cache(spec)
+                executor = ProcessExecutor(min(workers, active))
+            else:
+                executor = SerialExecutor()
+        if progress:
+            progress(data.done, data.total)
+        last = time.monotonic()
+        in_flight: dict[cf.Future, int] = {}
+        try:
+            while True:
+                for b, q in enumerate(queues):
+                    if q and b not in in_flight.values():
+                        i = q.pop(0)
+                        in_flight[executor.submit(compute_point, spec, _task(spec, data, b, i))] = b
+                if not in_flight:
+                    break
+                finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
+                for fut in finished:
+                    in_flight.pop(fut)
+                    result = fut.result()
+                    append_journal(path, result)
+                    data.apply(result)
+                    if progress:
+                        progress(data.done, data.total)
+                if time.monotonic() - last > checkpoint_seconds:
+                    write_campaign(path, data)
+                    last = time.monotonic()
+        finally:
+            executor.shutdown()
+        write_campaign(path, data)
+        if data.done == data.total:
+            jp = journal_path(path)
+            if jp.exists():
+                jp.unlink()
+    return data
