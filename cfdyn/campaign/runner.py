@@ -55,12 +55,28 @@ class SerialExecutor:
         pass
 
 
+def _exit_with_parent(parent_pid: int) -> None:
+    """Worker initializer: leave as soon as the runner is gone (even after SIGKILL), so that a
+    killed campaign leaves no orphaned workers behind."""
+    import threading
+
+    def watch():
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(1)
+            time.sleep(0.5)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 class ProcessExecutor:
     """A pool of worker processes (spawned: safe with the progress thread of the parent)."""
 
     def __init__(self, workers: int):
         self.pool = cf.ProcessPoolExecutor(max_workers=workers,
-                                           mp_context=mp.get_context("spawn"))
+                                           mp_context=mp.get_context("spawn"),
+                                           initializer=_exit_with_parent,
+                                           initargs=(os.getpid(),))
 
     def submit(self, fn, *args):
         return self.pool.submit(fn, *args)
@@ -165,6 +181,8 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
     spec = data.spec
     n1 = spec.axes[0].size
     with WriterLock(path):
+        for stale in path.parent.glob(path.name + ".tmp*"):
+            stale.unlink()  # left by a run killed while it was writing a checkpoint
         if not path.exists():
             path.parent.mkdir(parents=True, exist_ok=True)
             write_campaign(path, data)

@@ -1,0 +1,170 @@
+"""Campaigns: specs, continuation, HDF5 store, no data lost on kills, worker independence."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from cfdyn.campaign import (
+    build_spec,
+    new_campaign,
+    open_campaign,
+    run_campaign,
+    spec_from_toml_text,
+)
+from cfdyn.campaign.runner import SerialExecutor, load_campaign
+from cfdyn.campaign.store import CampaignLocked, WriterLock, journal_path
+from cfdyn.errors import ParameterError
+
+SMALL = dict(transient=6, record=6)
+ARRAYS = ("status", "label", "period", "regime", "min_delta", "max_delta", "fraction_back",
+          "sections", "n_sections", "final_state", "lyapunov", "zero_one_K")
+
+
+def sdof_spec(points=12, **kw):
+    opts = {**SMALL, **kw}
+    return build_spec("sdof", [{"name": "omega_h", "start": 0.5, "stop": 2.5,
+                                "points": points}], {}, **opts)
+
+
+def same(a, b):
+    for k in ARRAYS:
+        x, y = np.asarray(a[k]), np.asarray(b[k])
+        if x.dtype.kind == "f":
+            assert np.array_equal(x, y, equal_nan=True), k
+        else:
+            assert np.array_equal(x, y), k
+
+
+def test_spec_round_trip_and_errors():
+    spec = sdof_spec(direction="up", section="max")
+    again = spec_from_toml_text(spec.to_toml())
+    assert again == spec
+    with pytest.raises(ParameterError, match="unknown sweep parameter 'kapa'"):
+        build_spec("sdof", [{"name": "kapa", "values": [0.1]}])
+    with pytest.raises(ParameterError, match="direction"):
+        sdof_spec(direction="sideways")
+    with pytest.raises(ParameterError, match="is not numeric"):
+        build_spec("bending-torsion", [{"name": "mesh_phase", "values": [1.0]}])
+
+
+def test_continuation_carries_the_state(tmp_path):
+    """Each point of a continued branch starts from the previous point's final state: the
+    start of point i is exactly the stored final state of point i-1 in visiting order."""
+    spec = sdof_spec(points=5, direction="up")
+    data = run_campaign(tmp_path / "c.h5", new_campaign(tmp_path / "c.h5", spec),
+                        executor=SerialExecutor())
+    from cfdyn.campaign.runner import _task
+
+    t = _task(spec, data, 0, 3)
+    np.testing.assert_array_equal(t.y0, data.final_state[0, 2])
+
+
+def test_parallel_equals_serial_bit_for_bit(tmp_path):
+    """The result does not depend on the number of workers."""
+    spec = sdof_spec(points=10, initial_conditions=2)
+    a = run_campaign(tmp_path / "a.h5", new_campaign(tmp_path / "a.h5", spec), workers=1)
+    run_campaign(tmp_path / "b.h5", new_campaign(tmp_path / "b.h5", spec), workers=2)
+    same(open_campaign(tmp_path / "a.h5").arrays, open_campaign(tmp_path / "b.h5").arrays)
+    assert a.done == a.total == 3 * 10
+
+
+def test_hdf5_layout_and_provenance(tmp_path):
+    path = tmp_path / "c.h5"
+    run_campaign(path, new_campaign(path, sdof_spec(points=4)), workers=1)
+    with h5py.File(path) as f:
+        for key in ("spec", "cfdyn_version", "git_commit", "numpy_version", "created_utc"):
+            assert key in f.attrs
+        assert f["points/status"].shape == (2, 4)
+        assert f["points/sections"].compression == "gzip"
+        assert f["points/status"].dims[1][0].name.endswith("omega_h")
+    assert not journal_path(path).exists()  # folded in once complete
+    camp = open_campaign(path)
+    assert camp.counts()["done"] == 8
+
+
+def test_failed_point_is_recorded_and_the_sweep_goes_on(tmp_path):
+    """k = 0.35 at n1 = 2 has a negative pressure angle: that point fails with its reason,
+    the others are computed."""
+    spec = build_spec("torsional", [{"name": "k", "values": [0.05, 0.1, 0.35]}], {"n1": 2},
+                      omega_h=0.3, direction="up", transient=2, record=2)
+    path = tmp_path / "f.h5"
+    run_campaign(path, new_campaign(path, spec), workers=1)
+    camp = open_campaign(path)
+    assert list(camp["status"][0]) == [1, 1, 2]
+    assert "pressure angle" in camp["reason"][0][2]
+
+
+def test_second_writer_is_refused(tmp_path):
+    path = tmp_path / "l.h5"
+    with WriterLock(path), pytest.raises(CampaignLocked, match="another run"):
+        run_campaign(path, new_campaign(path, sdof_spec(points=2)), workers=1)
+
+
+KILL_SCRIPT = """
+import sys
+from cfdyn.campaign import build_spec, new_campaign, run_campaign
+from cfdyn.campaign.runner import load_campaign
+from pathlib import Path
+if __name__ == "__main__":  # spawned workers import this file
+    spec = build_spec("sdof", [{"name": "omega_h", "start": 0.5, "stop": 2.5, "points": 60}],
+                      {}, transient=4000, record=1000, initial_conditions=2)
+    path = Path(sys.argv[1])
+    data = load_campaign(path) if path.exists() else new_campaign(path, spec)
+    run_campaign(path, data, workers=int(sys.argv[2]), checkpoint_seconds=float(sys.argv[3]))
+"""
+
+
+@pytest.mark.slow
+def test_sigkill_at_random_moments_then_resume_equals_uninterrupted(tmp_path):
+    """Kill the writer with SIGKILL at random moments, several times; after each kill the file
+    opens, and resuming finishes it without recomputing finished points; the result equals an
+    uninterrupted run bit for bit."""
+    script = tmp_path / "run.py"
+    script.write_text(KILL_SCRIPT)
+    ref = tmp_path / "ref.h5"
+    subprocess.run([sys.executable, str(script), str(ref), "1", "0.05"], check=True)
+    path = tmp_path / "k.h5"
+    rng = np.random.default_rng(7)
+    done_before = 0
+    kills = 0
+    for attempt in range(12):
+        proc = subprocess.Popen([sys.executable, str(script), str(path), "2", "0.05"])
+        time.sleep(float(rng.uniform(0.3, 2.5)))
+        if proc.poll() is not None:
+            break
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        kills += 1
+        if path.exists():
+            data = load_campaign(path)  # the file opens, the journal merges
+            assert data.done >= done_before  # nothing finished was lost
+            done_before = data.done
+        if attempt >= 4 and done_before:
+            break
+    assert kills >= 1
+    subprocess.run([sys.executable, str(script), str(path), "2", "0.05"], check=True)
+    same(open_campaign(path).arrays, open_campaign(ref).arrays)
+
+
+def test_bifurcation_cli_default_run_writes_file_and_figure(tmp_path):
+    h5 = tmp_path / "b.h5"
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", "--param",
+                          "omega_h", "--start", "0.3", "--stop", "0.5", "--points", "5",
+                          "--transient", "4", "--record", "4", "--out", str(h5), "--json"],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["done"] == 10 and h5.exists() and h5.with_suffix(".png").exists()
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "campaign", "status", str(h5),
+                          "--json"], capture_output=True, text=True)
+    assert json.loads(res.stdout)["pending"] == 0
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", "--param", "kk",
+                          "--start", "0", "--stop", "1"], capture_output=True, text=True)
+    assert res.returncode == 2 and "did you mean 'k'" in res.stderr
