@@ -610,11 +610,22 @@ def bifurcation(
                       record=record, steps_per_mesh=steps_per_mesh, section=section,
                       lyapunov=lyapunov, omega_h=omega_h,
                       name=f"orbit diagram over {param}")
-    out = out or Path("results") / f"bifurcation_{param}.h5"
-    plot = plot or out.with_suffix(".png")
-    if out.exists():
+    if out is None:
+        out = Path("results") / f"bifurcation_{param}.h5"
+        if out.exists():  # the default output is a scratch file: replace it
+            from .campaign.store import WriterLock
+
+            with WriterLock(out):
+                out.unlink()
+                journal = out.with_name(out.name + ".journal")
+                if journal.exists():
+                    journal.unlink()
+            if not as_json:
+                typer.echo(f"replacing {out}", err=True)
+    elif out.exists():
         raise ParameterError(f"option '--out' = {out} exists: remove it, choose another file, "
                              "or continue it with `cfdyn campaign resume`")
+    plot = plot or out.with_suffix(".png")
     _run_and_report(out, new_campaign(out, spec), workers, quiet, as_json, plot)
 
 
