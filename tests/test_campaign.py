@@ -168,3 +168,19 @@ def test_bifurcation_cli_default_run_writes_file_and_figure(tmp_path):
     res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", "--param", "kk",
                           "--start", "0", "--stop", "1"], capture_output=True, text=True)
     assert res.returncode == 2 and "did you mean 'k'" in res.stderr
+
+
+def test_two_axis_campaign_maps_every_value(tmp_path):
+    """Axis 2 gets its own branches; each point is computed at its own pair of values (the
+    static deflection 1 + F_m of a point at rest-like forcing shows which F_m it used)."""
+    spec = build_spec("sdof", [{"name": "omega_h", "values": [0.3, 0.4]},
+                               {"name": "F_m", "values": [1.5, 2.5, 3.5]}],
+                      {"e_r": 0.0, "kappa": "", "psi": ""}, direction="up", transient=30,
+                      record=2)
+    path = tmp_path / "m.h5"
+    run_campaign(path, new_campaign(path, spec), workers=2)
+    camp = open_campaign(path)
+    assert camp["status"].shape == (3, 2) and camp.counts()["done"] == 6
+    i2 = [br["index2"] for br in camp.branches]
+    for b, k in enumerate(i2):
+        np.testing.assert_allclose(camp["min_delta"][b], 1 + camp.axis2[k], rtol=1e-9)
