@@ -694,6 +694,191 @@ def campaign_show(file: Annotated[Path, typer.Argument(help="Campaign HDF5 file.
     _report(open_campaign(file), as_json, plot)
 
 
+def _parse_over(item: str) -> dict:
+    """``name=a:b:n`` (inclusive linspace) or ``name=v1,v2,...`` into an axis dict."""
+    from .errors import ParameterError
+
+    if "=" not in item:
+        raise ParameterError(f"option '--over' = {item!r} is not of the form name=a:b:n or "
+                             "name=v1,v2,...")
+    name, rhs = (t.strip() for t in item.split("=", 1))
+    try:
+        if ":" in rhs:
+            a, b, n = rhs.split(":")
+            return {"name": name, "start": float(a), "stop": float(b), "points": int(n)}
+        return {"name": name, "values": [float(v) for v in rhs.split(",") if v.strip()]}
+    except ValueError:
+        raise ParameterError(f"option '--over' = {item!r} is not of the form name=a:b:n or "
+                             "name=v1,v2,...") from None
+
+
+@app.command()
+@reports_errors
+def limit(
+    model: ModelOpt = "bending-torsion",
+    set_: SetOpt = None,
+    config: ConfigOpt = None,
+    range_: Annotated[tuple[float, float], typer.Option(
+        "--range", help="omega_h interval searched.")] = (0.05, 1.5),
+    tol: Annotated[float, typer.Option(help="Width to which each boundary is refined.")]
+    = 1e-3,
+    over: Annotated[list[str] | None, typer.Option(
+        help="Limit chart: name=a:b:n or name=v1,v2 (once or twice), stored as a campaign.")]
+    = None,
+    transient: Annotated[int, typer.Option(help="Forcing periods of transient per trial.")]
+    = 40,
+    record: Annotated[int, typer.Option(help="Forcing periods examined per trial.")] = 20,
+    out: Annotated[Path | None, typer.Option(help="HDF5 of a limit chart (default "
+                                                  "results/limit_chart.h5).")] = None,
+    plot: PlotOpt = None,
+    workers: WorkersOpt = None,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Reverse-contact limit frequency (lowest omega_h with double-sided impact), up and down,
+    in omega_h and rpm, with the separation onset; or a limit chart with --over."""
+    from .errors import ParameterError
+
+    values = _values(config, set_)
+    if over:
+        from .campaign import build_spec, new_campaign, open_campaign, run_campaign
+        from .plotting.limits import plot_limit_chart
+
+        axes = [_parse_over(o) for o in over]
+        spec = build_spec(model, axes, values, task="limit", direction="up",
+                          transient=transient, record=record, limit_range=tuple(range_),
+                          limit_tol=tol, name="reverse-contact limit chart")
+        out = out or Path("results") / "limit_chart.h5"
+        if out.exists():
+            raise ParameterError(f"option '--out' = {out} exists: remove it or continue it "
+                                 "with `cfdyn campaign resume`")
+        prog, update = _progress(quiet or as_json)
+        data = new_campaign(out, spec)
+        if prog is not None:
+            with prog:
+                run_campaign(out, data, workers=workers, progress=update)
+        else:
+            run_campaign(out, data, workers=workers)
+        camp = open_campaign(out)
+        plot = plot or out.with_suffix(".png")
+        plot.parent.mkdir(parents=True, exist_ok=True)
+        plot_limit_chart(camp, plot, title=campaign_caption(spec))
+        rows = []
+        for b, br in enumerate(camp.branches):
+            for i, x in enumerate(camp.axis):
+                row = {camp.axis_name: float(x)}
+                if camp.axis2 is not None:
+                    row[spec.axes[1].name] = float(camp.axis2[br["index2"]])
+                if camp["status"][b, i] == 2:
+                    row["skipped"] = camp["reason"][b, i]
+                else:
+                    for k in ("limit_up", "limit_rpm_up", "limit_down", "limit_rpm_down",
+                              "separation_up", "separation_rpm_up"):
+                        v = float(camp[k][b, i])
+                        row[k] = None if v != v else v
+                rows.append(row)
+        if as_json:
+            _print_json({"file": str(out), "figure": str(plot), "rows": rows})
+            return
+        for r in rows:
+            head = ", ".join(f"{k} = {r[k]:g}" for k in list(r)[:2] if isinstance(r[k], float))
+            if "skipped" in r:
+                typer.echo(f"{head}: skipped ({r['skipped']})")
+            elif r["limit_up"] is None:
+                typer.echo(f"{head}: no reverse contact in the range")
+            else:
+                typer.echo(f"{head}: limit omega_h {r['limit_up']:.4f} up / "
+                           f"{r['limit_down']:.4f} down ({r['limit_rpm_up'] or 0:,.0f} rpm); "
+                           f"separation from {r['separation_up'] or float('nan'):.4f}")
+        typer.echo(f"chart written to {plot}; data in {out}")
+        return
+    from .analysis.limit import DOUBLE, SEPARATION, find_limits
+
+    res = find_limits(model, values=values, omega_range=tuple(range_), tol=tol,
+                      transient=transient, record=record)
+    if plot is not None:
+        from .params import make_params
+        from .plotting.limits import plot_limit_search
+        from .plotting.response import parameter_caption
+
+        plot.parent.mkdir(parents=True, exist_ok=True)
+        cap = parameter_caption(_system(model, None, set_, config, None))
+        cap = cap.split(", k =", 1)[-1]
+        _ = make_params
+        plot_limit_search(res, plot, title=f"{model} model, k =" + cap)
+    if as_json:
+        _print_json(res.as_dict())
+        return
+    for kind in (DOUBLE, SEPARATION):
+        for d in ("up", "down"):
+            b = res.get(kind, d)
+            if b.omega_h is None:
+                continue
+            rpm = "" if b.rpm is None else f" = {b.rpm:,.0f} rpm"
+            typer.echo(f"{kind} onset, sweep {d}: omega_h = {b.omega_h:.4f} +- "
+                       f"{b.uncertainty:.1e}{rpm}; motion {b.motion_below} below, "
+                       f"{b.motion_above} above")
+    if res.hysteresis is not None:
+        typer.echo(f"hysteresis of the limit: {res.hysteresis:.4f} in omega_h")
+    for m in res.messages:
+        typer.echo(m)
+    if plot is not None:
+        typer.echo(f"figure written to {plot}")
+
+
+@app.command("map")
+@reports_errors
+def regime_map(
+    x: Annotated[str, typer.Option(help="Axis 1, continued: name=a:b:n (usually omega_h).")]
+    = "omega_h=0.1:1.2:56",
+    y: Annotated[str, typer.Option(help="Axis 2: name=a:b:n or name=v1,v2.")] = "k=0:0.3:7",
+    model: ModelOpt = "bending-torsion",
+    set_: SetOpt = None,
+    config: ConfigOpt = None,
+    direction: Annotated[str, typer.Option(help="up, down or both.")] = "up",
+    transient: Annotated[int, typer.Option(help="Forcing periods of transient per point.")]
+    = 40,
+    record: Annotated[int, typer.Option(help="Forcing periods analysed per point.")] = 20,
+    out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/map.h5).")]
+    = None,
+    plot: PlotOpt = None,
+    workers: WorkersOpt = None,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Regime map: a two-axis campaign coloured by contact regime, motion types marked, with
+    the reverse-contact limit curve."""
+    from .campaign import build_spec, new_campaign, open_campaign, run_campaign
+    from .errors import ParameterError
+    from .plotting.limits import plot_regime_map
+
+    spec = build_spec(model, [_parse_over(x), _parse_over(y)], _values(config, set_),
+                      direction=direction, transient=transient, record=record,
+                      name="regime map")
+    out = out or Path("results") / "map.h5"
+    if out.exists():
+        raise ParameterError(f"option '--out' = {out} exists: remove it or continue it with "
+                             "`cfdyn campaign resume`")
+    prog, update = _progress(quiet or as_json)
+    data = new_campaign(out, spec)
+    if prog is not None:
+        with prog:
+            run_campaign(out, data, workers=workers, progress=update)
+    else:
+        run_campaign(out, data, workers=workers)
+    camp = open_campaign(out)
+    plot = plot or out.with_suffix(".png")
+    plot.parent.mkdir(parents=True, exist_ok=True)
+    d = "up" if direction in ("up", "both") else "down"
+    plot_regime_map(camp, plot, title=campaign_caption(spec), direction=d)
+    summary = _campaign_summary(camp)
+    if as_json:
+        _print_json({**summary, "figure": str(plot)})
+        return
+    c = camp.counts()
+    typer.echo(f"{out}: {c['done']} points done, {c['failed']} failed; map written to {plot}")
+
+
 @app.command()
 def bench(as_json: JsonOpt = False,
           startup: Annotated[bool, typer.Option(help="Also time cold and warm start-up.")] = True):

@@ -89,6 +89,7 @@ class Segment(NamedTuple):
     states: np.ndarray  # (n_rec, n_states) samples before steps j0 + i*stride
     obs: np.ndarray  # (n_rec, 3): delta/b, d(delta/b)/dtau, force/(k_mm b)
     sections: np.ndarray  # (n_sec, 1 + n_states): fractional step, state at the crossing
+    delta_range: tuple[float, float]  # min and max of delta/b at every step
 
 
 SECTION_OBSERVABLES = {"delta": 0, "ddelta": 1, "force": 2}
@@ -118,15 +119,17 @@ def advance(system: System, y: np.ndarray, j0: int, n_steps: int, stride: int = 
             )
         sec_index = SECTION_OBSERVABLES[name]
     out_sec = np.empty((int(max_sections), 1 + system.n_states))
+    out_range = np.full(2, np.nan)
     status, done, n_sec = system.model.integrate(
         y, system.table, np.int64(j0), np.int64(n_steps), np.int64(stride), system.prm,
         float(system.dt), float(system.bound), out_y, out_obs, np.int64(sec_index),
-        float(sec_level), np.int64(sec_dir), out_sec,
+        float(sec_level), np.int64(sec_dir), out_sec, out_range,
     )
     if record and status != STATUS_OK:
         n_ok = -(-int(done) // stride)
         out_y, out_obs = out_y[:n_ok], out_obs[:n_ok]
-    return Segment(int(status), int(done), out_y, out_obs, out_sec[: int(n_sec)])
+    return Segment(int(status), int(done), out_y, out_obs, out_sec[: int(n_sec)],
+                   (float(out_range[0]), float(out_range[1])))
 
 
 def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
@@ -160,7 +163,7 @@ def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
     states = np.empty((0, system.n_states))
     obs = np.empty((0, 3))
     if status == STATUS_OK:
-        status, done, states, obs, _ = advance(system, y, j, int(periods) * n_per, stride)
+        status, done, states, obs, *_ = advance(system, y, j, int(periods) * n_per, stride)
         j_rec = j
         j += done
     else:

@@ -180,3 +180,35 @@ def test_contact_regimes_on_constructed_trajectories():
     # |2 sin| > 1 on 2/3 of the period: 1/3 drive, 1/3 back
     assert two.fraction_back == pytest.approx(1 / 3, abs=2e-3)
     assert two.fraction_separated == pytest.approx(1 / 3, abs=4e-3)
+
+
+def test_separation_onset_matches_the_closed_form_of_the_linear_sdof():
+    """In permanent contact (constant stiffness) the sdof gear pair is linear:
+    delta = 1 + F_m + |A| cos(...), |A| = e_r w^2 / sqrt((1 - w^2)^2 + (2 zeta w)^2).  The
+    teeth first separate, sweeping up, where |A(w)| = F_m; cfdyn limit must find that onset to
+    its tolerance."""
+    from scipy.optimize import brentq
+
+    from cfdyn.analysis.limit import SEPARATION, find_limits
+
+    p = {"F_m": 0.1, "e_r": 0.1, "zeta": 0.05, "kappa": "", "psi": ""}
+
+    def amp(w):
+        return p["e_r"] * w**2 / np.hypot(1 - w**2, 2 * p["zeta"] * w) - p["F_m"]
+
+    w_s = brentq(amp, 0.3, 0.95, xtol=1e-14)
+    tol = 2e-4
+    res = find_limits("sdof", values=p, omega_range=(0.4, 0.9), tol=tol, coarse_step=0.05,
+                      classify_sides=False)
+    b = res.get(SEPARATION, "up")
+    assert b.bracket[0] <= w_s + 1e-6 and w_s - 1e-6 <= b.bracket[1]
+    assert abs(b.omega_h - w_s) <= tol
+
+
+def test_no_reverse_contact_in_range_is_said_not_invented():
+    from cfdyn.analysis.limit import find_limits
+
+    res = find_limits("bending-torsion", omega_range=(0.1, 0.3), coarse_step=0.1,
+                      classify_sides=False)
+    assert res.limit_up is None and res.limit_down is None
+    assert any("no reverse contact" in m for m in res.messages)

@@ -118,3 +118,34 @@ def test_poincare_and_spectrum_json():
     assert "1 x f_m" in labels and "1 x f_1" in labels
     res = run("poincare", "--section", "sideways")
     assert res.returncode == 2 and "sideways" in res.stderr
+
+
+def test_limit_json_and_no_reverse_contact_message():
+    res = run("limit", "--json", "--range", "0.1", "0.3", "--tol", "0.01")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["limit_omega_h_up"] is None
+    assert any("no reverse contact" in m for m in out["messages"])
+    res = run("limit", "--range", "0.5", "0.2")
+    assert res.returncode == 2 and "--range" in res.stderr
+
+
+def test_limit_chart_skips_invalid_geometry_with_the_reason(tmp_path):
+    h5 = tmp_path / "lc.h5"
+    res = run("limit", "--over", "k=0.1,0.3", "--over", "n1=2", "--range", "0.2", "0.5",
+              "--tol", "0.01", "--transient", "10", "--record", "5", "--out", str(h5),
+              "--json")
+    assert res.returncode == 0, res.stderr
+    rows = json.loads(res.stdout)["rows"]
+    assert rows[0]["limit_up"] is not None and 0.2 < rows[0]["limit_up"] < 0.5
+    assert "pressure angle" in rows[1]["skipped"]
+    assert h5.with_suffix(".png").exists()
+
+
+def test_regime_map_is_a_two_axis_campaign(tmp_path):
+    h5 = tmp_path / "m.h5"
+    res = run("map", "--x", "omega_h=0.3:0.5:3", "--y", "k=0.1,0.2", "--transient", "5",
+              "--record", "3", "--out", str(h5), "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["done"] == 6 and out["figure"].endswith(".png")

@@ -31,7 +31,27 @@ class ContactSummary:
         return asdict(self)
 
 
-def contact_regime(delta) -> ContactSummary:
+def regime_of_min(min_delta: float) -> str:
+    """The regime implied by the smallest delta/b of a steady response."""
+    if min_delta < -1.0:
+        return DOUBLE_SIDED
+    if min_delta <= 1.0:
+        return SINGLE_SIDED
+    return NO_IMPACT
+
+
+def contact_regime(delta, delta_range=None) -> ContactSummary:
+    """Classify the samples ``delta`` (= delta/b) of a steady response.  ``delta_range``, the
+    (min, max) over every step when known, replaces the sampled extremes."""
+    s = _contact_regime(delta)
+    if delta_range is None:
+        return s
+    lo, hi = min(delta_range[0], s.min_delta), max(delta_range[1], s.max_delta)
+    return ContactSummary(regime_of_min(lo), lo, hi, s.fraction_drive, s.fraction_separated,
+                          s.fraction_back)
+
+
+def _contact_regime(delta) -> ContactSummary:
     """Classify the samples ``delta`` (= delta/b) of a steady response."""
     d = np.asarray(delta, dtype=float)
     if d.size == 0:
@@ -39,10 +59,5 @@ def contact_regime(delta) -> ContactSummary:
     drive = np.mean(d > 1.0)
     back = np.mean(d < -1.0)
     lo, hi = float(np.min(d)), float(np.max(d))
-    if lo < -1.0:
-        regime = DOUBLE_SIDED
-    elif lo <= 1.0:
-        regime = SINGLE_SIDED
-    else:
-        regime = NO_IMPACT
-    return ContactSummary(regime, lo, hi, float(drive), float(1.0 - drive - back), float(back))
+    return ContactSummary(regime_of_min(lo), lo, hi, float(drive), float(1.0 - drive - back),
+                          float(back))

@@ -59,8 +59,39 @@ def random_start(system, spec, task: PointTask) -> np.ndarray:
     return y + rng.normal(0.0, 1.0, y.size)
 
 
+def compute_limit_point(spec, task: PointTask) -> dict:
+    """A limit search (``cfdyn.analysis.limit``) at one point of a limit chart."""
+    from ..analysis.limit import DOUBLE, SEPARATION, find_limits
+
+    out = {"branch": task.branch, "index": task.index, "index2": task.index2}
+    vals = {**spec.params, **task.values}
+    try:
+        params = make_params(spec.model, vals)
+        res = find_limits(spec.model, params=params, omega_range=spec.limit_range,
+                          tol=spec.limit_tol, transient=spec.transient, record=spec.record,
+                          steps_per_mesh=spec.steps_per_mesh or None, classify_sides=False)
+    except CfdynError as exc:
+        return {**out, "status": STATUS_FAILED, "reason": str(exc)[:200], "final_state": None}
+
+    def val(kind, direction, attr="omega_h"):
+        v = getattr(res.get(kind, direction), attr)
+        return np.nan if v is None else float(v)
+
+    return {**out, "status": STATUS_DONE, "reason": "; ".join(res.messages)[:200],
+            "label": "limit", "period": -1, "regime": -1,
+            **{k: np.nan for k in ("min_delta", "max_delta", "fraction_back",
+                                   "fraction_separated", "lyapunov", "zero_one_K", "rpm")},
+            "limit_up": val(DOUBLE, "up"), "limit_down": val(DOUBLE, "down"),
+            "limit_rpm_up": val(DOUBLE, "up", "rpm"), "limit_rpm_down": val(DOUBLE, "down", "rpm"),
+            "separation_up": val(SEPARATION, "up"), "separation_down": val(SEPARATION, "down"),
+            "separation_rpm_up": val(SEPARATION, "up", "rpm"),
+            "sections": np.empty(0), "final_state": None}
+
+
 def compute_point(spec, task: PointTask) -> dict:
     """Integrate, section and classify one point; failures become data, never exceptions."""
+    if spec.task == "limit":
+        return compute_limit_point(spec, task)
     out = {"branch": task.branch, "index": task.index, "index2": task.index2}
     try:
         system = point_system(spec, task.values)
@@ -111,7 +142,7 @@ def compute_point(spec, task: PointTask) -> dict:
             unc = float(res.uncertainty[0] * system.forcing_period)
         K = zero_one_test(strob_delta) if (n is None and strob_delta.size >= 20) else None
         label, _ = decide(n, lam, unc, K, 0, spec.max_period)
-        contact = contact_regime(delta)
+        contact = contact_regime(delta, seg.delta_range)
     except CfdynError as exc:
         return {**out, "status": STATUS_FAILED, "reason": str(exc)[:200], "final_state": None}
     sec = np.asarray(sec, dtype=float)[: spec.max_sections]

@@ -148,7 +148,8 @@ def load_campaign(path: Path) -> CampaignData:
     data.reason[...] = arrays["reason"]
     data.label[...] = arrays["label"]
     for k in data.scalars:
-        data.scalars[k][...] = arrays[k]
+        if k in arrays:
+            data.scalars[k][...] = arrays[k]
     data.n_sections[...] = arrays["n_sections"]
     data.sections[...] = arrays["sections"]
     data.final_state[...] = arrays["final_state"]

@@ -77,6 +77,9 @@ class CampaignSpec:
     max_period: int = 32
     tol: float = 1e-5
     omega_h: float | None = None  # fixed omega_h when it is not an axis
+    task: str = "orbit"  # orbit: sections and regimes per point; limit: limit search per point
+    limit_range: tuple[float, float] = (0.05, 1.5)
+    limit_tol: float = 1e-3
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -102,7 +105,10 @@ class CampaignSpec:
                   "\n[analysis]", f'section = "{self.section}"',
                   f"max_sections = {self.max_sections}",
                   f"lyapunov = {'true' if self.lyapunov else 'false'}",
-                  f"max_period = {self.max_period}", f"tol = {self.tol!r}"]
+                  f"max_period = {self.max_period}", f"tol = {self.tol!r}",
+                  f'task = "{self.task}"',
+                  f"limit_range = [{self.limit_range[0]!r}, {self.limit_range[1]!r}]",
+                  f"limit_tol = {self.limit_tol!r}"]
         return "\n".join(lines) + "\n"
 
 
@@ -207,12 +213,25 @@ def _validate_options(spec: CampaignSpec) -> None:
         bad("tol", spec.tol, "a number > 0")
     if spec.omega_h is not None and not spec.omega_h > 0:
         bad("omega_h", spec.omega_h, "a number > 0")
+    if spec.task not in ("orbit", "limit"):
+        bad("task", spec.task, "orbit or limit")
+    if spec.task == "limit" and any(a.name == "omega_h" for a in spec.axes):
+        bad("task", spec.task,
+            "orbit when omega_h is an axis (a limit search sweeps omega_h itself)")
+    lo, hi = spec.limit_range
+    if not 0 < lo < hi:
+        bad("limit_range", spec.limit_range, "[A, B] with 0 < A < B")
+    if not spec.limit_tol > 0:
+        bad("limit_tol", spec.limit_tol, "a number > 0")
 
 
-_SECTIONS_OF_TOML = {"campaign": ("name", "model", "omega_h"),
-                     "sweep": ("direction", "initial_conditions", "seed"),
-                     "integration": ("transient", "record", "steps_per_mesh"),
-                     "analysis": ("section", "max_sections", "lyapunov", "max_period", "tol")}
+_SECTIONS_OF_TOML = {
+    "campaign": ("name", "model", "omega_h"),
+    "sweep": ("direction", "initial_conditions", "seed"),
+    "integration": ("transient", "record", "steps_per_mesh"),
+    "analysis": ("section", "max_sections", "lyapunov", "max_period", "tol", "task",
+                 "limit_range", "limit_tol"),
+}
 
 
 def spec_from_toml_text(text: str, source: str = "spec") -> CampaignSpec:
@@ -234,6 +253,10 @@ def spec_from_toml_text(text: str, source: str = "spec") -> CampaignSpec:
         opts["tol"] = float(opts["tol"])
     if "omega_h" in opts:
         opts["omega_h"] = float(opts["omega_h"])
+    if "limit_range" in opts:
+        opts["limit_range"] = tuple(float(x) for x in opts["limit_range"])
+    if "limit_tol" in opts:
+        opts["limit_tol"] = float(opts["limit_tol"])
     model = opts.pop("model", "bending-torsion")
     axes = data.get("axes")
     if not axes:

@@ -55,6 +55,13 @@ SCALARS = {
     "lyapunov": (np.float64, np.nan),
     "zero_one_K": (np.float64, np.nan),
     "rpm": (np.float64, np.nan),
+    "limit_up": (np.float64, np.nan),
+    "limit_down": (np.float64, np.nan),
+    "limit_rpm_up": (np.float64, np.nan),
+    "limit_rpm_down": (np.float64, np.nan),
+    "separation_up": (np.float64, np.nan),
+    "separation_down": (np.float64, np.nan),
+    "separation_rpm_up": (np.float64, np.nan),
 }
 
 
@@ -155,7 +162,8 @@ class CampaignData:
         if r["status"] == STATUS_DONE:
             self.label[b, i] = r["label"]
             for k in SCALARS:
-                self.scalars[k][b, i] = r[k]
+                if k in r:
+                    self.scalars[k][b, i] = r[k]
             sec = r["sections"]
             self.n_sections[b, i] = sec.size
             self.sections[b, i, :sec.size] = sec

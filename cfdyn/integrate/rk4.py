@@ -152,7 +152,7 @@ def refine_section(rhs, mesh, y, tab, row, prm, dt, index, level, g0, g1, scratc
 
 @njit(inline="always")
 def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
-            out_obs, sec_index, sec_level, sec_dir, out_sec):
+            out_obs, sec_index, sec_level, sec_dir, out_sec, out_range):
     """Advance ``y`` in place by ``n_steps`` RK4 steps; record states and section points.
 
     Record ``i`` is the state before step ``s = i*stride`` (time ``(j0 + s) dt``), so a record
@@ -169,6 +169,9 @@ def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound,
     Hermite interpolant of delta/b; coefficients inside the step from the quadratic through the
     tabulated stages).  Each part then has a smooth right-hand side, which keeps the global order
     4 through impacts; without the split the order drops to about 2 (docs/accuracy.md).
+
+    ``out_range`` (2 values, updated in place) receives the smallest and largest delta/b seen
+    at the steps' ends (and the start): the contact regime without storing the trajectory.
 
     Returns ``(status, steps_done, sections_found)``.
     """
@@ -189,6 +192,8 @@ def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound,
     i_rec = 0
     n_sec = 0
     obs_start = mesh(y, tab, row, 0, prm)
+    d_lo = obs_start[0]
+    d_hi = obs_start[0]
     for s in range(n_steps):
         if record and until_record == 0:
             for q in range(n):
@@ -204,6 +209,10 @@ def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound,
             return STATUS_NONFINITE, s, n_sec
         if abs(d) > bound:
             return STATUS_BOUND, s, n_sec
+        if d < d_lo:
+            d_lo = d
+        if d > d_hi:
+            d_hi = d
         obs_end = mesh(y1, tab, row, 2, prm)
         if split_kinks:
             side0 = contact_side(obs_start[0])
@@ -238,6 +247,12 @@ def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound,
         if row == rows:
             row = 0
         obs_start = obs_end
+    if obs_start[0] < d_lo:
+        d_lo = obs_start[0]
+    if obs_start[0] > d_hi:
+        d_hi = obs_start[0]
+    out_range[0] = d_lo
+    out_range[1] = d_hi
     for q in range(n):
         if y[q] != y[q] or abs(y[q]) == np.inf:
             return STATUS_NONFINITE, n_steps, n_sec

@@ -59,10 +59,11 @@ def tangent_run(ext_rhs, mesh, split_kinks, Y, tab, j0, n_blocks, renorm, prm, d
     no_y = np.empty((0, Y.shape[0]))
     no_obs = np.empty((0, 3))
     no_sec = np.empty((0, 1 + Y.shape[0]))
+    no_range = np.empty(2)
     j = j0
     for b in range(n_blocks):
         status, done, _ = rk4_run(ext_rhs, mesh, split_kinks, Y, tab, j, renorm, 1, prm, dt,
-                                  bound, no_y, no_obs, 0, 0.0, 0, no_sec)
+                                  bound, no_y, no_obs, 0, 0.0, 0, no_sec, no_range)
         j += done
         if status != STATUS_OK:
             return status, j - j0

@@ -159,10 +159,11 @@ def observe(y, tab, row, stage, prm):
 
 @njit(cache=True)
 def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
-              sec_level, sec_dir, out_sec):
+              sec_level, sec_dir, out_sec, out_range):
     """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""
     return rk4_run(rhs_inline, mesh, True, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
-                   out_obs, sec_index, sec_level, sec_dir, out_sec)
+                   out_obs, sec_index, sec_level, sec_dir, out_sec,
+                   out_range)
 
 
 def kernel_scalars(scales, omega_h: float) -> np.ndarray:

@@ -56,9 +56,10 @@ duffing_rhs = njit(cache=True)(_duffing_rhs.py_func)
 
 @njit(cache=True)
 def duffing_integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
-                      sec_level, sec_dir, out_sec):
+                      sec_level, sec_dir, out_sec, out_range):
     return rk4_run(_duffing_rhs, duffing_mesh, False, y, tab, j0, n_steps, stride, prm, dt,
-                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec)
+                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
+                   out_range)
 
 
 @njit(cache=True)
@@ -100,9 +101,10 @@ mathieu_rhs = njit(cache=True)(_mathieu_rhs.py_func)
 
 @njit(cache=True)
 def mathieu_integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
-                      sec_level, sec_dir, out_sec):
+                      sec_level, sec_dir, out_sec, out_range):
     return rk4_run(_mathieu_rhs, duffing_mesh, False, y, tab, j0, n_steps, stride, prm, dt,
-                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec)
+                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
+                   out_range)
 
 
 @njit(cache=True)
@@ -146,9 +148,10 @@ lorenz_rhs = njit(cache=True)(_lorenz_rhs.py_func)
 
 @njit(cache=True)
 def lorenz_integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
-                     sec_level, sec_dir, out_sec):
+                     sec_level, sec_dir, out_sec, out_range):
     return rk4_run(_lorenz_rhs, lorenz_mesh, False, y, tab, j0, n_steps, stride, prm, dt,
-                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec)
+                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
+                   out_range)
 
 
 @njit(cache=True)

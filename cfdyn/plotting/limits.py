@@ -1,0 +1,126 @@
+"""Figures of the reverse-contact limit: the search sweep, limit charts and regime maps."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.colors import ListedColormap
+from matplotlib.patches import Patch
+
+from .orbit import REGIME_COLORS, REGIME_LABELS, motion_class
+from .response import plt
+
+
+def plot_limit_search(res, path=None, title=""):
+    """Smallest delta/b of the steady response against omega_h (up and down sweeps) with the
+    separation (delta/b = 1) and back-contact (delta/b = -1) levels and the refined limits."""
+    fig, ax = plt.subplots(figsize=(9, 5), constrained_layout=True)
+    w = np.asarray(res.sweep_omega_h)
+    ax.axhspan(-1, 1, color="0.92", zorder=0, label=r"backlash $|\delta/b|\leq 1$")
+    ax.plot(w, res.sweep_min_delta_up, "o-", ms=3, color="C0", label="sweep up")
+    ax.plot(w, res.sweep_min_delta_down, "s--", ms=4, mfc="none", color="C3",
+            label="sweep down")
+    for b in res.boundaries:
+        if b.omega_h is None:
+            continue
+        color = "C0" if b.direction == "up" else "C3"
+        ls = "-" if b.kind.startswith("double") else ":"
+        rpm = "" if b.rpm is None else f" = {b.rpm:,.0f} rpm"
+        ax.axvline(b.omega_h, color=color, ls=ls, lw=1,
+                   label=f"{b.kind} onset ({b.direction}): {b.omega_h:.4f}{rpm}")
+    ax.set_xlabel(r"dimensionless mesh frequency $\omega_h$")
+    ax.set_ylabel(r"smallest $\delta/b$ of the steady response")
+    if res.rpm_per_omega_h:
+        k = res.rpm_per_omega_h
+        sec = ax.secondary_xaxis("top", functions=(lambda x: x * k, lambda r: r / k))
+        sec.set_xlabel("pinion speed [rpm]")
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title(title, fontsize=8)
+    if path is not None:
+        fig.savefig(path, dpi=150)
+        plt.close(fig)
+    return fig
+
+
+def plot_limit_chart(camp, path=None, title=""):
+    """Limit speed against axis 1 (e.g. k) for each value of axis 2 (e.g. n1)."""
+    fig, ax = plt.subplots(figsize=(8.5, 5.2), constrained_layout=True)
+    x = camp.axis
+    name2 = camp.spec.axes[1].name if camp.axis2 is not None else None
+    use_rpm = not np.all(np.isnan(camp["limit_rpm_up"]))
+    failed = []
+    for b, br in enumerate(camp.branches):
+        lab = "" if name2 is None else f"{name2} = {camp.axis2[br['index2']]:g}"
+        color = f"C{b % 10}"
+        up = camp["limit_rpm_up"][b] if use_rpm else camp["limit_up"][b]
+        down = camp["limit_rpm_down"][b] if use_rpm else camp["limit_down"][b]
+        sep = camp["separation_rpm_up"][b] if use_rpm else camp["separation_up"][b]
+        ax.plot(x, up, "o-", color=color, label=f"reverse contact, up {lab}")
+        ax.plot(x, down, "s--", mfc="none", color=color, label=f"reverse contact, down {lab}")
+        ax.plot(x, sep, "^:", ms=4, color=color, alpha=0.7, label=f"separation onset {lab}")
+        for i in np.where(camp["status"][b] == 2)[0]:
+            failed.append(f"{camp.axis_name} = {x[i]:g}" + (f", {lab}" if lab else ""))
+        none = (camp["status"][b] == 1) & np.isnan(camp["limit_up"][b])
+        if none.any():
+            top = camp.spec.limit_range[1]
+            if use_rpm:
+                per = np.nanmax(camp["limit_rpm_up"] / camp["limit_up"])
+                top = top * per if np.isfinite(per) else top
+            ax.plot(x[none], np.full(none.sum(), top), "^", ms=9, color=color, mfc="none",
+                    label=f"no reverse contact up to the range end {lab}")
+    ax.set_xlabel(camp.axis_name)
+    ax.set_ylabel("pinion speed [rpm]" if use_rpm else r"$\omega_h$")
+    note = ""
+    if failed:
+        note = "\nnot computed (invalid geometry): " + "; ".join(failed[:8]) + (
+            " ..." if len(failed) > 8 else "")
+    import textwrap
+
+    lines = [w for part in title.split("\n") for w in textwrap.wrap(part, 110)]
+    ax.set_title("\n".join(lines) + note, fontsize=8)
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
+    if path is not None:
+        fig.savefig(path, dpi=150)
+        plt.close(fig)
+    return fig
+
+
+def plot_regime_map(camp, path=None, title="", direction="up"):
+    """Two-axis campaign (axis 1 omega_h, axis 2 e.g. k) coloured by contact regime, with the
+    non-period-1 motion types hatched and the reverse-contact limit curve overlaid."""
+    x, y = camp.axis, camp.axis2
+    nb = len(y)
+    regime = np.full((nb, x.size), -1.0)
+    motion = np.full((nb, x.size), "", dtype=object)
+    for b, br in enumerate(camp.branches):
+        if br["direction"] != direction or br["ic"] != 0:
+            continue
+        regime[br["index2"]] = camp["regime"][b]
+        motion[br["index2"]] = camp["label"][b]
+    fig, ax = plt.subplots(figsize=(10, 5.5), constrained_layout=True)
+
+    def edges(v):
+        v = np.asarray(v, float)
+        if v.size == 1:
+            return np.array([v[0] - 0.5, v[0] + 0.5])
+        m = 0.5 * (v[1:] + v[:-1])
+        return np.concatenate([[2 * v[0] - m[0]], m, [2 * v[-1] - m[-1]]])
+
+    cmap = ListedColormap(["#000000", *REGIME_COLORS])
+    ax.pcolormesh(edges(x), edges(y), regime + 1, cmap=cmap, vmin=0, vmax=3)
+    other = np.vectorize(lambda s: motion_class(s) not in ("period-1", "failed"))(motion)
+    if other.any():
+        xx, yy = np.meshgrid(x, y)
+        ax.plot(xx[other], yy[other], "x", color="k", ms=4, label="not period-1")
+    limit = [x[np.argmax(r == 2)] if np.any(r == 2) else np.nan for r in regime]
+    ax.plot(limit, y, "w-o", ms=3, lw=1.5, label="reverse-contact limit (first double-sided)")
+    ax.set_xlabel(r"dimensionless mesh frequency $\omega_h$")
+    ax.set_ylabel(camp.spec.axes[1].name)
+    handles = [Patch(color=REGIME_COLORS[i], label=REGIME_LABELS[i]) for i in range(3)]
+    h, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + h, fontsize=7, loc="upper right", framealpha=0.9)
+    ax.set_title(title + f" (sweep {direction})", fontsize=8)
+    if path is not None:
+        fig.savefig(path, dpi=150)
+        plt.close(fig)
+    return fig
