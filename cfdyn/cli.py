@@ -432,7 +432,8 @@ def _progress(quiet: bool):
 
     prog = Progress(TextColumn("points"), BarColumn(), MofNCompleteColumn(),
                     TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),
-                    TextColumn("left"), TimeRemainingColumn(), transient=False)
+                    TextColumn("elapsed,"), TimeRemainingColumn(), TextColumn("left"),
+                    transient=False)
     task = prog.add_task("points", total=None, rate="")
     t0 = [None, 0]
 
