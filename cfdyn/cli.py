@@ -630,28 +630,98 @@ def bifurcation(
     _run_and_report(out, new_campaign(out, spec), workers, quiet, as_json, plot)
 
 
-@campaign_app.command("run")
-@reports_errors
-def campaign_run(
-    spec_file: Annotated[Path, typer.Argument(help="Campaign spec (TOML).")],
-    out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/SPEC.h5).")]
-    = None,
-    plot: PlotOpt = None,
-    workers: WorkersOpt = None,
-    quiet: QuietOpt = False,
-    as_json: JsonOpt = False,
-):
-    """Run a campaign spec into a new HDF5 file."""
-    from .campaign import load_spec, new_campaign
+def _figure_for(camp, png: Path) -> list[Path]:
+    """The figure of a finished campaign: orbit diagram, limit chart or regime map."""
+    if camp.spec.task == "limit":
+        from .plotting.limits import plot_limit_chart
+
+        plot_limit_chart(camp, png, title=campaign_caption(camp.spec))
+        return [png]
+    if camp.axis2 is not None and camp.axis_name == "omega_h":
+        from .plotting.limits import plot_regime_map
+
+        d = "up" if camp.spec.direction in ("up", "both") else "down"
+        plot_regime_map(camp, png, title=campaign_caption(camp.spec), direction=d)
+        return [png]
+    return _campaign_figure(camp, png)
+
+
+def run_spec_file(spec_file: Path, results: Path, workers=None, quiet=False, force=False):
+    """Run (or resume, or only redraw) one spec into ``results``; returns its summary."""
+    from .campaign import load_campaign, load_spec, new_campaign, open_campaign, run_campaign
+    from .campaign.panels import run_panels
     from .errors import ParameterError
 
     spec = load_spec(spec_file)
-    out = out or Path("results") / f"{spec_file.stem}.h5"
+    text = spec_file.read_text()
+    png = results / f"{spec_file.stem}.png"
+    if spec.task == "panels":
+        return run_panels(spec, png, data_dir=results / "data",
+                          caption=f"{spec.name}\n{campaign_caption(spec)}")
+    out = results / "data" / f"{spec_file.stem}.h5"
     if out.exists():
-        raise ParameterError(f"option '--out' = {out} exists: remove it or continue it with "
-                             "`cfdyn campaign resume`")
-    data = new_campaign(out, spec, spec_text=spec_file.read_text())
-    _run_and_report(out, data, workers, quiet, as_json, plot or out.with_suffix(".png"))
+        data = load_campaign(out)
+        if data.spec != spec:
+            if not force:
+                raise ParameterError(
+                    f"campaign file '{out}' holds another spec than '{spec_file}': remove it "
+                    "or pass --force to recompute")
+            out.unlink()
+            data = new_campaign(out, spec, spec_text=text)
+    else:
+        data = new_campaign(out, spec, spec_text=text)
+    if data.done < data.total:
+        prog, update = _progress(quiet)
+        if prog is not None:
+            with prog:
+                run_campaign(out, data, workers=workers, progress=update)
+        else:
+            run_campaign(out, data, workers=workers)
+    camp = open_campaign(out)
+    files = _figure_for(camp, png)
+    summary = _campaign_summary(camp)
+    summary["figures"] = [str(f) for f in files]
+    png.with_suffix(".json").write_text(json.dumps(_finite(summary), indent=2, default=float))
+    return summary
+
+
+@campaign_app.command("run")
+@reports_errors
+def campaign_run(
+    spec_path: Annotated[Path, typer.Argument(help="Campaign spec (TOML) or a folder of "
+                                                   "specs (every *.toml, in name order).")],
+    results: Annotated[Path, typer.Option(help="Folder for figures and summaries; HDF5 data "
+                                               "goes to RESULTS/data/.")] = Path("results"),
+    workers: WorkersOpt = None,
+    force: Annotated[bool, typer.Option(help="Recompute campaigns whose stored spec "
+                                             "differs.")] = False,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Run campaign specs: new ones are computed, interrupted ones resumed, finished ones only
+    redrawn.  Figures and JSON summaries go to RESULTS/, HDF5 to RESULTS/data/."""
+    import time as _time
+
+    from .errors import ParameterError
+
+    if spec_path.is_dir():
+        files = sorted(spec_path.glob("*.toml"))
+        if not files:
+            raise ParameterError(f"folder '{spec_path}' holds no *.toml campaign specs")
+    elif spec_path.exists():
+        files = [spec_path]
+    else:
+        raise ParameterError(f"campaign spec '{spec_path}': no such file or folder")
+    summaries = {}
+    for f in files:
+        t0 = _time.perf_counter()
+        summaries[f.stem] = run_spec_file(f, results, workers, quiet or as_json, force)
+        summaries[f.stem]["seconds"] = _time.perf_counter() - t0
+        if not as_json:
+            typer.echo(f"{f}: done in {summaries[f.stem]['seconds']:.1f} s -> "
+                       f"{results / (f.stem + '.png')}")
+    if as_json:
+        _print_json(summaries)
 
 
 @campaign_app.command("resume")

@@ -77,7 +77,8 @@ class CampaignSpec:
     max_period: int = 32
     tol: float = 1e-5
     omega_h: float | None = None  # fixed omega_h when it is not an axis
-    task: str = "orbit"  # orbit: sections and regimes per point; limit: limit search per point
+    task: str = "orbit"  # orbit: sections and regimes per point; limit: limit search per
+    # point; panels: the paper's response panels, one column per point (no HDF5 campaign)
     limit_range: tuple[float, float] = (0.05, 1.5)
     limit_tol: float = 1e-3
 
@@ -213,8 +214,8 @@ def _validate_options(spec: CampaignSpec) -> None:
         bad("tol", spec.tol, "a number > 0")
     if spec.omega_h is not None and not spec.omega_h > 0:
         bad("omega_h", spec.omega_h, "a number > 0")
-    if spec.task not in ("orbit", "limit"):
-        bad("task", spec.task, "orbit or limit")
+    if spec.task not in ("orbit", "limit", "panels"):
+        bad("task", spec.task, "orbit, limit or panels")
     if spec.task == "limit" and any(a.name == "omega_h" for a in spec.axes):
         bad("task", spec.task,
             "orbit when omega_h is an axis (a limit search sweeps omega_h itself)")

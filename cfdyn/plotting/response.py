@@ -36,6 +36,9 @@ def plot_time_history(tau, delta, ax=None, label=None, **kw):
     ax.set_ylabel(r"dimensionless DTE $\delta/b$")
     ax.set_title("time history chart", fontsize=10)
     ax.set_xlim(tau[0], tau[-1])
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(4))
     return ax
 
 
