@@ -184,3 +184,45 @@ def test_two_axis_campaign_maps_every_value(tmp_path):
     i2 = [br["index2"] for br in camp.branches]
     for b, k in enumerate(i2):
         np.testing.assert_allclose(camp["min_delta"][b], 1 + camp.axis2[k], rtol=1e-9)
+
+
+def test_every_committed_spec_is_valid():
+    """campaigns/*.toml parse and validate (the paper's study cannot rot silently)."""
+    from pathlib import Path
+
+    from cfdyn.campaign import load_spec
+
+    files = sorted((Path(__file__).parent.parent / "campaigns").glob("*.toml"))
+    assert len(files) >= 8
+    for f in files:
+        spec = load_spec(f)
+        assert f.read_text().lstrip().startswith("#"), f"{f.name}: say what it reproduces"
+        assert spec.axes
+
+
+def test_folder_run_computes_then_only_redraws(tmp_path):
+    """`cfdyn campaign run FOLDER`: panels and an orbit campaign; a second run reuses the
+    stored campaign (same HDF5 data) and redraws the figures."""
+    specs = tmp_path / "specs"
+    specs.mkdir()
+    (specs / "a_panels.toml").write_text(
+        '# test panels\n[campaign]\nname = "t"\nmodel = "sdof"\nomega_h = 0.8\n'
+        '[[axes]]\nname = "zeta"\nvalues = [0.05, 0.1]\n[integration]\ntransient = 5\n'
+        'record = 2\n[analysis]\ntask = "panels"\n')
+    (specs / "b_orbit.toml").write_text(
+        '# test orbit\n[campaign]\nmodel = "sdof"\n[[axes]]\nname = "omega_h"\n'
+        'values = [0.5, 0.8]\n[integration]\ntransient = 5\nrecord = 5\n')
+    res = tmp_path / "res"
+    cmd = [sys.executable, "-m", "cfdyn.cli", "campaign", "run", str(specs), "--results",
+           str(res), "--json"]
+    first = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr
+    for name in ("a_panels.png", "a_panels.json", "b_orbit.png", "b_orbit.json",
+                 "data/b_orbit.h5"):
+        assert (res / name).exists(), name
+    before = open_campaign(res / "data" / "b_orbit.h5").arrays
+    second = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert second.returncode == 0, second.stderr
+    same(open_campaign(res / "data" / "b_orbit.h5").arrays, before)
+    panels = json.loads((res / "a_panels.json").read_text())
+    assert [c["zeta"] for c in panels["cases"]] == [0.05, 0.1]
