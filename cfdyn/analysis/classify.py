@@ -1,8 +1,10 @@
 """Motion classification of a steady response, with the evidence that decides it.
 
 Labels: ``period-n`` (the stroboscopic section at the forcing period repeats after n forcing
-periods, n <= max_period), ``quasi-periodic``, ``chaotic``, ``diverged``, and ``period>N`` for a
-response that contracts (negative largest exponent) without repeating within ``max_period``.
+periods, n <= max_period), ``quasi-periodic``, ``chaotic``, ``diverged``, ``period>N`` for a
+response that contracts (negative largest exponent) without repeating within ``max_period``, and
+``aperiodic`` when it does not repeat and neither an exponent nor a 0-1 test (at least 100
+section samples) is available to tell quasi-periodic from chaotic.
 
 Evidence, each an independent indicator:
 
@@ -104,8 +106,10 @@ def decide(n, lam, lam_unc, K, off, max_period):
             disagree.append(f"0-1 test K = {K:.2f} suggests chaos")
         if off:
             disagree.append(f"{off} spectral lines off the forcing/{n} grid")
+    elif lam is None and K is None:
+        label = "aperiodic"  # no repeat, and no exponent or 0-1 test to say which kind
     elif lam is None:
-        label = "quasi-periodic" if (K is None or K < 0.5) else "chaotic"
+        label = "quasi-periodic" if K < 0.5 else "chaotic"
     elif lam > thr:
         label = "chaotic"
         if K is not None and K < 0.5:

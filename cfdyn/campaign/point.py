@@ -140,7 +140,7 @@ def compute_point(spec, task: PointTask) -> dict:
                                     seed=spec.seed)
             lam = float(res.per_forcing_period[0])
             unc = float(res.uncertainty[0] * system.forcing_period)
-        K = zero_one_test(strob_delta) if (n is None and strob_delta.size >= 20) else None
+        K = zero_one_test(strob_delta) if (n is None and strob_delta.size >= 100) else None
         label, _ = decide(n, lam, unc, K, 0, spec.max_period)
         contact = contact_regime(delta, seg.delta_range)
     except CfdynError as exc:

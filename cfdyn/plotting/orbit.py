@@ -76,7 +76,7 @@ def plot_orbit_diagram(camp, path=None, title: str | None = None, rpm_per_unit: 
     handles.append(plt.Line2D([], [], color="0.3", lw=0.8,
                               label=r"min and max of $\delta/b$ over the orbit"))
     handles.append(Patch(color="0.92", label=r"backlash $|\delta/b| \leq 1$"))
-    ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.9)
+    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
     ax.set_xlim(_edges(x)[0], _edges(x)[-1])
     ax.tick_params(labelbottom=False)
     if spec.axes[0].name == "omega_h" and rpm_per_unit:
