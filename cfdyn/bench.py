@@ -75,6 +75,79 @@ def dop853_comparison(omega_h: float = 0.3, mesh_periods: int = 36) -> dict:
     }
 
 
+def dop853_equal_accuracy(omega_h: float = 0.3, periods: int = 2) -> dict:
+    """DOP853 at the loosest rtol whose error does not exceed RK4's at the default step, both
+    measured against DOP853 at rtol 1e-13, over ``periods`` forcing periods."""
+    from .integrate.reference import solve_reference
+    from .models import build_system
+    from .simulate import advance
+
+    system = build_system("bending-torsion", omega_h)
+    tau = periods * system.forcing_period
+    ref = solve_reference(system, system.static_state, tau, rtol=1e-13, atol=1e-14).y[:, -1]
+    n = periods * system.steps_per_period
+    y = system.static_state.copy()
+    advance(system, y, 0, n, record=False)
+    err_rk4 = float(np.max(np.abs(y - ref)))
+    t_rk4 = _best(lambda: advance(system, system.static_state.copy(), 0, n, record=False), 5)
+    chosen = None
+    for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
+        t0 = time.perf_counter()
+        sol = solve_reference(system, system.static_state, tau, rtol=rtol, atol=rtol * 1e-1)
+        t_ref = time.perf_counter() - t0
+        err = float(np.max(np.abs(sol.y[:, -1] - ref)))
+        if err <= err_rk4:
+            chosen = (rtol, err, t_ref)
+            break
+    mesh_periods = periods * system.mesh_per_period
+    out = {"rk4_error": err_rk4, "rk4_seconds_per_mesh_period": t_rk4 / mesh_periods}
+    if chosen:
+        out.update({"dop853_rtol": chosen[0], "dop853_error": chosen[1],
+                    "dop853_seconds_per_mesh_period": chosen[2] / mesh_periods,
+                    "speedup_at_equal_accuracy": chosen[2] / t_rk4})
+    return out
+
+
+def sweep_throughput(points: int = 40) -> dict:
+    """Points per second of an omega_h sweep (up and down) on 1 and on 2 worker processes."""
+    from .campaign import build_spec, new_campaign, run_campaign
+
+    spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.2, "stop": 1.0,
+                                           "points": points}], {}, transient=100, record=100)
+    out = {"points": 2 * points, "forcing_periods_per_point": 200}
+    with tempfile.TemporaryDirectory() as d:
+        for workers in (1, 2):
+            path = os.path.join(d, f"w{workers}.h5")
+            t0 = time.perf_counter()
+            run_campaign(path, new_campaign(path, spec), workers=workers)
+            out[f"seconds_{workers}_worker"] = time.perf_counter() - t0
+    out["speedup_2_workers"] = out["seconds_1_worker"] / out["seconds_2_worker"]
+    return out
+
+
+_MEMORY_SCRIPT = """
+import resource, sys, tempfile, os
+from cfdyn.campaign import build_spec, new_campaign, run_campaign
+n = int(sys.argv[1])
+spec = build_spec("sdof", [{"name": "omega_h", "start": 0.5, "stop": 2.5, "points": n}], {},
+                  transient=2, record=2, direction="up")
+with tempfile.TemporaryDirectory() as d:
+    p = os.path.join(d, "m.h5")
+    run_campaign(p, new_campaign(p, spec), workers=1)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+
+
+def campaign_peak_memory(sizes=(1000, 10000)) -> dict:
+    """Peak resident memory (MiB) of a serial campaign process for growing point counts."""
+    out = {}
+    for n in sizes:
+        res = subprocess.run([sys.executable, "-c", _MEMORY_SCRIPT, str(n)], check=True,
+                             capture_output=True, text=True)
+        out[f"peak_rss_mib_{n}_points"] = int(res.stdout.split()[-1]) / 1024
+    return out
+
+
 def startup_times() -> dict:
     """Wall time of ``cfdyn simulate`` (defaults, 1 period) in new processes: cold and warm."""
     cmd = [sys.executable, "-m", "cfdyn.cli", "simulate", "--transient", "1", "--periods", "1",
@@ -109,8 +182,12 @@ def machine() -> dict:
             "date_utc": time.strftime("%Y-%m-%d", time.gmtime())}
 
 
-def run_all(startup: bool = True) -> dict:
-    res = {"machine": machine(), "rk4": kernel_step_times(), "dop853": dop853_comparison()}
+def run_all(startup: bool = True, sweeps: bool = True) -> dict:
+    res = {"machine": machine(), "rk4": kernel_step_times(), "dop853": dop853_comparison(),
+           "dop853_equal_accuracy": dop853_equal_accuracy()}
+    if sweeps:
+        res["sweep"] = sweep_throughput()
+        res["memory"] = campaign_peak_memory()
     if startup:
         res["startup"] = startup_times()
     return res

@@ -952,11 +952,13 @@ def regime_map(
 
 @app.command()
 def bench(as_json: JsonOpt = False,
-          startup: Annotated[bool, typer.Option(help="Also time cold and warm start-up.")] = True):
-    """Benchmark the kernels: ns per RK4 step, ratio to scipy DOP853, start-up times."""
+          startup: Annotated[bool, typer.Option(help="Also time cold and warm start-up.")] = True,
+          sweeps: Annotated[bool, typer.Option(help="Also time sweeps on 1 and 2 workers and "
+                                                    "the peak memory of campaigns.")] = True):
+    """Benchmark: ns per RK4 step, ratios to scipy DOP853, sweep throughput, memory, start-up."""
     from .bench import run_all
 
-    res = run_all(startup=startup)
+    res = run_all(startup=startup, sweeps=sweeps)
     if as_json:
         _print_json(res)
         return
@@ -971,6 +973,18 @@ def bench(as_json: JsonOpt = False,
                f"mesh period; RK4 {d['rk4_seconds_per_mesh_period'] * 1e6:.1f} us; ratio "
                f"{d['speedup_per_mesh_period']:.0f}x; states differ by "
                f"{d['max_state_difference']:.1e}")
+    e = res["dop853_equal_accuracy"]
+    if "dop853_rtol" in e:
+        typer.echo(f"  at equal accuracy (state error {e['rk4_error']:.1e}): DOP853 rtol "
+                   f"{e['dop853_rtol']:.0e}, {e['dop853_seconds_per_mesh_period'] * 1e3:.2f} ms "
+                   f"per mesh period, {e['speedup_at_equal_accuracy']:.0f}x the RK4 time")
+    if "sweep" in res:
+        sw = res["sweep"]
+        typer.echo(f"  sweep of {sw['points']} points x {sw['forcing_periods_per_point']} "
+                   f"forcing periods: {sw['seconds_1_worker']:.1f} s on 1 worker, "
+                   f"{sw['seconds_2_worker']:.1f} s on 2 (speed-up {sw['speedup_2_workers']:.2f})")
+        typer.echo("  campaign peak memory: " + ", ".join(
+            f"{k.split('_')[3]} points {v:.0f} MiB" for k, v in res["memory"].items()))
     if "startup" in res:
         st = res["startup"]
         typer.echo(f"  start-up: cold {st['cold_start_seconds']:.1f} s, warm "

@@ -103,7 +103,9 @@ def compute_point(spec, task: PointTask) -> dict:
         y0 = task.y0
     else:
         y0 = None
-    spm = min(32, system.steps_per_mesh)
+    # extremes of delta/b come from every step (kernel); samples only serve the time fractions
+    # of the contact regimes and the mesh-period section
+    spm = min(8, system.steps_per_mesh)
     stride = system.steps_per_mesh // spm
     while system.steps_per_mesh % stride:
         stride -= 1
