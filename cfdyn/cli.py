@@ -539,15 +539,21 @@ def _report(camp, as_json: bool, plot: Path | None):
         typer.echo(f"figure written to {f}")
 
 
-def _run_and_report(path, data, workers, quiet, as_json, plot):
-    from .campaign import open_campaign, run_campaign
+def _run_with_progress(path, data, workers, quiet):
+    """Run a campaign with a progress bar on a terminal (none when quiet or piped)."""
+    from .campaign import run_campaign
 
-    prog, update = _progress(quiet or as_json)
-    if prog is not None:
-        with prog:
-            run_campaign(path, data, workers=workers, progress=update)
-    else:
-        run_campaign(path, data, workers=workers)
+    prog, update = _progress(quiet)
+    if prog is None:
+        return run_campaign(path, data, workers=workers)
+    with prog:
+        return run_campaign(path, data, workers=workers, progress=update)
+
+
+def _run_and_report(path, data, workers, quiet, as_json, plot):
+    from .campaign import open_campaign
+
+    _run_with_progress(path, data, workers, quiet or as_json)
     _report(open_campaign(path), as_json, plot)
 
 
@@ -648,7 +654,7 @@ def _figure_for(camp, png: Path) -> list[Path]:
 
 def run_spec_file(spec_file: Path, results: Path, workers=None, quiet=False, force=False):
     """Run (or resume, or only redraw) one spec into ``results``; returns its summary."""
-    from .campaign import load_campaign, load_spec, new_campaign, open_campaign, run_campaign
+    from .campaign import load_campaign, load_spec, new_campaign, open_campaign
     from .campaign.panels import run_panels
     from .errors import ParameterError
 
@@ -671,12 +677,7 @@ def run_spec_file(spec_file: Path, results: Path, workers=None, quiet=False, for
     else:
         data = new_campaign(out, spec, spec_text=text)
     if data.done < data.total:
-        prog, update = _progress(quiet)
-        if prog is not None:
-            with prog:
-                run_campaign(out, data, workers=workers, progress=update)
-        else:
-            run_campaign(out, data, workers=workers)
+        _run_with_progress(out, data, workers, quiet)
     camp = open_campaign(out)
     files = _figure_for(camp, png)
     summary = _campaign_summary(camp)
@@ -812,7 +813,7 @@ def limit(
 
     values = _values(config, set_)
     if over:
-        from .campaign import build_spec, new_campaign, open_campaign, run_campaign
+        from .campaign import build_spec, new_campaign, open_campaign
         from .plotting.limits import plot_limit_chart
 
         axes = [_parse_over(o) for o in over]
@@ -823,13 +824,7 @@ def limit(
         if out.exists():
             raise ParameterError(f"option '--out' = {out} exists: remove it or continue it "
                                  "with `cfdyn campaign resume`")
-        prog, update = _progress(quiet or as_json)
-        data = new_campaign(out, spec)
-        if prog is not None:
-            with prog:
-                run_campaign(out, data, workers=workers, progress=update)
-        else:
-            run_campaign(out, data, workers=workers)
+        _run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
         camp = open_campaign(out)
         plot = plot or out.with_suffix(".png")
         plot.parent.mkdir(parents=True, exist_ok=True)
@@ -919,7 +914,7 @@ def regime_map(
 ):
     """Regime map: a two-axis campaign coloured by contact regime, motion types marked, with
     the reverse-contact limit curve."""
-    from .campaign import build_spec, new_campaign, open_campaign, run_campaign
+    from .campaign import build_spec, new_campaign, open_campaign
     from .errors import ParameterError
     from .plotting.limits import plot_regime_map
 
@@ -930,13 +925,7 @@ def regime_map(
     if out.exists():
         raise ParameterError(f"option '--out' = {out} exists: remove it or continue it with "
                              "`cfdyn campaign resume`")
-    prog, update = _progress(quiet or as_json)
-    data = new_campaign(out, spec)
-    if prog is not None:
-        with prog:
-            run_campaign(out, data, workers=workers, progress=update)
-    else:
-        run_campaign(out, data, workers=workers)
+    _run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
     camp = open_campaign(out)
     plot = plot or out.with_suffix(".png")
     plot.parent.mkdir(parents=True, exist_ok=True)
