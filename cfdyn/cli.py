@@ -865,13 +865,13 @@ def limit(
     if plot is not None:
         from .params import make_params
         from .plotting.limits import plot_limit_search
-        from .plotting.response import parameter_caption
+        from .plotting.response import gear_values
 
         plot.parent.mkdir(parents=True, exist_ok=True)
-        cap = parameter_caption(_system(model, None, set_, config, None))
-        cap = cap.split(", k =", 1)[-1]
-        _ = make_params
-        plot_limit_search(res, plot, title=f"{model} model, k =" + cap)
+        params = make_params(model, values)
+        title = f"{model} model, " + (gear_values(params) + "\n* assumed value (MODEL.md "
+                                      "section 6)" if hasattr(params, "k") else "")
+        plot_limit_search(res, plot, title=title)
     if as_json:
         _print_json(res.as_dict())
         return

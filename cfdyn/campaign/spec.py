@@ -177,7 +177,7 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None, **optio
     spec = CampaignSpec(model=model, axes=tuple(ax), params=params, **options)
     _validate_options(spec)
     # every point's parameter set must be valid: check the corners and the fixed values
-    base = make_params(model, {k: v for k, v in params.items()})
+    make_params(model, params)  # the fixed values alone must be valid
     for a in spec.axes:
         if a.name == "omega_h":
             if min(a.values) <= 0 or not all(math.isfinite(v) for v in a.values):
@@ -190,7 +190,6 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None, **optio
                     if "geometry" in str(exc):
                         continue  # recorded per point as failed, with the reason
                     raise
-    _ = base
     return spec
 
 

@@ -60,14 +60,17 @@ def parameter_caption(system) -> str:
         kap = ",".join(f"{x:g}" for x in p.kappa)
         return (rf"sdof model, $\omega_h$ = {system.omega_h:g}, $\zeta$ = {p.zeta:g}, "
                 rf"$F_m$ = {p.F_m:g}, $F_a$ = {p.F_a:g}, $e_r/b$ = {p.e_r:g}, $\kappa$ = {kap}")
-    rpm = system.rpm
     return (
-        rf"{system.name} model, $\omega_h$ = {system.omega_h:g} ({rpm:,.0f} rpm pinion), "
-        rf"k = {p.k:g}*, $n_1$ = {p.n1}*, $z_1/z_2$ = {p.z1}/{p.z2}, $T_2$ = {p.T2:g} N m, "
-        rf"b = {p.b * 1e3:g} mm*, $e_r$ = {p.e_r * 1e6:g} µm*"
-        "\n* assumed value (not in the paper, MODEL.md section 6); "
+        rf"{system.name} model, $\omega_h$ = {system.omega_h:g} ({system.rpm:,.0f} rpm pinion), "
+        + gear_values(p) + "\n* assumed value (not in the paper, MODEL.md section 6); "
         f"forcing period = {system.mesh_per_period} mesh periods"
     )
+
+
+def gear_values(p) -> str:
+    """The gear's defining values for a caption; assumed ones starred (MODEL.md 6)."""
+    return (rf"k = {p.k:g}*, $n_1$ = {p.n1}*, $z_1/z_2$ = {p.z1}/{p.z2}, $T_2$ = {p.T2:g} N m, "
+            rf"b = {p.b * 1e3:g} mm*, $e_r$ = {p.e_r * 1e6:g} µm*")
 
 
 def plot_response(record, path=None, title: str | None = None):
