@@ -459,15 +459,22 @@ def campaign_caption(spec) -> str:
     units = {"T2": (1.0, " N m"), "b": (1e3, " mm"), "e_r": (1e6, " um")}
     if spec.model == "sdof":
         units = {}
-    keys = [k for k in ("k", "n1", "z1", "z2", "T2", "b", "e_r", "zeta", "F_m", "gamma")
-            if hasattr(params, k) and k not in swept]
+    if spec.model in ("bending-torsion", "torsional"):
+        keys = [k for k in ("k", "n1", "z1", "z2", "T2", "b", "e_r") if k not in swept]
+    else:
+        import dataclasses
+
+        keys = [f.name for f in dataclasses.fields(params)
+                if isinstance(getattr(params, f.name), (int, float)) and f.name not in swept]
     vals = ", ".join(
         f"{k} = {getattr(params, k) * units.get(k, (1.0, ''))[0]:g}{units.get(k, (1, ''))[1]}"
         f"{'*' if k in assumed else ''}" for k in keys)
     fixed = f", omega_h = {spec.omega_h:g}" if spec.omega_h is not None else ""
-    return (f"{spec.model} model{fixed}, {vals}; {spec.transient} forcing periods of transient, "
-            f"{spec.record} recorded per point" + ("\n* assumed value (MODEL.md section 6)"
-                                                  if assumed & set(keys) else ""))
+    floor = (f" (at least {spec.min_mesh_periods} mesh periods)"
+             if spec.task != "panels" and spec.min_mesh_periods else "")
+    return (f"{spec.model} model{fixed}, {vals}; {spec.transient} forcing periods of transient"
+            f"{floor}, {spec.record} recorded per point"
+            + ("\n* assumed value (MODEL.md section 6)" if assumed & set(keys) else ""))
 
 
 def _campaign_figure(camp, plot: Path):

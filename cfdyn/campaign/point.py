@@ -52,6 +52,15 @@ def point_system(spec, values: dict):
                         steps_per_mesh=spec.steps_per_mesh or None)
 
 
+def periods_for(spec, system) -> tuple[int, int]:
+    """(transient, record) in forcing periods: the spec's values, but at least
+    ``min_mesh_periods`` mesh periods of transient and a quarter of that recorded, so that
+    models whose forcing period is one mesh period (k = 0, sdof, Duffing) settle too."""
+    P = system.mesh_per_period
+    floor = spec.min_mesh_periods
+    return (max(spec.transient, -(-floor // P)), max(spec.record, -(-(floor // 4) // P)))
+
+
 def random_start(system, spec, task: PointTask) -> np.ndarray:
     """A reproducible random start around the rest state, unit spread in delta/b."""
     rng = np.random.default_rng([spec.seed, task.branch, task.index, task.index2, task.ic])
@@ -111,13 +120,15 @@ def compute_point(spec, task: PointTask) -> dict:
         stride -= 1
     y = (system.static_state if y0 is None else np.asarray(y0, dtype=float)).copy()
     n_per = system.steps_per_period
+    transient, record = periods_for(spec, system)
+    has_backlash = system.scales is not None or system.name == "sdof"
     try:
-        seg = advance(system, y, 0, spec.transient * n_per, record=False)
+        seg = advance(system, y, 0, transient * n_per, record=False)
         if seg.status != 0:
             raise IntegrationError(f"diverged during the transient: {STATUS_TEXT[seg.status]}")
         j0 = seg.steps
         section = ("ddelta", 0.0, -1) if spec.section == "max" else None
-        seg = advance(system, y, j0, spec.record * n_per, stride, section=section,
+        seg = advance(system, y, j0, record * n_per, stride, section=section,
                       max_sections=spec.max_sections if section else 0)
         if seg.status != 0:
             raise IntegrationError(f"diverged while recording: {STATUS_TEXT[seg.status]}")
@@ -138,7 +149,7 @@ def compute_point(spec, task: PointTask) -> dict:
             from ..analysis.lyapunov import lyapunov_spectrum
 
             res = lyapunov_spectrum(system, n_exponents=1, transient=0,
-                                    periods=min(spec.record, 100), y0=y,
+                                    periods=min(record, 100), y0=y,
                                     seed=spec.seed)
             lam = float(res.per_forcing_period[0])
             unc = float(res.uncertainty[0] * system.forcing_period)
@@ -154,7 +165,7 @@ def compute_point(spec, task: PointTask) -> dict:
         "reason": "",
         "label": label[:LABEL_LEN],
         "period": -1 if n is None else int(n),
-        "regime": REGIME_CODES[contact.regime],
+        "regime": REGIME_CODES[contact.regime] if has_backlash else -1,
         "min_delta": contact.min_delta,
         "max_delta": contact.max_delta,
         "fraction_back": contact.fraction_back,

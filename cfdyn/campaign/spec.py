@@ -24,6 +24,7 @@ Format (every field but ``[[axes]]`` has a default; see docs/campaigns.md)::
     transient = 60                      # forcing periods dropped at each point
     record = 40                         # forcing periods analysed at each point
     steps_per_mesh = 0                  # 0: the default of docs/accuracy.md
+    min_mesh_periods = 400              # the transient lasts at least this many mesh periods
 
     [analysis]
     section = "forcing"                 # forcing | mesh | max (maxima of delta/b)
@@ -71,6 +72,7 @@ class CampaignSpec:
     transient: int = 60
     record: int = 40
     steps_per_mesh: int = 0
+    min_mesh_periods: int = 400  # floor of the transient in mesh periods (record: a quarter)
     section: str = "forcing"
     max_sections: int = 200
     lyapunov: bool = False
@@ -103,6 +105,7 @@ class CampaignSpec:
                   f"initial_conditions = {self.initial_conditions}", f"seed = {self.seed}",
                   "\n[integration]", f"transient = {self.transient}", f"record = {self.record}",
                   f"steps_per_mesh = {self.steps_per_mesh}",
+                  f"min_mesh_periods = {self.min_mesh_periods}",
                   "\n[analysis]", f'section = "{self.section}"',
                   f"max_sections = {self.max_sections}",
                   f"lyapunov = {'true' if self.lyapunov else 'false'}",
@@ -203,6 +206,7 @@ def _validate_options(spec: CampaignSpec) -> None:
     if spec.section not in SECTIONS:
         bad("section", spec.section, "forcing, mesh or max")
     for name, lo in (("initial_conditions", 1), ("transient", 0), ("record", 1),
+                     ("min_mesh_periods", 0),
                      ("max_sections", 1), ("max_period", 1), ("steps_per_mesh", 0)):
         v = getattr(spec, name)
         if isinstance(v, bool) or not isinstance(v, int) or v < lo:
@@ -228,7 +232,7 @@ def _validate_options(spec: CampaignSpec) -> None:
 _SECTIONS_OF_TOML = {
     "campaign": ("name", "model", "omega_h"),
     "sweep": ("direction", "initial_conditions", "seed"),
-    "integration": ("transient", "record", "steps_per_mesh"),
+    "integration": ("transient", "record", "steps_per_mesh", "min_mesh_periods"),
     "analysis": ("section", "max_sections", "lyapunov", "max_period", "tol", "task",
                  "limit_range", "limit_tol"),
 }

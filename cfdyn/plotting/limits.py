@@ -7,7 +7,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
 from .orbit import REGIME_COLORS, REGIME_LABELS, motion_class
-from .response import plt
+from .response import plt, wrap_title
 
 
 def plot_limit_search(res, path=None, title=""):
@@ -34,7 +34,7 @@ def plot_limit_search(res, path=None, title=""):
         sec = ax.secondary_xaxis("top", functions=(lambda x: x * k, lambda r: r / k))
         sec.set_xlabel("pinion speed [rpm]")
     ax.legend(fontsize=7, loc="lower left")
-    ax.set_title(title, fontsize=8)
+    ax.set_title(wrap_title(title, 110), fontsize=8)
     if path is not None:
         fig.savefig(path, dpi=150)
         plt.close(fig)
@@ -73,10 +73,7 @@ def plot_limit_chart(camp, path=None, title=""):
     if failed:
         note = "\nnot computed (invalid geometry): " + "; ".join(failed[:8]) + (
             " ..." if len(failed) > 8 else "")
-    import textwrap
-
-    lines = [w for part in title.split("\n") for w in textwrap.wrap(part, 110)]
-    ax.set_title("\n".join(lines) + note, fontsize=8)
+    ax.set_title(wrap_title(title, 110) + note, fontsize=8)
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3)
     if path is not None:
@@ -119,7 +116,7 @@ def plot_regime_map(camp, path=None, title="", direction="up"):
     handles = [Patch(color=REGIME_COLORS[i], label=REGIME_LABELS[i]) for i in range(3)]
     h, _ = ax.get_legend_handles_labels()
     ax.legend(handles=handles + h, fontsize=7, loc="upper right", framealpha=0.9)
-    ax.set_title(title + f" (sweep {direction})", fontsize=8)
+    ax.set_title(wrap_title(title + f" (sweep {direction})", 130), fontsize=8)
     if path is not None:
         fig.savefig(path, dpi=150)
         plt.close(fig)

@@ -11,7 +11,7 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
-from .response import plt
+from .response import plt, wrap_title
 
 BRANCH_COLORS = {"up": "C0", "down": "C3", "ic": "0.35"}
 REGIME_COLORS = ["#4daf4a", "#ffbf00", "#e41a1c"]  # no impact, single-, double-sided
@@ -45,12 +45,16 @@ def plot_orbit_diagram(camp, path=None, title: str | None = None, rpm_per_unit: 
     branches = [b for b, br in enumerate(camp.branches)
                 if branch_filter is None or branch_filter(br)]
     n_strips = len(branches)
+    backlash = bool(np.any(camp["regime"][branches] >= 0)) or spec.model in (
+        "bending-torsion", "torsional", "sdof")
+    per = 2 if backlash else 1
     fig = plt.figure(figsize=(11, 6.5 + 0.35 * n_strips), constrained_layout=True)
-    gs = fig.add_gridspec(1 + 2 * n_strips, 1, height_ratios=[10] + [0.7] * (2 * n_strips))
+    gs = fig.add_gridspec(1 + per * n_strips, 1, height_ratios=[10] + [0.7] * (per * n_strips))
     ax = fig.add_subplot(gs[0])
-    ax.axhspan(-1, 1, color="0.92", zorder=0)
-    for level in (1, -1):
-        ax.axhline(level, color="0.45", lw=0.8, ls="--", zorder=1)
+    if backlash:
+        ax.axhspan(-1, 1, color="0.92", zorder=0)
+        for level in (1, -1):
+            ax.axhline(level, color="0.45", lw=0.8, ls="--", zorder=1)
     handles = []
     seen = set()
     for b in branches:
@@ -72,10 +76,13 @@ def plot_orbit_diagram(camp, path=None, title: str | None = None, rpm_per_unit: 
                                       ms=4, label=name))
     sec_name = {"forcing": "section at the forcing period", "mesh": "section at the mesh period",
                 "max": "maxima of delta/b"}[spec.section]
-    ax.set_ylabel(ylabel or rf"$\delta/b$ ({sec_name})")
+    obs = r"$\delta/b$" if backlash else "$x$"
+    ax.set_ylabel(ylabel or f"{obs} ({sec_name})".replace("delta/b", "x" if not backlash
+                                                           else "delta/b"))
     handles.append(plt.Line2D([], [], color="0.3", lw=0.8,
-                              label=r"min and max of $\delta/b$ over the orbit"))
-    handles.append(Patch(color="0.92", label=r"backlash $|\delta/b| \leq 1$"))
+                              label=f"min and max of {obs} over the orbit"))
+    if backlash:
+        handles.append(Patch(color="0.92", label=r"backlash $|\delta/b| \leq 1$"))
     ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
     ax.set_xlim(_edges(x)[0], _edges(x)[-1])
     ax.tick_params(labelbottom=False)
@@ -83,7 +90,7 @@ def plot_orbit_diagram(camp, path=None, title: str | None = None, rpm_per_unit: 
         sec = ax.secondary_xaxis("top", functions=(lambda w: w * rpm_per_unit,
                                                    lambda r: r / rpm_per_unit))
         sec.set_xlabel("pinion speed [rpm]")
-    ax.set_title(title or "", fontsize=9)
+    ax.set_title(wrap_title(title or "", 130), fontsize=9)
     # strips
     mclasses = list(MOTION_COLORS)
     mcmap = ListedColormap([MOTION_COLORS[k] for k in mclasses])
@@ -95,10 +102,11 @@ def plot_orbit_diagram(camp, path=None, title: str | None = None, rpm_per_unit: 
         mcode = np.array([[mclasses.index(motion_class(lbl)) for lbl in camp["label"][b]]])
         rcode = camp["regime"][b].astype(int).copy()
         rcode[rcode < 0] = 3
-        for j, (codes, cmap, vmax, what) in enumerate(
-                ((mcode, mcmap, len(mclasses) - 1, "motion"),
-                 (rcode[None, :], rcmap, 3, "contact"))):
-            sax = fig.add_subplot(gs[1 + 2 * k + j], sharex=ax)
+        strips = [(mcode, mcmap, len(mclasses) - 1, "motion")]
+        if backlash:
+            strips.append((rcode[None, :], rcmap, 3, "contact"))
+        for j, (codes, cmap, vmax, what) in enumerate(strips):
+            sax = fig.add_subplot(gs[1 + per * k + j], sharex=ax)
             sax.pcolormesh(edges, [0, 1], codes, cmap=cmap, vmin=0, vmax=vmax)
             sax.set_yticks([0.5])
             sax.set_yticklabels([f"{what} ({d})"], fontsize=7)

@@ -27,6 +27,13 @@ def _band(ax, horizontal: bool):
         ax.axvline(-1.0, color="0.5", lw=0.8, ls="--", zorder=1)
 
 
+def wrap_title(text: str, width: int = 120) -> str:
+    """Wrap each line of a figure title so that it fits the figure."""
+    import textwrap
+
+    return "\n".join(w for part in text.split("\n") for w in (textwrap.wrap(part, width) or [""]))
+
+
 def plot_time_history(tau, delta, ax=None, label=None, **kw):
     """delta/b against tau, with the backlash band."""
     ax = ax or plt.gca()
