@@ -47,6 +47,16 @@ def kernel_step_times(omega_h: float = 0.3, periods: int = 20, repeats: int = 5)
 
         out[name] = {"seconds_per_step": _best(go, repeats) / n, "steps": n,
                      "steps_per_mesh": system.steps_per_mesh}
+        if name == "bending-torsion":
+            from .models import bending_torsion as bt
+
+            def direct(system=system, n=n // 10, y0=y0):
+                bt.integrate_direct(y0.copy(), system.constants, system.params.z1,
+                                    system.steps_per_mesh, system.mesh_per_period, np.int64(0),
+                                    np.int64(n), system.prm, system.dt)
+
+            direct()
+            out[name]["direct_seconds_per_step"] = _best(direct, repeats) / (n // 10)
     return out
 
 

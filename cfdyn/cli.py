@@ -964,6 +964,10 @@ def bench(as_json: JsonOpt = False,
     for name, r in res["rk4"].items():
         typer.echo(f"  {name:16s} {r['seconds_per_step'] * 1e9:8.1f} ns per RK4 step "
                    f"({r['steps_per_mesh']} steps per mesh period)")
+        if "direct_seconds_per_step" in r:
+            d = r["direct_seconds_per_step"]
+            typer.echo(f"  {'':16s} {d * 1e9:8.1f} ns with the coefficients evaluated at every "
+                       f"stage instead of tabulated ({d / r['seconds_per_step']:.1f}x)")
     d = res["dop853"]
     typer.echo(f"  DOP853 (rtol 1e-11): {d['dop853_seconds_per_mesh_period'] * 1e3:.2f} ms per "
                f"mesh period; RK4 {d['rk4_seconds_per_mesh_period'] * 1e6:.1f} us; ratio "

@@ -213,3 +213,17 @@ def test_options_keep_order_four_in_contact(option):
     errs = [np.max(np.abs(f - finals[-1])) for f in finals[:-1]]
     slope = np.polyfit(np.log(1.0 / np.array(ns)), np.log(errs), 1)[0]
     assert abs(slope - 4.0) < 0.3, (slope, errs)
+
+
+def test_tabulated_driver_equals_direct_evaluation():
+    """The coefficient tables are bookkeeping only: a driver that evaluates every coefficient at
+    every stage point (no table) gives the same trajectory to rounding (in contact, where no
+    kink is split), over several forcing periods and across the table's wrap-around."""
+    s = build_system("bending-torsion", 0.3)
+    n = 3 * s.steps_per_period + 17
+    y_tab = s.static_state.copy()
+    advance(s, y_tab, 0, n, record=False)
+    y_dir = s.static_state.copy()
+    bending_torsion.integrate_direct(y_dir, s.constants, s.params.z1, s.steps_per_mesh,
+                                     s.mesh_per_period, np.int64(0), np.int64(n), s.prm, s.dt)
+    np.testing.assert_allclose(y_dir, y_tab, rtol=0, atol=1e-12)

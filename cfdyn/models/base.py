@@ -101,6 +101,7 @@ class System:
     scales: Any = None  # GearScales for the gear models, None for sdof
     warnings: list[str] = field(default_factory=list)
     bound: float = DIVERGENCE_BOUND
+    constants: np.ndarray | None = None  # gear models: the vector g of gear_coefficients
 
     @property
     def name(self) -> str:

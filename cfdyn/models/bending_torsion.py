@@ -26,10 +26,12 @@ with the nominal mesh force of MODEL.md section 2)::
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
-from ..integrate.rk4 import rk4_run
+from ..integrate.rk4 import rk4_run, rk4_step
 from ..integrate.tangent import tangent_rhs, tangent_run
 from .gear_build import build_gear_system
 from .gear_coefficients import (
@@ -43,6 +45,8 @@ from .gear_coefficients import (
     C_KBAR,
     C_MINV,
     C_SIN,
+    N_COEF,
+    gear_point,
 )
 
 NAME = "bending-torsion"
@@ -164,6 +168,34 @@ def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_i
     return rk4_run(rhs_inline, mesh, True, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
                    out_obs, sec_index, sec_level, sec_dir, out_sec,
                    out_range)
+
+
+@njit(cache=True)
+def integrate_direct(y, g, z1, steps_per_mesh, mesh_per_period, j0, n_steps, prm, dt):
+    """Reference driver without tables: the coefficients are evaluated (``gear_point``) at the
+    three stage points of every step, uniform mesh phase, no kink splitting.  It exists to check
+    the tabulated drivers (same trajectories to rounding, in contact) and to measure what the
+    tables save (``cfdyn bench``)."""
+    n = y.shape[0]
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    yt = np.empty(n)
+    y1 = np.empty(n)
+    scratch = np.empty((1, 3, N_COEF))
+    two_n = 2 * steps_per_mesh
+    period = two_n * mesh_per_period
+    for s in range(n_steps):
+        for st in range(3):
+            h = (2 * (j0 + s)) % period + st  # half-step index in the period, as tabulated
+            phi1 = 2.0 * math.pi * h / (two_n * z1)
+            frac = (h % two_n) / two_n
+            gear_point(phi1, frac, float(z1), 0.0, st == 2, g, scratch[0, st])
+        rk4_step(rhs_inline, y, y1, scratch, 0, prm, dt, k1, k2, k3, k4, yt)
+        for q in range(n):
+            y[q] = y1[q]
+    return 0
 
 
 def kernel_scalars(scales, omega_h: float) -> np.ndarray:

@@ -69,4 +69,5 @@ def build_gear_system(model, params, omega_h, steps_per_mesh=None) -> System:
         coefficients_at=coefficients_at,
         scales=scales,
         warnings=warnings,
+        constants=g,
     )
