@@ -226,15 +226,7 @@ def simulate(
 
         write_record(out, record, extra={"contact": contact.as_dict()})
     if plot is not None:
-        from .analysis.poincare import stroboscopic
-        from .analysis.spectrum import record_spectrum
-        from .plotting.panel import plot_panel
-
-        section = stroboscopic(system, transient=0, periods=100, y0=record.final_state)
-        spec = record_spectrum(record)
-        z1 = system.params.z1 if system.scales is not None else None
-        plot.parent.mkdir(parents=True, exist_ok=True)
-        plot_panel(record, section, spec, plot, peaks=spec.peaks(z1))
+        _response_panel(system, record, plot)
     if as_json:
         _print_json(result)
         return
@@ -248,6 +240,19 @@ def simulate(
         typer.echo(f"record written to {out}")
     if plot is not None:
         typer.echo(f"figure written to {plot}")
+
+
+def _response_panel(system, record, plot: Path, classification=None) -> None:
+    """The 2 x 2 response figure: the record, 100 more periods sectioned, the spectrum."""
+    from .analysis.poincare import stroboscopic
+    from .analysis.spectrum import record_spectrum
+    from .plotting.panel import plot_panel
+
+    section = stroboscopic(system, transient=0, periods=100, y0=record.final_state)
+    spec = record_spectrum(record)
+    plot.parent.mkdir(parents=True, exist_ok=True)
+    plot_panel(record, section, spec, plot, classification=classification,
+               peaks=spec.peaks(system.pinion_teeth))
 
 
 def _system(model, omega_h, set_, config, steps_per_mesh):
@@ -336,8 +341,7 @@ def spectrum(
     rec = run(system, transient=transient, periods=periods,
               samples_per_mesh=min(64, system.steps_per_mesh))
     spec = record_spectrum(rec, observable, window)
-    z1 = system.params.z1 if system.scales is not None else None
-    pk = spec.peaks(z1, n=peaks)
+    pk = spec.peaks(system.pinion_teeth, n=peaks)
     if plot is not None:
         from .plotting.panel import plot_spectrum
         from .plotting.response import parameter_caption, plt
@@ -382,17 +386,9 @@ def classify(
     c = run_classify(system, transient=transient, periods=periods, max_period=max_period,
                      tol=tol, lyapunov=lyapunov)
     if plot is not None:
-        from .analysis.poincare import stroboscopic
-        from .analysis.spectrum import record_spectrum
-        from .plotting.panel import plot_panel
         from .simulate import simulate as run
 
-        rec = run(system, transient=transient, periods=2)
-        sec = stroboscopic(system, transient=0, periods=100, y0=rec.final_state)
-        spec = record_spectrum(rec)
-        z1 = system.params.z1 if system.scales is not None else None
-        plot.parent.mkdir(parents=True, exist_ok=True)
-        plot_panel(rec, sec, spec, plot, classification=c, peaks=spec.peaks(z1))
+        _response_panel(system, run(system, transient=transient, periods=2), plot, c)
     out = {"model": system.name, **c.as_dict()}
     if as_json:
         _print_json(out)
@@ -999,7 +995,9 @@ def clear_cache():
     from pathlib import Path as _P
 
     roots = []
-    env = __import__("os").environ.get("NUMBA_CACHE_DIR")
+    import os
+
+    env = os.environ.get("NUMBA_CACHE_DIR")
     if env:
         roots.append(_P(env))
     roots.append(_P(__file__).resolve().parent)

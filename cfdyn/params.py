@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import tomllib
 from collections.abc import Iterable, Mapping
@@ -60,6 +61,15 @@ def _positive(default, unit, doc, **kw):
 
 def _nonneg(default, unit, doc, **kw):
     return _p(default, float, unit, doc, lo=0.0, **kw)
+
+
+@functools.lru_cache(maxsize=512)
+def _geometry_problems(module, z1, z2, n1, k, alpha_u) -> tuple[str, ...]:
+    """Convexity and pressure-angle problems of a pitch curve (cached: every build of a system
+    checks its parameters again, and a sweep builds many)."""
+    from .geometry import PitchGeometry  # local: geometry imports nothing from here
+
+    return tuple(PitchGeometry(module, z1, z2, n1, k, math.radians(alpha_u)).problems())
 
 
 @dataclass(frozen=True)
@@ -129,10 +139,8 @@ class GearParams:
                 f"contact ratio drop below 1 (eps_mm = {self.eps_mm:g}): allowed is "
                 "eps_mm - sum|eps_i| >= 1"
             )
-        from .geometry import PitchGeometry  # local: geometry imports nothing from here
-
-        problems = PitchGeometry(self.module, self.z1, self.z2, self.n1, self.k,
-                                 math.radians(self.alpha_u)).problems()
+        problems = _geometry_problems(self.module, self.z1, self.z2, self.n1, self.k,
+                                      self.alpha_u)
         if problems and not self.allow_invalid_geometry:
             from .errors import GeometryError
 

@@ -13,7 +13,6 @@ from .models.base import System
 
 DEFAULT_TRANSIENT_PERIODS = 30
 DEFAULT_RECORD_PERIODS = 2
-DEFAULT_SAMPLES_PER_MESH = None  # None: record every step
 
 
 @dataclass

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..errors import IntegrationError
 from ..models.base import System
-from ..simulate import simulate
+from ..simulate import simulate, stride_for
 from .contact import contact_regime
 from .lyapunov import lyapunov_spectrum
 from .spectrum import amplitude_spectrum
@@ -130,10 +130,7 @@ def classify(system: System, transient: int = 200, periods: int = 300, max_perio
              tol: float = DEFAULT_TOL, lyapunov: bool = True, zero_one: bool = True,
              samples_per_mesh: int = 32, seed: int = 0, y0=None) -> Classification:
     """Classify the steady response of ``system`` after ``transient`` forcing periods."""
-    spm = min(samples_per_mesh, system.steps_per_mesh)
-    stride = system.steps_per_mesh // spm
-    while system.steps_per_mesh % stride:
-        stride -= 1
+    stride = stride_for(system, samples_per_mesh)
     try:
         rec = simulate(system, transient=transient, periods=periods, y0=y0, stride=stride)
     except IntegrationError as exc:
@@ -142,8 +139,7 @@ def classify(system: System, transient: int = 200, periods: int = 300, max_perio
     per_period = system.steps_per_period // stride
     strob = rec.states[::per_period]
     n = repeat_period(strob, max_period, tol, size=np.ptp(rec.states, axis=0))
-    has_backlash = system.scales is not None or system.name == "sdof"
-    contact = contact_regime(rec.delta).as_dict() if has_backlash else {}
+    contact = contact_regime(rec.delta).as_dict() if system.has_backlash else {}
     lam = lam_unc = None
     if lyapunov:
         res = lyapunov_spectrum(system, n_exponents=1, transient=0, periods=min(periods, 200),

@@ -52,9 +52,9 @@ def run_panels(spec, out_png: Path, data_dir: Path | None = None, caption: str =
             data_dir.mkdir(parents=True, exist_ok=True)
             write_record(data_dir / f"{out_png.stem}_{axis.name}_{v:g}.h5", rec,
                          extra={"classification": c.as_dict()})
-        z1 = system.params.z1 if system.scales is not None else None
         case.update({"omega_h": system.omega_h, "rpm": system.rpm, "record": rec,
-                     "section": sec, "spectrum": spec_, "peaks": spec_.peaks(z1, n=6),
+                     "section": sec, "spectrum": spec_,
+                     "peaks": spec_.peaks(system.pinion_teeth, n=6),
                      "classification": c.as_dict()})
         cases.append(case)
     shown = [c for c in cases if "record" in c]

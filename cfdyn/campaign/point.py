@@ -18,7 +18,7 @@ from ..errors import CfdynError, IntegrationError
 from ..integrate.rk4 import STATUS_TEXT
 from ..models import build_system
 from ..params import make_params
-from ..simulate import advance
+from ..simulate import advance, stride_for
 
 REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}
 REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
@@ -114,14 +114,10 @@ def compute_point(spec, task: PointTask) -> dict:
         y0 = None
     # extremes of delta/b come from every step (kernel); samples only serve the time fractions
     # of the contact regimes and the mesh-period section
-    spm = min(8, system.steps_per_mesh)
-    stride = system.steps_per_mesh // spm
-    while system.steps_per_mesh % stride:
-        stride -= 1
+    stride = stride_for(system, 8)
     y = (system.static_state if y0 is None else np.asarray(y0, dtype=float)).copy()
     n_per = system.steps_per_period
     transient, record = periods_for(spec, system)
-    has_backlash = system.scales is not None or system.name == "sdof"
     try:
         seg = advance(system, y, 0, transient * n_per, record=False)
         if seg.status != 0:
@@ -165,7 +161,7 @@ def compute_point(spec, task: PointTask) -> dict:
         "reason": "",
         "label": label[:LABEL_LEN],
         "period": -1 if n is None else int(n),
-        "regime": REGIME_CODES[contact.regime] if has_backlash else -1,
+        "regime": REGIME_CODES[contact.regime] if system.has_backlash else -1,
         "min_delta": contact.min_delta,
         "max_delta": contact.max_delta,
         "fraction_back": contact.fraction_back,

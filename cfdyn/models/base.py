@@ -133,3 +133,13 @@ class System:
     @property
     def rpm(self) -> float | None:
         return None if self.scales is None else self.scales.rpm(self.omega_h)
+
+    @property
+    def pinion_teeth(self) -> int | None:
+        """z1 of the gear models (labels spectral lines in mesh orders), None otherwise."""
+        return None if self.scales is None else self.params.z1
+
+    @property
+    def has_backlash(self) -> bool:
+        """True for the models whose delta/b has contact regimes (gear models and sdof)."""
+        return self.scales is not None or self.name == "sdof"
