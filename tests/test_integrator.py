@@ -227,3 +227,37 @@ def test_tabulated_driver_equals_direct_evaluation():
     bending_torsion.integrate_direct(y_dir, s.constants, s.params.z1, s.steps_per_mesh,
                                      s.mesh_per_period, np.int64(0), np.int64(n), s.prm, s.dt)
     np.testing.assert_allclose(y_dir, y_tab, rtol=0, atol=1e-12)
+
+
+def test_register_step_equals_the_generic_rk4_step():
+    """The 5-DOF model's own RK4 step (state and stages in local variables) is the classical
+    tableau of ``rk4_step``: on random states on both contact sides and in separation, at random
+    rows of the table and step lengths, the two agree to rounding."""
+    from numba import njit
+
+    from cfdyn.integrate.rk4 import rk4_step
+
+    @njit
+    def both(y, tab, row, prm, h):
+        n = y.shape[0]
+        work = [np.empty(n) for _ in range(5)]
+        y_gen = np.empty(n)
+        y_reg = np.empty(n)
+        d_gen = rk4_step(bending_torsion.rhs_inline, y, y_gen, tab, row, prm, h, work[0],
+                         work[1], work[2], work[3], work[4])
+        d_reg = bending_torsion.step(bending_torsion.rhs_inline, y, y_reg, tab, row, prm, h,
+                                     work[0], work[1], work[2], work[3], work[4])
+        return y_gen, y_reg, d_gen, d_reg
+
+    s = build_system("bending-torsion", 0.45)
+    rng = np.random.default_rng(7)
+    sides = set()
+    for _ in range(60):
+        y = s.static_state + rng.normal(0.0, 1.5, 10)
+        row = int(rng.integers(s.table.shape[0]))
+        h = s.dt * rng.uniform(0.1, 1.0)
+        y_gen, y_reg, d_gen, d_reg = both(y, s.table, row, s.prm, h)
+        sides.add(int(np.sign(d_gen)) if abs(d_gen) > 1 else 0)
+        assert d_reg == d_gen
+        np.testing.assert_allclose(y_reg, y_gen, rtol=1e-14, atol=1e-14)
+    assert sides == {-1, 0, 1}

@@ -6,7 +6,11 @@ Contract of a model kernel (see ``cfdyn/models/__init__.py``):
   dimensionless transmission error ``delta/b`` at ``y`` (used for the divergence check);
 * ``mesh(y, tab, row, stage, prm) -> (delta, ddelta, force)``, the observables recorded;
 * ``tab[row, stage, :]`` holds the time-dependent coefficients of step ``row`` of the forcing
-  period at its start (stage 0, right limits), midpoint (stage 1) and end (stage 2, left limits).
+  period at its start (stage 0, right limits), midpoint (stage 1) and end (stage 2, left limits);
+* ``step(rhs, y, yout, tab, row, prm, h, k1, k2, k3, k4, yt) -> delta`` is one RK4 step:
+  ``rk4_step`` (through ``rhs`` and the work arrays) for every model, or a model's own
+  register-resident version of the same tableau (the 5-DOF model: its four stages are then free
+  of stores and reloads of the stage vectors, which halves the time per step).
 
 Time comes from the integer step counter ``j0 + s`` and never from ``t += dt``, so samples at
 mesh and forcing periods land exactly on steps.  The classical RK4 tableau (Butcher 1/2, 1/2, 1;
@@ -42,7 +46,8 @@ def contact_side(delta):
 
 @njit(inline="always")
 def rk4_step(rhs, y, yout, tab, row, prm, h, k1, k2, k3, k4, yt):
-    """One classical RK4 step of length ``h`` with the stage coefficients ``tab[row, 0:3]``.
+    """One classical RK4 step of length ``h`` with the stage coefficients ``tab[row, 0:3]``,
+    through ``rhs`` and the work arrays ``k1 ... k4, yt``.
 
     Returns ``delta/b`` at the start (from the first stage) for the divergence check.
     """
@@ -113,7 +118,7 @@ def pick(values, index):
 
 
 @njit(inline="always")
-def refine_section(rhs, mesh, y, tab, row, prm, dt, index, level, g0, g1, scratch, ysub,
+def refine_section(rhs, step, mesh, y, tab, row, prm, dt, index, level, g0, g1, scratch, ysub,
                    k1, k2, k3, k4, yt):
     """Fraction ``theta`` of the step where observable ``index`` crosses ``level``, and the state
     there in ``ysub``.  Each trial point is an RK4 sub-step of ``theta dt`` from the step's start
@@ -131,7 +136,7 @@ def refine_section(rhs, mesh, y, tab, row, prm, dt, index, level, g0, g1, scratc
         if not (a < theta < b):
             theta = 0.5 * (a + b)
         interpolate_stages(tab, row, 0.0, theta, scratch)
-        rk4_step(rhs, y, ysub, scratch, 0, prm, theta * dt, k1, k2, k3, k4, yt)
+        step(rhs, y, ysub, scratch, 0, prm, theta * dt, k1, k2, k3, k4, yt)
         ft = pick(mesh(ysub, scratch, 0, 2, prm), index) - level
         if abs(ft) < 1e-14 or b - a < 1e-15:
             break
@@ -151,7 +156,7 @@ def refine_section(rhs, mesh, y, tab, row, prm, dt, index, level, g0, g1, scratc
 
 
 @njit(inline="always")
-def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
+def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
             out_obs, sec_index, sec_level, sec_dir, out_sec, out_range):
     """Advance ``y`` in place by ``n_steps`` RK4 steps; record states and section points.
 
@@ -204,7 +209,7 @@ def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound,
             i_rec += 1
             until_record = stride
         until_record -= 1
-        d = rk4_step(rhs, y, y1, tab, row, prm, dt, k1, k2, k3, k4, yt)
+        d = step(rhs, y, y1, tab, row, prm, dt, k1, k2, k3, k4, yt)
         if d != d:
             return STATUS_NONFINITE, s, n_sec
         if abs(d) > bound:
@@ -224,10 +229,9 @@ def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound,
                                          dt * obs_end[1], level)
                 if 1e-9 < theta < 1.0 - 1e-9:
                     interpolate_stages(tab, row, 0.0, theta, scratch)
-                    rk4_step(rhs, y, ym, scratch, 0, prm, theta * dt, k1, k2, k3, k4, yt)
+                    step(rhs, y, ym, scratch, 0, prm, theta * dt, k1, k2, k3, k4, yt)
                     interpolate_stages(tab, row, theta, 1.0, scratch)
-                    rk4_step(rhs, ym, y1, scratch, 0, prm, (1.0 - theta) * dt, k1, k2, k3, k4,
-                             yt)
+                    step(rhs, ym, y1, scratch, 0, prm, (1.0 - theta) * dt, k1, k2, k3, k4, yt)
                     obs_end = mesh(y1, tab, row, 2, prm)
         if n_sec < max_sec:
             g0 = pick(obs_start, sec_index)
@@ -235,7 +239,7 @@ def rk4_run(rhs, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound,
             up = g0 < sec_level <= g1
             down = g0 > sec_level >= g1
             if (up and sec_dir >= 0) or (down and sec_dir <= 0):
-                theta = refine_section(rhs, mesh, y, tab, row, prm, dt, sec_index, sec_level,
+                theta = refine_section(rhs, step, mesh, y, tab, row, prm, dt, sec_index, sec_level,
                                        g0, g1, scratch, ym, k1, k2, k3, k4, yt)
                 out_sec[n_sec, 0] = (j0 + s) + theta
                 for q in range(n):

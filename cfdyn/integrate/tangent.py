@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .rk4 import STATUS_OK, rk4_run
+from .rk4 import STATUS_OK, rk4_run, rk4_step
 
 
 @njit(inline="always")
@@ -62,8 +62,8 @@ def tangent_run(ext_rhs, mesh, split_kinks, Y, tab, j0, n_blocks, renorm, prm, d
     no_range = np.empty(2)
     j = j0
     for b in range(n_blocks):
-        status, done, _ = rk4_run(ext_rhs, mesh, split_kinks, Y, tab, j, renorm, 1, prm, dt,
-                                  bound, no_y, no_obs, 0, 0.0, 0, no_sec, no_range)
+        status, done, _ = rk4_run(ext_rhs, rk4_step, mesh, split_kinks, Y, tab, j, renorm, 1,
+                                  prm, dt, bound, no_y, no_obs, 0, 0.0, 0, no_sec, no_range)
         j += done
         if status != STATUS_OK:
             return status, j - j0

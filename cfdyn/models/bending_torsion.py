@@ -56,8 +56,7 @@ STATE_NAMES = ("x1", "y1", "x2", "y2", "p", "vx1", "vy1", "vx2", "vy2", "vp")
 N_PRM = 13
 
 
-@njit(cache=True)
-def backlash(delta):
+def _backlash(delta):
     """``f(delta)`` of Eq. 12 with unit half gap."""
     if delta > 1.0:
         return delta - 1.0
@@ -66,41 +65,65 @@ def backlash(delta):
     return 0.0
 
 
+backlash = njit(cache=True)(_backlash)
+_backlash_inline = njit(inline="always")(_backlash)
+
+
+@njit(inline="always")
+def mesh_terms(x1, y1, x2, y2, p, vx1, vy1, vx2, vy2, vp, tab, row, stage, prm):
+    """``(delta/b, d(delta/b)/dtau, F/(k_mm b))`` from the state's components.
+
+    The sums are grouped so that the terms known before the state arrives (the transmission
+    error, the velocity-independent part of delta') do not lengthen the dependency chain from
+    one RK4 stage to the next.
+    """
+    c = tab[row, stage, C_COS]
+    s = tab[row, stage, C_SIN]
+    dx = x1 - x2
+    dy = y1 - y2
+    delta = (c * dx + s * dy) + (p - tab[row, stage, C_E])
+    ddelta = ((c * (vx1 - vx2) + s * (vy1 - vy2))
+              + (vp + prm[P_NU] * (tab[row, stage, C_DCOS] * dx + tab[row, stage, C_DSIN] * dy
+                                   - tab[row, stage, C_E1])))
+    force = tab[row, stage, C_KBAR] * _backlash_inline(delta) + prm[P_ZM2] * ddelta
+    return delta, ddelta, force
+
+
 @njit(inline="always")
 def mesh(y, tab, row, stage, prm):
     """``(delta/b, d(delta/b)/dtau, F/(k_mm b))`` at state ``y``."""
+    return mesh_terms(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], tab, row,
+                      stage, prm)
+
+
+@njit(inline="always")
+def accelerations(x1, y1, x2, y2, p, vx1, vy1, vx2, vy2, vp, tab, row, stage, prm):
+    """The five second derivatives of the equations of motion (module docstring) and delta/b."""
+    delta, _, force = mesh_terms(x1, y1, x2, y2, p, vx1, vy1, vx2, vy2, vp, tab, row, stage,
+                                 prm)
     c = tab[row, stage, C_COS]
     s = tab[row, stage, C_SIN]
-    nu = prm[P_NU]
-    dx = y[0] - y[2]
-    dy = y[1] - y[3]
-    delta = c * dx + s * dy + y[4] - tab[row, stage, C_E]
-    ddelta = (c * (y[5] - y[7]) + s * (y[6] - y[8]) + y[9]
-              + nu * (tab[row, stage, C_DCOS] * dx + tab[row, stage, C_DSIN] * dy
-                      - tab[row, stage, C_E1]))
-    force = tab[row, stage, C_KBAR] * backlash(delta) + prm[P_ZM2] * ddelta
-    return delta, ddelta, force
+    minv = tab[row, stage, C_MINV]
+    # c mu1, s mu1, ... multiply the force directly: one product on the chain, not two
+    a_x1 = -(prm[P_ZX1] * vx1 + prm[P_KX1] * x1) - (c * prm[P_MU1]) * force
+    a_y1 = -(prm[P_ZY1] * vy1 + prm[P_KY1] * y1) - (s * prm[P_MU1]) * force
+    a_x2 = -(prm[P_ZX2] * vx2 + prm[P_KX2] * x2) + (c * prm[P_MU2]) * force
+    a_y2 = -(prm[P_ZY2] * vy2 + prm[P_KY2] * y2) + (s * prm[P_MU2]) * force
+    a_p = minv * (tab[row, stage, C_FA] + prm[P_NU2] * tab[row, stage, C_FB]) - minv * force
+    return a_x1, a_y1, a_x2, a_y2, a_p, delta
 
 
 def _rhs(y, tab, row, stage, prm, dydt):
     """Right-hand side ``dy/dtau`` in place; returns ``delta/b``."""
-    delta, _, force = mesh(y, tab, row, stage, prm)
-    c = tab[row, stage, C_COS]
-    s = tab[row, stage, C_SIN]
-    f1 = prm[P_MU1] * force
-    f2 = prm[P_MU2] * force
-    dydt[0] = y[5]
-    dydt[1] = y[6]
-    dydt[2] = y[7]
-    dydt[3] = y[8]
-    dydt[4] = y[9]
-    dydt[5] = -prm[P_ZX1] * y[5] - prm[P_KX1] * y[0] - c * f1
-    dydt[6] = -prm[P_ZY1] * y[6] - prm[P_KY1] * y[1] - s * f1
-    dydt[7] = -prm[P_ZX2] * y[7] - prm[P_KX2] * y[2] + c * f2
-    dydt[8] = -prm[P_ZY2] * y[8] - prm[P_KY2] * y[3] + s * f2
-    dydt[9] = tab[row, stage, C_MINV] * (
-        tab[row, stage, C_FA] + prm[P_NU2] * tab[row, stage, C_FB] - force
-    )
+    a_x1, a_y1, a_x2, a_y2, a_p, delta = accelerations(
+        y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], tab, row, stage, prm)
+    for q in range(5):
+        dydt[q] = y[5 + q]
+    dydt[5] = a_x1
+    dydt[6] = a_y1
+    dydt[7] = a_x2
+    dydt[8] = a_y2
+    dydt[9] = a_p
     return delta
 
 
@@ -108,6 +131,50 @@ def _rhs(y, tab, row, stage, prm, dydt):
 # every stage); the cached twin serves Python callers such as the scipy reference
 rhs_inline = njit(inline="always")(_rhs)
 rhs = njit(cache=True)(_rhs)
+
+
+@njit(inline="always")
+def step(rhs, y, yout, tab, row, prm, h, k1, k2, k3, k4, yt):
+    """One classical RK4 step (the tableau of ``cfdyn.integrate.rk4.rk4_step``) with the state
+    and the four stages held in local variables: no stage vector is stored and reloaded, so the
+    stages chain through registers (about half the time per step of ``rk4_step``; the two
+    agree to rounding, tested).  ``rhs`` and the work arrays are unused.  Returns delta/b at
+    the start of the step."""
+    x1, y1, x2, y2, p = y[0], y[1], y[2], y[3], y[4]
+    u1, w1, u2, w2, q = y[5], y[6], y[7], y[8], y[9]
+    half = 0.5 * h
+    # stage 1 at the start
+    a1, b1, c1, d1, e1, delta = accelerations(x1, y1, x2, y2, p, u1, w1, u2, w2, q, tab, row, 0,
+                                              prm)
+    # stage 2 at the midpoint from the stage-1 slopes
+    U1, W1, U2, W2 = u1 + half * a1, w1 + half * b1, u2 + half * c1, w2 + half * d1
+    Q = q + half * e1
+    a2, b2, c2, d2, e2, _ = accelerations(x1 + half * u1, y1 + half * w1, x2 + half * u2,
+                                          y2 + half * w2, p + half * q, U1, W1, U2, W2, Q,
+                                          tab, row, 1, prm)
+    # stage 3 at the midpoint from the stage-2 slopes
+    V1, X1, V2, X2 = u1 + half * a2, w1 + half * b2, u2 + half * c2, w2 + half * d2
+    R = q + half * e2
+    a3, b3, c3, d3, e3, _ = accelerations(x1 + half * U1, y1 + half * W1, x2 + half * U2,
+                                          y2 + half * W2, p + half * Q, V1, X1, V2, X2, R,
+                                          tab, row, 1, prm)
+    # stage 4 at the end from the stage-3 slopes
+    Z1, Y1, Z2, Y2 = u1 + h * a3, w1 + h * b3, u2 + h * c3, w2 + h * d3
+    S = q + h * e3
+    a4, b4, c4, d4, e4, _ = accelerations(x1 + h * V1, y1 + h * X1, x2 + h * V2, y2 + h * X2,
+                                          p + h * R, Z1, Y1, Z2, Y2, S, tab, row, 2, prm)
+    sixth = h / 6.0
+    yout[0] = x1 + sixth * (u1 + 2.0 * (U1 + V1) + Z1)
+    yout[1] = y1 + sixth * (w1 + 2.0 * (W1 + X1) + Y1)
+    yout[2] = x2 + sixth * (u2 + 2.0 * (U2 + V2) + Z2)
+    yout[3] = y2 + sixth * (w2 + 2.0 * (W2 + X2) + Y2)
+    yout[4] = p + sixth * (q + 2.0 * (Q + R) + S)
+    yout[5] = u1 + sixth * (a1 + 2.0 * (a2 + a3) + a4)
+    yout[6] = w1 + sixth * (b1 + 2.0 * (b2 + b3) + b4)
+    yout[7] = u2 + sixth * (c1 + 2.0 * (c2 + c3) + c4)
+    yout[8] = w2 + sixth * (d1 + 2.0 * (d2 + d3) + d4)
+    yout[9] = q + sixth * (e1 + 2.0 * (e2 + e3) + e4)
+    return delta
 
 
 @njit(cache=True)
@@ -165,7 +232,7 @@ def observe(y, tab, row, stage, prm):
 def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
               sec_level, sec_dir, out_sec, out_range):
     """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""
-    return rk4_run(rhs_inline, mesh, True, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
+    return rk4_run(rhs_inline, step, mesh, True, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
                    out_obs, sec_index, sec_level, sec_dir, out_sec,
                    out_range)
 

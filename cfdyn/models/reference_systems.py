@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..integrate.rk4 import rk4_run
+from ..integrate.rk4 import rk4_run, rk4_step
 from ..integrate.tangent import tangent_rhs, tangent_run
 from .base import System, check_omega_h, check_steps_per_mesh, default_steps_per_mesh, phase_grid
 
@@ -57,8 +57,8 @@ duffing_rhs = njit(cache=True)(_duffing_rhs.py_func)
 @njit(cache=True)
 def duffing_integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
                       sec_level, sec_dir, out_sec, out_range):
-    return rk4_run(_duffing_rhs, duffing_mesh, False, y, tab, j0, n_steps, stride, prm, dt,
-                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
+    return rk4_run(_duffing_rhs, rk4_step, duffing_mesh, False, y, tab, j0, n_steps, stride,
+                   prm, dt, bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
                    out_range)
 
 
@@ -102,8 +102,8 @@ mathieu_rhs = njit(cache=True)(_mathieu_rhs.py_func)
 @njit(cache=True)
 def mathieu_integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
                       sec_level, sec_dir, out_sec, out_range):
-    return rk4_run(_mathieu_rhs, duffing_mesh, False, y, tab, j0, n_steps, stride, prm, dt,
-                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
+    return rk4_run(_mathieu_rhs, rk4_step, duffing_mesh, False, y, tab, j0, n_steps, stride,
+                   prm, dt, bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
                    out_range)
 
 
@@ -149,8 +149,8 @@ lorenz_rhs = njit(cache=True)(_lorenz_rhs.py_func)
 @njit(cache=True)
 def lorenz_integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
                      sec_level, sec_dir, out_sec, out_range):
-    return rk4_run(_lorenz_rhs, lorenz_mesh, False, y, tab, j0, n_steps, stride, prm, dt,
-                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
+    return rk4_run(_lorenz_rhs, rk4_step, lorenz_mesh, False, y, tab, j0, n_steps, stride,
+                   prm, dt, bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
                    out_range)
 
 

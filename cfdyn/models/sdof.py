@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..integrate.rk4 import rk4_run
+from ..integrate.rk4 import rk4_run, rk4_step
 from ..integrate.tangent import tangent_rhs, tangent_run
 from .base import System, check_omega_h, check_steps_per_mesh, default_steps_per_mesh, phase_grid
 from .bending_torsion import backlash, backlash_slope, static_delta
@@ -79,9 +79,8 @@ def observe(y, tab, row, stage, prm):
 def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
               sec_level, sec_dir, out_sec, out_range):
     """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""
-    return rk4_run(rhs_inline, mesh, True, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
-                   out_obs, sec_index, sec_level, sec_dir, out_sec,
-                   out_range)
+    return rk4_run(rhs_inline, rk4_step, mesh, True, y, tab, j0, n_steps, stride, prm, dt,
+                   bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec, out_range)
 
 
 def coefficients(theta, params) -> np.ndarray:
