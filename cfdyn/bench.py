@@ -1,10 +1,15 @@
 """Benchmarks of the kernels (``cfdyn bench``): speed is measured here, never asserted in tests.
 
-Reports, for the default gear at omega_h = 0.3:
+Reports, for the default gear at omega_h = 0.3 (every ratio from timings of the same run):
 
-* the time per RK4 step of each model's cached driver (single thread, best of several repeats);
+* the time per RK4 step of each model's cached driver (single thread, best of several repeats),
+  and for the 5-DOF model the same steps with the coefficients evaluated instead of tabulated;
 * the same simulated time through scipy's DOP853 (rtol 1e-11) on the same right-hand side, and
-  the ratio per simulated mesh period, both measured in this run;
+  at equal accuracy: the loosest rtol whose error does not exceed RK4's at the default step,
+  with right-hand-side evaluations per mesh period and the cost of one for both integrators;
+* an omega_h sweep (up and down, 200 forcing periods a point) on 1 and 2 worker processes, and
+  the start-up of the workers;
+* the peak memory of serial campaigns of growing size (``memory_points``);
 * cold start-up (a new process with an empty numba cache: compile) and warm start-up (a new
   process reusing the on-disk cache), each for ``cfdyn simulate`` on the defaults.
 """
@@ -87,7 +92,8 @@ def dop853_comparison(omega_h: float = 0.3, mesh_periods: int = 36) -> dict:
 
 def dop853_equal_accuracy(omega_h: float = 0.3, periods: int = 2) -> dict:
     """DOP853 at the loosest rtol whose error does not exceed RK4's at the default step, both
-    measured against DOP853 at rtol 1e-13, over ``periods`` forcing periods."""
+    measured against DOP853 at rtol 1e-13, over ``periods`` forcing periods; with the profile
+    of both (right-hand-side evaluations per mesh period and the cost of one)."""
     from .integrate.reference import solve_reference
     from .models import build_system
     from .simulate import advance
@@ -101,30 +107,55 @@ def dop853_equal_accuracy(omega_h: float = 0.3, periods: int = 2) -> dict:
     err_rk4 = float(np.max(np.abs(y - ref)))
     t_rk4 = _best(lambda: advance(system, system.static_state.copy(), 0, n, record=False), 5)
     chosen = None
-    for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
+    for rtol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
         t0 = time.perf_counter()
         sol = solve_reference(system, system.static_state, tau, rtol=rtol, atol=rtol * 1e-1)
         t_ref = time.perf_counter() - t0
         err = float(np.max(np.abs(sol.y[:, -1] - ref)))
         if err <= err_rk4:
-            chosen = (rtol, err, t_ref)
+            chosen = (rtol, err, t_ref, int(sol.nfev))
             break
     mesh_periods = periods * system.mesh_per_period
-    out = {"rk4_error": err_rk4, "rk4_seconds_per_mesh_period": t_rk4 / mesh_periods}
+    rk4_evals = 4 * system.steps_per_mesh
+    out = {"rk4_error": err_rk4, "rk4_seconds_per_mesh_period": t_rk4 / mesh_periods,
+           "rk4_evaluations_per_mesh_period": rk4_evals,
+           "rk4_seconds_per_evaluation": t_rk4 / mesh_periods / rk4_evals}
     if chosen:
-        out.update({"dop853_rtol": chosen[0], "dop853_error": chosen[1],
-                    "dop853_seconds_per_mesh_period": chosen[2] / mesh_periods,
-                    "speedup_at_equal_accuracy": chosen[2] / t_rk4})
+        rtol, err, t_ref, nfev = chosen
+        out.update({"dop853_rtol": rtol, "dop853_error": err,
+                    "dop853_seconds_per_mesh_period": t_ref / mesh_periods,
+                    "dop853_evaluations_per_mesh_period": nfev / mesh_periods,
+                    "dop853_seconds_per_evaluation": t_ref / nfev,
+                    "speedup_at_equal_accuracy": t_ref / t_rk4})
     return out
 
 
-def sweep_throughput(points: int = 40) -> dict:
-    """Points per second of an omega_h sweep (up and down) on 1 and on 2 worker processes."""
+def _worker_ping() -> int:
+    """Load the kernels in a worker (what each worker pays once per campaign)."""
+    from .models import build_system
+    from .simulate import advance
+
+    system = build_system("bending-torsion", 0.3)
+    advance(system, system.static_state.copy(), 0, 2, record=True,
+            section=("ddelta", 0.0, -1), max_sections=1)
+    return os.getpid()
+
+
+def sweep_throughput(points: int = 200) -> dict:
+    """Wall time of an omega_h sweep (``points`` values, up and down, 200 forcing periods per
+    point) on 1 and on 2 worker processes, and what starting the 2 workers costs."""
     from .campaign import build_spec, new_campaign, run_campaign
+    from .campaign.runner import ProcessExecutor
 
     spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.2, "stop": 1.0,
                                            "points": points}], {}, transient=100, record=100)
     out = {"points": 2 * points, "forcing_periods_per_point": 200}
+    t0 = time.perf_counter()
+    ex = ProcessExecutor(2)
+    pids = {f.result() for f in [ex.submit(_worker_ping) for _ in range(4)]}
+    ex.shutdown()
+    out["worker_startup_seconds"] = time.perf_counter() - t0
+    out["workers_seen"] = len(pids)
     with tempfile.TemporaryDirectory() as d:
         for workers in (1, 2):
             path = os.path.join(d, f"w{workers}.h5")
@@ -132,29 +163,37 @@ def sweep_throughput(points: int = 40) -> dict:
             run_campaign(path, new_campaign(path, spec), workers=workers)
             out[f"seconds_{workers}_worker"] = time.perf_counter() - t0
     out["speedup_2_workers"] = out["seconds_1_worker"] / out["seconds_2_worker"]
+    out["speedup_2_workers_after_startup"] = out["seconds_1_worker"] / (
+        out["seconds_2_worker"] - out["worker_startup_seconds"])
     return out
 
 
 _MEMORY_SCRIPT = """
-import resource, sys, tempfile, os
+import resource, sys, tempfile, os, time
 from cfdyn.campaign import build_spec, new_campaign, run_campaign
 n = int(sys.argv[1])
 spec = build_spec("sdof", [{"name": "omega_h", "start": 0.5, "stop": 2.5, "points": n}], {},
-                  transient=2, record=2, direction="up")
+                  transient=50, record=30, direction="up", min_mesh_periods=0)
 with tempfile.TemporaryDirectory() as d:
     p = os.path.join(d, "m.h5")
+    t0 = time.perf_counter()
     run_campaign(p, new_campaign(p, spec), workers=1)
+    print(time.perf_counter() - t0, os.path.getsize(p))
 print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 """
 
 
 def campaign_peak_memory(sizes=(1000, 10000)) -> dict:
-    """Peak resident memory (MiB) of a serial campaign process for growing point counts."""
+    """Peak resident memory (MiB) of a serial campaign process for growing point counts (sdof,
+    80 forcing periods a point, 30 section points each), with its time and file size."""
     out = {}
     for n in sizes:
         res = subprocess.run([sys.executable, "-c", _MEMORY_SCRIPT, str(n)], check=True,
                              capture_output=True, text=True)
-        out[f"peak_rss_mib_{n}_points"] = int(res.stdout.split()[-1]) / 1024
+        lines = res.stdout.split("\n")
+        seconds, size = lines[-3].split()
+        out[str(n)] = {"peak_rss_mib": int(lines[-2]) / 1024, "seconds": float(seconds),
+                       "file_mb": int(size) / 1e6}
     return out
 
 
@@ -192,12 +231,13 @@ def machine() -> dict:
             "date_utc": time.strftime("%Y-%m-%d", time.gmtime())}
 
 
-def run_all(startup: bool = True, sweeps: bool = True) -> dict:
+def run_all(startup: bool = True, sweeps: bool = True,
+            memory_points: tuple[int, ...] = (1000, 10000)) -> dict:
     res = {"machine": machine(), "rk4": kernel_step_times(), "dop853": dop853_comparison(),
            "dop853_equal_accuracy": dop853_equal_accuracy()}
     if sweeps:
         res["sweep"] = sweep_throughput()
-        res["memory"] = campaign_peak_memory()
+        res["memory"] = campaign_peak_memory(memory_points)
     if startup:
         res["startup"] = startup_times()
     return res

@@ -943,14 +943,26 @@ def regime_map(
 
 
 @app.command()
+@reports_errors
 def bench(as_json: JsonOpt = False,
           startup: Annotated[bool, typer.Option(help="Also time cold and warm start-up.")] = True,
           sweeps: Annotated[bool, typer.Option(help="Also time sweeps on 1 and 2 workers and "
-                                                    "the peak memory of campaigns.")] = True):
+                                                    "the peak memory of campaigns.")] = True,
+          memory_points: Annotated[str, typer.Option(
+              help="Comma-separated campaign sizes for the peak-memory test (100000 takes "
+                   "about 2 minutes).")] = "1000,10000"):
     """Benchmark: ns per RK4 step, ratios to scipy DOP853, sweep throughput, memory, start-up."""
     from .bench import run_all
+    from .errors import ParameterError
 
-    res = run_all(startup=startup, sweeps=sweeps)
+    try:
+        sizes = tuple(int(v) for v in memory_points.split(","))
+        if not sizes or min(sizes) < 1:
+            raise ValueError
+    except ValueError:
+        raise ParameterError(f"option '--memory-points' = {memory_points!r} is not allowed: "
+                             "allowed are comma-separated integers >= 1") from None
+    res = run_all(startup=startup, sweeps=sweeps, memory_points=sizes)
     if as_json:
         _print_json(res)
         return
@@ -974,13 +986,21 @@ def bench(as_json: JsonOpt = False,
         typer.echo(f"  at equal accuracy (state error {e['rk4_error']:.1e}): DOP853 rtol "
                    f"{e['dop853_rtol']:.0e}, {e['dop853_seconds_per_mesh_period'] * 1e3:.2f} ms "
                    f"per mesh period, {e['speedup_at_equal_accuracy']:.0f}x the RK4 time")
+        typer.echo(f"  {'':16s} per mesh period: DOP853 "
+                   f"{e['dop853_evaluations_per_mesh_period']:.0f} evaluations of "
+                   f"{e['dop853_seconds_per_evaluation'] * 1e6:.1f} us, RK4 "
+                   f"{e['rk4_evaluations_per_mesh_period']} of "
+                   f"{e['rk4_seconds_per_evaluation'] * 1e9:.1f} ns")
     if "sweep" in res:
         sw = res["sweep"]
         typer.echo(f"  sweep of {sw['points']} points x {sw['forcing_periods_per_point']} "
                    f"forcing periods: {sw['seconds_1_worker']:.1f} s on 1 worker, "
-                   f"{sw['seconds_2_worker']:.1f} s on 2 (speed-up {sw['speedup_2_workers']:.2f})")
-        typer.echo("  campaign peak memory: " + ", ".join(
-            f"{k.split('_')[3]} points {v:.0f} MiB" for k, v in res["memory"].items()))
+                   f"{sw['seconds_2_worker']:.1f} s on 2 (speed-up {sw['speedup_2_workers']:.2f}; "
+                   f"{sw['speedup_2_workers_after_startup']:.2f} without the "
+                   f"{sw['worker_startup_seconds']:.1f} s the workers take to start)")
+        typer.echo("  campaign peak memory (serial, sdof): " + ", ".join(
+            f"{k} points {v['peak_rss_mib']:.0f} MiB ({v['seconds']:.0f} s)"
+            for k, v in res["memory"].items()))
     if "startup" in res:
         st = res["startup"]
         typer.echo(f"  start-up: cold {st['cold_start_seconds']:.1f} s, warm "

@@ -58,12 +58,15 @@ def test_continuation_carries_the_state(tmp_path):
     """Each point of a continued branch starts from the previous point's final state: the
     start of point i is exactly the stored final state of point i-1 in visiting order."""
     spec = sdof_spec(points=5, direction="up")
-    data = run_campaign(tmp_path / "c.h5", new_campaign(tmp_path / "c.h5", spec),
-                        executor=SerialExecutor())
+    path = tmp_path / "c.h5"
+    data = run_campaign(path, new_campaign(path, spec), executor=SerialExecutor())
     from cfdyn.campaign.runner import _task
 
-    t = _task(spec, data, 0, 3)
-    np.testing.assert_array_equal(t.y0, data.final_state[0, 2])
+    stored = open_campaign(path)["final_state"]
+    for i in (3, 4):  # 3: the previous state read back from the file; 4: held in memory
+        t = _task(spec, data, path, 0, i)
+        np.testing.assert_array_equal(t.y0, stored[0, i - 1])
+    assert _task(spec, data, path, 0, 0).y0 is None
 
 
 def test_parallel_equals_serial_bit_for_bit(tmp_path):

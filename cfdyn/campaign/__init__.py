@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .point import REGIME_NAMES, STATUS_DONE, STATUS_FAILED, STATUS_PENDING
-from .runner import load_campaign, new_campaign, run_campaign
+from .runner import load_campaign, new_campaign, read_campaign, run_campaign
 from .spec import CampaignSpec, build_spec, load_spec, spec_from_toml_text
 
 
@@ -66,11 +66,9 @@ class Campaign:
 
 def open_campaign(path) -> Campaign:
     """Read a campaign file (with any journal of an interrupted run merged in)."""
-    data = load_campaign(Path(path))
-    arrays = {"status": data.status, "reason": data.reason, "label": data.label,
-              "n_sections": data.n_sections, "sections": data.sections,
-              "final_state": data.final_state, **data.scalars}
-    return Campaign(Path(path), data.spec, data.spec_text, data.branches, arrays, data.attrs)
+    data = read_campaign(Path(path))
+    return Campaign(Path(path), data.spec, data.spec_text, data.branches, data.arrays,
+                    data.attrs)
 
 
 __all__ = ["Campaign", "CampaignSpec", "build_spec", "load_campaign", "load_spec",

@@ -21,23 +21,24 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import ParameterError
 from ..provenance import provenance
 from .point import STATUS_DONE, STATUS_PENDING, PointTask, compute_point, point_system
 from .spec import CampaignSpec, spec_from_toml_text
 from .store import (
     CampaignData,
+    CampaignState,
     WriterLock,
     append_journal,
+    checkpoint,
+    create_campaign_file,
     journal_path,
     read_campaign_file,
     read_journal,
-    write_campaign,
 )
 
 CHECKPOINT_SECONDS = 20.0
+CHECKPOINT_POINTS = 2000  # results held in memory before a checkpoint, whatever the time
 
 
 class SerialExecutor:
@@ -96,24 +97,26 @@ def plan_branches(spec: CampaignSpec) -> list[dict]:
     return out
 
 
-def visiting_order(branch: dict, n1: int) -> list[int]:
-    return list(range(n1 - 1, -1, -1)) if branch["direction"] == "down" else list(range(n1))
+def visiting_order(branch: dict, n1: int) -> range:
+    return range(n1 - 1, -1, -1) if branch["direction"] == "down" else range(n1)
 
 
-def _task(spec, data: CampaignData, b: int, i: int) -> PointTask:
-    br = data.branches[b]
+def previous_point(branch: dict, i: int, n1: int) -> int | None:
+    """The point visited just before ``i`` on a continued branch (None for the first)."""
+    prev = i + 1 if branch["direction"] == "down" else i - 1
+    return prev if 0 <= prev < n1 else None
+
+
+def _task(spec, state: CampaignState, path: Path, b: int, i: int) -> PointTask:
+    br = state.branches[b]
     values = {spec.axes[0].name: spec.axes[0].values[i]}
     if len(spec.axes) == 2:
         values[spec.axes[1].name] = spec.axes[1].values[br["index2"]]
     y0 = None
     if br["ic"] == 0:
-        order = visiting_order(br, spec.axes[0].size)
-        pos = order.index(i)
-        if pos > 0:
-            prev = order[pos - 1]
-            if data.status[b, prev] == STATUS_DONE:
-                y0 = data.final_state[b, prev].copy()
-                y0 = y0[np.isfinite(y0)]
+        prev = previous_point(br, i, spec.axes[0].size)
+        if prev is not None and state.status[b, prev] == STATUS_DONE:
+            y0 = state.final_state(path, b, prev)
     return PointTask(b, i, br["index2"], values, y0, br["ic"])
 
 
@@ -124,15 +127,48 @@ def _n_states(spec) -> int:
 
 
 def new_campaign(path: Path, spec: CampaignSpec, spec_text: str | None = None,
-                 command_line: list[str] | None = None) -> CampaignData:
+                 command_line: list[str] | None = None) -> CampaignState:
+    """A campaign not yet started (its file is created by ``run_campaign``)."""
     text = spec_text if spec_text is not None else spec.to_toml()
-    attrs = provenance(command_line)
-    data = CampaignData(text, spec, plan_branches(spec), _n_states(spec), attrs)
-    return data
+    return CampaignState(text, spec, plan_branches(spec), _n_states(spec),
+                         provenance(command_line))
 
 
-def load_campaign(path: Path) -> CampaignData:
-    """The campaign's state: the HDF5 file with the journal's points applied."""
+def load_campaign(path: Path) -> CampaignState:
+    """The state of a campaign file: statuses from the file, the journal's points applied."""
+    import h5py
+
+    path = Path(path)
+    if not path.exists():
+        raise ParameterError(f"campaign file '{path}': no such file")
+    try:
+        with h5py.File(path, "r") as f:
+            attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+            g = f["branches"]
+            branches = [
+                {"direction": d.decode() if isinstance(d, bytes) else str(d), "ic": int(ic),
+                 "index2": int(i2)}
+                for d, ic, i2 in zip(g["direction"][()], g["ic"][()], g["index2"][()],
+                                     strict=True)
+            ]
+            status = f["points/status"][()]
+            n_states = f["points/final_state"].shape[2]
+            spec_text = attrs["spec"]
+    except (OSError, KeyError) as exc:
+        raise ParameterError(f"campaign file '{path}' is not a cfdyn campaign: {exc}") from None
+    spec = spec_from_toml_text(spec_text, str(path))
+    state = CampaignState(spec_text, spec, branches, n_states,
+                          {k: v for k, v in attrs.items()
+                           if k not in ("spec", "model", "name", "checkpoint_utc")})
+    state.status[...] = status
+    for r in read_journal(path):
+        state.apply(r)
+    return state
+
+
+def read_campaign(path: Path) -> CampaignData:
+    """Every array of a campaign file, with the journal of an unfinished run applied (for
+    readers: figures, summaries; the runner never holds this)."""
     path = Path(path)
     if not path.exists():
         raise ParameterError(f"campaign file '{path}': no such file")
@@ -141,21 +177,19 @@ def load_campaign(path: Path) -> CampaignData:
     except (OSError, KeyError) as exc:
         raise ParameterError(f"campaign file '{path}' is not a cfdyn campaign: {exc}") from None
     spec = spec_from_toml_text(spec_text, str(path))
-    data = CampaignData(spec_text, spec, branches, arrays["final_state"].shape[2],
+    data = CampaignData(spec_text, spec, branches, arrays,
                         {k: v for k, v in attrs.items()
                          if k not in ("spec", "model", "name", "checkpoint_utc")})
-    data.status[...] = arrays["status"]
-    data.reason[...] = arrays["reason"]
-    data.label[...] = arrays["label"]
-    for k in data.scalars:
-        if k in arrays:
-            data.scalars[k][...] = arrays[k]
-    data.n_sections[...] = arrays["n_sections"]
-    data.sections[...] = arrays["sections"]
-    data.final_state[...] = arrays["final_state"]
     for r in read_journal(path):
         data.apply(r)
     return data
+
+
+def _pending_points(state: CampaignState, b: int, n1: int):
+    """The pending points of branch ``b`` in visiting order, drawn lazily."""
+    for i in visiting_order(state.branches[b], n1):
+        if state.status[b, i] == STATUS_PENDING:
+            yield i
 
 
 def _warm_cache(spec: CampaignSpec) -> None:
@@ -176,8 +210,11 @@ def _warm_cache(spec: CampaignSpec) -> None:
 
 def run_campaign(path: str | Path, data: CampaignData, workers: int | None = None,
                  progress: Callable[[int, int], None] | None = None,
-                 executor=None, checkpoint_seconds: float = CHECKPOINT_SECONDS) -> CampaignData:
-    """Compute every pending point of ``data``, writing ``path`` as the single writer."""
+                 executor=None, checkpoint_seconds: float = CHECKPOINT_SECONDS) -> CampaignState:
+    """Compute every pending point of ``data``, writing ``path`` as the single writer.
+
+    Finished points go to the journal at once and into the file at checkpoints (every
+    ``checkpoint_seconds`` or ``CHECKPOINT_POINTS`` points, and at the end)."""
     path = Path(path)
     spec = data.spec
     n1 = spec.axes[0].size
@@ -186,14 +223,12 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
             stale.unlink()  # left by a run killed while it was writing a checkpoint
         if not path.exists():
             path.parent.mkdir(parents=True, exist_ok=True)
-            write_campaign(path, data)
-        queues = []
-        for b, br in enumerate(data.branches):
-            queues.append([i for i in visiting_order(br, n1) if data.status[b, i] ==
-                           STATUS_PENDING])
+            create_campaign_file(path, data)
+        queues = [_pending_points(data, b, n1) for b in range(len(data.branches))]
+        upcoming = [next(q, None) for q in queues]
         if executor is None:
             workers = workers or min(2, os.cpu_count() or 1)
-            active = sum(1 for q in queues if q)
+            active = sum(1 for i in upcoming if i is not None)
             if workers > 1 and active > 1:
                 _warm_cache(spec)
                 executor = ProcessExecutor(min(workers, active))
@@ -205,10 +240,12 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
         in_flight: dict[cf.Future, int] = {}
         try:
             while True:
-                for b, q in enumerate(queues):
-                    if q and b not in in_flight.values():
-                        i = q.pop(0)
-                        in_flight[executor.submit(compute_point, spec, _task(spec, data, b, i))] = b
+                busy = set(in_flight.values())
+                for b, i in enumerate(upcoming):
+                    if i is not None and b not in busy:
+                        upcoming[b] = next(queues[b], None)
+                        in_flight[executor.submit(compute_point, spec,
+                                                 _task(spec, data, path, b, i))] = b
                 if not in_flight:
                     break
                 finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
@@ -219,12 +256,13 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
                     data.apply(result)
                     if progress:
                         progress(data.done, data.total)
-                if time.monotonic() - last > checkpoint_seconds:
-                    write_campaign(path, data)
+                if (time.monotonic() - last > checkpoint_seconds
+                        or len(data.pending) >= CHECKPOINT_POINTS):
+                    checkpoint(path, data)
                     last = time.monotonic()
         finally:
             executor.shutdown()
-        write_campaign(path, data)
+        checkpoint(path, data)
         if data.done == data.total:
             jp = journal_path(path)
             if jp.exists():

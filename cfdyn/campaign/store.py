@@ -3,12 +3,15 @@
 Why a journal: HDF5 is not crash-safe while it is being modified, and compressed chunks move
 when rewritten.  So the runner, the single writer, appends each finished point to
 ``FILE.h5.journal`` (length-prefixed, CRC-checked records; a torn last record is ignored), and
-rewrites ``FILE.h5`` from the journal at checkpoints by writing a temporary file and renaming
-it into place (atomic).  Whatever moment a run is killed, even by SIGKILL, ``FILE.h5`` is a
-complete file that opens, and the journal holds every point finished since; readers merge the
-two, ``campaign resume`` continues from both.  When a campaign completes, the journal is folded
-into the file and removed.  ``FILE.h5.lock`` (an OS file lock, released when the process dies)
-refuses a second writer.
+at checkpoints folds the journal's points into ``FILE.h5`` by building a new file beside it
+(untouched chunks copied as stored, chunks with new points rewritten) and renaming it into
+place (atomic); then the journal is emptied.  Whatever moment a run is killed, even by SIGKILL,
+``FILE.h5`` is a complete file that opens, and the journal holds every point finished since
+(a kill between the rename and the emptying leaves points in both, which is harmless: they
+are the same results); readers merge the two, ``campaign resume`` continues from both.  When a
+campaign completes, the journal is removed.  ``FILE.h5.lock`` (an OS file lock, released when
+the process dies) refuses a second writer.  The runner holds one status byte per point and
+the results since the last checkpoint, never the campaign's arrays (``CampaignState``).
 
 HDF5 layout::
 
@@ -17,15 +20,16 @@ HDF5 layout::
     /axes/<name>          sweep values (dimension scales); /axes/branch (branch numbers)
     /branches/direction   (n_branch,) "up" | "down" | "ic"; /branches/ic, /branches/index2
     /points/status        (n_branch, n1) int8: 0 pending, 1 done, 2 failed
-    /points/reason        (n_branch, n1) failure reason (string)
-    /points/label         (n_branch, n1) motion type (string)
+    /points/reason        (n_branch, n1) failure reason (UTF-8, at most 200 bytes)
+    /points/label         (n_branch, n1) motion type (UTF-8, at most 24 bytes)
     /points/period, regime, min_delta, max_delta, fraction_back, fraction_separated,
             lyapunov, zero_one_K, rpm, n_sections                     (n_branch, n1)
     /points/sections      (n_branch, n1, max_sections) float64, NaN-padded
     /points/final_state   (n_branch, n1, n_states) the state each point ended in (continuation)
 
 ``n1`` is the length of axis 1; with two axes each branch belongs to one value of axis 2
-(``/branches/index2``).  Per-point datasets are chunked and gzip-compressed.
+(``/branches/index2``).  Per-point datasets are chunked (one branch, up to 256 points) and
+gzip-compressed; chunks of points not yet computed are not allocated.
 """
 
 from __future__ import annotations
@@ -135,104 +139,223 @@ def read_journal(path: Path) -> list[dict]:
     return out
 
 
-# ------------------------------------------------------------------ in-memory state
-class CampaignData:
-    """All arrays of a campaign in memory: what the HDF5 file holds."""
+def reset_journal(path: Path) -> None:
+    """Empty the journal (its points are in the file now) and make that durable."""
+    jp = journal_path(path)
+    if jp.exists():
+        with open(jp, "r+b") as f:
+            f.truncate(0)
+            f.flush()
+            os.fsync(f.fileno())
+
+
+# ------------------------------------------------------------------ per-point fields
+REASON_LEN = 200
+
+
+def _text(value: str, size: int) -> bytes:
+    """UTF-8 bytes of at most ``size`` (cut on a character boundary)."""
+    return value.encode()[:size].decode(errors="ignore").encode()
+
+
+def point_fields(spec, n_states: int) -> dict:
+    """Per-point datasets: name -> (dtype, fill value, trailing shape)."""
+    fields = {"status": (np.int8, STATUS_PENDING, ()),
+              "reason": (f"S{REASON_LEN}", b"", ()),
+              "label": (f"S{LABEL_LEN}", b"", ())}
+    fields.update({k: (dt, fill, ()) for k, (dt, fill) in SCALARS.items()})
+    fields["n_sections"] = (np.int32, 0, ())
+    fields["sections"] = (np.float64, np.nan, (spec.max_sections,))
+    fields["final_state"] = (np.float64, np.nan, (n_states,))
+    return fields
+
+
+def point_values(r: dict) -> dict:
+    """The values one finished (or failed) point writes, by dataset; absent keys stay as they
+    are (a failed point keeps its fill values)."""
+    out = {"status": r["status"], "reason": _text(r.get("reason", ""), REASON_LEN)}
+    if r["status"] == STATUS_DONE:
+        out["label"] = _text(r["label"], LABEL_LEN)
+        out.update({k: r[k] for k in SCALARS if k in r})
+        out["n_sections"] = r["sections"].size
+        out["sections"] = r["sections"]
+    if r.get("final_state") is not None:
+        out["final_state"] = r["final_state"]
+    return out
+
+
+def _put(arr: np.ndarray, idx: tuple, value) -> None:
+    """``arr[idx] = value``; vectors fill the leading part of a padded row."""
+    if np.ndim(value) == 1:
+        arr[(*idx, slice(0, len(value)))] = value
+    else:
+        arr[idx] = value
+
+
+# ------------------------------------------------------------------ the runner's state
+class CampaignState:
+    """What a run keeps in memory: the header, one status byte per point, the final state of
+    the last finished point of each branch (for continuation), and the results finished since
+    the last checkpoint (they are in the journal too).  Nothing else grows with the number of
+    points, so a 100,000-point campaign runs in the memory of a 100-point one."""
 
     def __init__(self, spec_text: str, spec, branches: list[dict], n_states: int,
                  attrs: dict | None = None):
         self.spec_text = spec_text
         self.spec = spec
         self.branches = branches
-        nb, n1 = len(branches), spec.axes[0].size
-        self.status = np.zeros((nb, n1), np.int8)
-        self.reason = np.full((nb, n1), "", dtype=object)
-        self.label = np.full((nb, n1), "", dtype=object)
-        self.scalars = {k: np.full((nb, n1), fill, dtype=dt) for k, (dt, fill) in
-                        SCALARS.items()}
-        self.n_sections = np.zeros((nb, n1), np.int32)
-        self.sections = np.full((nb, n1, spec.max_sections), np.nan)
-        self.final_state = np.full((nb, n1, n_states), np.nan)
+        self.n_states = n_states
         self.attrs = dict(attrs or {})
+        self.status = np.zeros((len(branches), spec.axes[0].size), np.int8)
+        self.tail: dict[int, tuple[int, np.ndarray | None]] = {}
+        self.pending: list[dict] = []
 
     def apply(self, r: dict) -> None:
+        """Take in one finished point (not yet in the file: it goes with the next checkpoint)."""
         b, i = r["branch"], r["index"]
         self.status[b, i] = r["status"]
-        self.reason[b, i] = r.get("reason", "")
-        if r["status"] == STATUS_DONE:
-            self.label[b, i] = r["label"]
-            for k in SCALARS:
-                if k in r:
-                    self.scalars[k][b, i] = r[k]
-            sec = r["sections"]
-            self.n_sections[b, i] = sec.size
-            self.sections[b, i, :sec.size] = sec
-        fs = r.get("final_state")
-        if fs is not None:
-            self.final_state[b, i, :fs.size] = fs
+        self.tail[b] = (i, r.get("final_state"))
+        self.pending.append(r)
+
+    def final_state(self, path: Path, b: int, i: int) -> np.ndarray | None:
+        """The state point ``(b, i)`` ended in: from memory if it is the branch's last finished
+        point, else from the file (once per branch, when a run resumes)."""
+        if b in self.tail and self.tail[b][0] == i:
+            fs = self.tail[b][1]
+            return None if fs is None else np.asarray(fs, dtype=float).copy()
+        with h5py.File(path, "r") as f:
+            fs = f["points/final_state"][b, i]
+        fs = fs[np.isfinite(fs)]
+        return fs if fs.size else None
 
     @property
     def done(self) -> int:
-        return int(np.sum(self.status != STATUS_PENDING))
+        return int(np.count_nonzero(self.status != STATUS_PENDING))
 
     @property
     def total(self) -> int:
         return int(self.status.size)
 
 
-def write_campaign(path: Path, data: CampaignData) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file, fsync, rename)."""
-    path = Path(path)
+# ------------------------------------------------------------------ the file
+COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+CHUNK_POINTS = 256  # points of one branch per chunk
+
+
+def _layout(f: h5py.File, state: CampaignState) -> None:
+    """Attributes, axes, branches and empty (fill-valued, unallocated) per-point datasets."""
+    spec = state.spec
+    a = f.attrs
+    a["spec"] = state.spec_text
+    a["model"] = spec.model
+    a["name"] = spec.name
+    for k, v in state.attrs.items():
+        a[k] = v
+    a["checkpoint_utc"] = provenance()["created_utc"]
+    ax = f.create_group("axes")
+    for axis in spec.axes:
+        ds = ax.create_dataset(axis.name, data=np.asarray(axis.values))
+        ds.make_scale(axis.name)
+    bs = ax.create_dataset("branch", data=np.arange(len(state.branches)))
+    bs.make_scale("branch")
+    g = f.create_group("branches")
+    g.create_dataset("direction", data=np.array(
+        [b["direction"] for b in state.branches], dtype=h5py.string_dtype()))
+    g.create_dataset("ic", data=np.array([b["ic"] for b in state.branches]))
+    g.create_dataset("index2", data=np.array([b["index2"] for b in state.branches]))
+    p = f.create_group("points")
+    nb, n1 = state.status.shape
+    for name, (dtype, fill, extra) in point_fields(spec, state.n_states).items():
+        ds = p.create_dataset(name, shape=(nb, n1, *extra), dtype=dtype, fillvalue=fill,
+                              chunks=(1, min(n1, CHUNK_POINTS), *extra), **COMPRESSION)
+        ds.dims[0].attach_scale(bs)
+        ds.dims[1].attach_scale(ax[spec.axes[0].name])
+    p["label"].attrs["max_length"] = LABEL_LEN
+
+
+
+def _replace_atomically(path: Path, fill) -> None:
+    """Write a new file with ``fill(f)``, fsync it, rename it over ``path``."""
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    spec = data.spec
-    comp = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
     try:
         with h5py.File(tmp, "w") as f:
-            a = f.attrs
-            a["spec"] = data.spec_text
-            a["model"] = spec.model
-            a["name"] = spec.name
-            for k, v in data.attrs.items():
-                a[k] = v
-            a["checkpoint_utc"] = provenance()["created_utc"]
-            ax = f.create_group("axes")
-            for axis in spec.axes:
-                ds = ax.create_dataset(axis.name, data=np.asarray(axis.values))
-                ds.make_scale(axis.name)
-            bs = ax.create_dataset("branch", data=np.arange(len(data.branches)))
-            bs.make_scale("branch")
-            g = f.create_group("branches")
-            g.create_dataset("direction", data=np.array(
-                [b["direction"] for b in data.branches], dtype=h5py.string_dtype()))
-            g.create_dataset("ic", data=np.array([b["ic"] for b in data.branches]))
-            g.create_dataset("index2", data=np.array([b["index2"] for b in data.branches]))
-            p = f.create_group("points")
-            n1 = data.status.shape[1]
-            chunk = (1, min(n1, 1024))
-
-            def put(name, arr, dtype=None):
-                ds = p.create_dataset(name, data=arr, dtype=dtype, chunks=chunk + arr.shape[2:],
-                                      **comp)
-                ds.dims[0].attach_scale(bs)
-                ds.dims[1].attach_scale(ax[spec.axes[0].name])
-                return ds
-
-            put("status", data.status)
-            strdt = h5py.string_dtype()
-            put("reason", data.reason.astype(str).astype(object), strdt)
-            put("label", data.label.astype(str).astype(object), strdt)
-            for k, arr in data.scalars.items():
-                put(k, arr)
-            put("n_sections", data.n_sections)
-            put("sections", data.sections)
-            put("final_state", data.final_state)
-            p["label"].attrs["max_length"] = LABEL_LEN
+            fill(f)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def create_campaign_file(path: Path, state: CampaignState) -> None:
+    """A new campaign file with every point pending (written atomically)."""
+    _replace_atomically(Path(path), lambda f: _layout(f, state))
+
+
+def checkpoint(path: Path, state: CampaignState) -> None:
+    """Fold the results finished since the last checkpoint into ``path``, streaming.
+
+    The new file is built beside the old one: chunks without a new point are copied as they
+    are stored (compressed bytes, no decoding), each chunk with new points is read, updated and
+    written; then the new file replaces the old one atomically and the journal is emptied.
+    Memory: one chunk at a time, whatever the size of the campaign.
+    """
+    path = Path(path)
+    results = state.pending
+    fields = point_fields(state.spec, state.n_states)
+    n1 = state.status.shape[1]
+    width = min(n1, CHUNK_POINTS)
+    touched: dict[tuple[int, int], list[dict]] = {}
+    for r in results:
+        touched.setdefault((r["branch"], r["index"] // width * width), []).append(r)
+    values = [point_values(r) for r in results]
+    by_id = {id(r): v for r, v in zip(results, values, strict=True)}
+
+    def fill(dst):
+        _layout(dst, state)
+        with h5py.File(path, "r") as src:
+            for name in fields:
+                s_ds, d_ds = src["points"][name], dst["points"][name]
+                sid, did = s_ds.id, d_ds.id
+                for k in range(sid.get_num_chunks()):
+                    offset = sid.get_chunk_info(k).chunk_offset
+                    if (offset[0], offset[1]) in touched:
+                        continue
+                    mask, raw = sid.read_direct_chunk(offset)
+                    did.write_direct_chunk(offset, raw, mask)
+                for (b, i0), rs in touched.items():
+                    sel = (b, slice(i0, min(i0 + width, n1)))
+                    block = s_ds[sel]
+                    for r in rs:
+                        v = by_id[id(r)].get(name)
+                        if v is not None:
+                            _put(block, (r["index"] - i0,), v)
+                    d_ds[sel] = block
+
+    _replace_atomically(path, fill)
+    reset_journal(path)
+    state.pending = []
+
+
+# ------------------------------------------------------------------ readers
+class CampaignData:
+    """All arrays of a campaign in memory (readers: figures, summaries), with the journal of an
+    unfinished run applied."""
+
+    def __init__(self, spec_text: str, spec, branches: list[dict], arrays: dict, attrs: dict):
+        self.spec_text = spec_text
+        self.spec = spec
+        self.branches = branches
+        self.arrays = arrays
+        self.attrs = attrs
+
+    def apply(self, r: dict) -> None:
+        b, i = r["branch"], r["index"]
+        for name, v in point_values(r).items():
+            if name in ("reason", "label"):
+                v = v.decode()
+            _put(self.arrays[name], (b, i), v)
 
 
 def read_campaign_file(path: Path):
@@ -248,6 +371,5 @@ def read_campaign_file(path: Path):
         p = f["points"]
         arrays = {k: p[k][()] for k in p}
     for k in ("reason", "label"):
-        arrays[k] = np.vectorize(lambda x: x.decode() if isinstance(x, bytes) else str(x),
-                                 otypes=[object])(arrays[k])
+        arrays[k] = np.char.decode(arrays[k], errors="ignore").astype(object)
     return attrs["spec"], branches, arrays, attrs
