@@ -78,6 +78,33 @@ def test_parallel_equals_serial_bit_for_bit(tmp_path):
     assert a.done == a.total == 3 * 10
 
 
+def test_many_checkpoints_over_several_chunks_equal_one(tmp_path, monkeypatch):
+    """Checkpoints stream (untouched chunks copied as stored, chunks with new points rewritten):
+    a 600-point branch (3 chunks) folded into the file every 37 points gives the same file
+    contents as one checkpoint at the end, and the run never holds more than 37 results."""
+    import cfdyn.campaign.runner as runner
+
+    spec = sdof_spec(points=600, direction="up", transient=1, record=2, min_mesh_periods=0)
+    one = tmp_path / "one.h5"
+    run_campaign(one, new_campaign(one, spec), workers=1, checkpoint_seconds=1e9)
+    held = []
+    real = runner.checkpoint
+
+    def spy(path, state):
+        held.append(len(state.pending))
+        real(path, state)
+        assert journal_path(path).stat().st_size == 0  # folded in, then emptied
+
+    monkeypatch.setattr(runner, "CHECKPOINT_POINTS", 37)
+    monkeypatch.setattr(runner, "checkpoint", spy)
+    many = tmp_path / "many.h5"
+    run_campaign(many, new_campaign(many, spec), workers=1, checkpoint_seconds=1e9)
+    assert len(held) == 600 // 37 + 1 and max(held) == 37
+    a, b = open_campaign(one), open_campaign(many)
+    same(a.arrays, b.arrays)
+    assert a["status"].min() == 1 and list(a["reason"][0]) == list(b["reason"][0])
+
+
 def test_hdf5_layout_and_provenance(tmp_path):
     path = tmp_path / "c.h5"
     run_campaign(path, new_campaign(path, sdof_spec(points=4)), workers=1)
