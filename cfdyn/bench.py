@@ -168,8 +168,9 @@ def sweep_throughput(points: int = 200) -> dict:
     return out
 
 
+# the peak is read from VmHWM: ru_maxrss of a child carries its parent's peak over exec on Linux
 _MEMORY_SCRIPT = """
-import resource, sys, tempfile, os, time
+import sys, tempfile, os, time
 from cfdyn.campaign import build_spec, new_campaign, run_campaign
 n = int(sys.argv[1])
 spec = build_spec("sdof", [{"name": "omega_h", "start": 0.5, "stop": 2.5, "points": n}], {},
@@ -179,7 +180,12 @@ with tempfile.TemporaryDirectory() as d:
     t0 = time.perf_counter()
     run_campaign(p, new_campaign(p, spec), workers=1)
     print(time.perf_counter() - t0, os.path.getsize(p))
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+try:
+    with open("/proc/self/status") as f:
+        print(next(line.split()[1] for line in f if line.startswith("VmHWM")))
+except OSError:  # not Linux
+    import resource
+    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 """
 
 
