@@ -154,6 +154,7 @@ def load_campaign(path: Path) -> CampaignState:
             status = f["points/status"][()]
             n_states = f["points/final_state"].shape[2]
             spec_text = attrs["spec"]
+            legacy = f["points/reason"].dtype.kind != "S"
     except (OSError, KeyError) as exc:
         raise ParameterError(f"campaign file '{path}' is not a cfdyn campaign: {exc}") from None
     spec = spec_from_toml_text(spec_text, str(path))
@@ -163,6 +164,10 @@ def load_campaign(path: Path) -> CampaignState:
     state.status[...] = status
     for r in read_journal(path):
         state.apply(r)
+    if legacy and state.done < state.total:
+        raise ParameterError(
+            f"campaign file '{path}' was written by an older cfdyn (variable-length strings) "
+            "and cannot be continued: remove it and run the campaign again (reading it works)")
     return state
 
 

@@ -370,6 +370,7 @@ def read_campaign_file(path: Path):
         ]
         p = f["points"]
         arrays = {k: p[k][()] for k in p}
-    for k in ("reason", "label"):
-        arrays[k] = np.char.decode(arrays[k], errors="ignore").astype(object)
+    for k in ("reason", "label"):  # fixed-length bytes (variable-length in files before 0.2)
+        arrays[k] = np.array([x.decode(errors="ignore") if isinstance(x, bytes) else str(x)
+                              for x in arrays[k].ravel()], dtype=object).reshape(arrays[k].shape)
     return attrs["spec"], branches, arrays, attrs
