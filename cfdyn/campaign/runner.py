@@ -15,6 +15,7 @@ worker processes (both cores).  Anything with ``submit(fn, *args) -> Future`` an
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses
 import multiprocessing as mp
 import os
 import time
@@ -241,6 +242,9 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
                 executor = SerialExecutor()
         if progress:
             progress(data.done, data.total)
+        # a point needs the spec's settings, not the axes (its values travel in its task):
+        # without them every submission pickles a few bytes instead of the whole axis
+        point_spec = dataclasses.replace(spec, axes=())
         last = time.monotonic()
         in_flight: dict[cf.Future, int] = {}
         try:
@@ -249,7 +253,7 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
                 for b, i in enumerate(upcoming):
                     if i is not None and b not in busy:
                         upcoming[b] = next(queues[b], None)
-                        in_flight[executor.submit(compute_point, spec,
+                        in_flight[executor.submit(compute_point, point_spec,
                                                  _task(spec, data, path, b, i))] = b
                 if not in_flight:
                     break

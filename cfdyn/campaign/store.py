@@ -278,7 +278,7 @@ def _replace_atomically(path: Path, fill) -> None:
     """Write a new file with ``fill(f)``, fsync it, rename it over ``path``."""
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
     try:
-        with h5py.File(tmp, "w") as f:
+        with h5py.File(tmp, "w", rdcc_nbytes=0) as f:
             fill(f)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
@@ -314,7 +314,7 @@ def checkpoint(path: Path, state: CampaignState) -> None:
 
     def fill(dst):
         _layout(dst, state)
-        with h5py.File(path, "r") as src:
+        with h5py.File(path, "r", rdcc_nbytes=0) as src:
             for name in fields:
                 s_ds, d_ds = src["points"][name], dst["points"][name]
                 sid, did = s_ds.id, d_ds.id
