@@ -115,8 +115,8 @@ def test_hdf5_layout_and_provenance(tmp_path):
         assert f["points/sections"].compression == "gzip"
         assert f["points/status"].dims[1][0].name.endswith("omega_h")
     assert not journal_path(path).exists()  # folded in once complete
-    camp = open_campaign(path)
-    assert camp.counts()["done"] == 8
+    camp = open_campaign(str(path))
+    assert camp.counts()["done"] == 8 and load_campaign(str(path)).done == 8
 
 
 def test_failed_point_is_recorded_and_the_sweep_goes_on(tmp_path):

@@ -34,8 +34,9 @@ from .store import (
     checkpoint,
     create_campaign_file,
     journal_path,
-    read_campaign_file,
+    read_header,
     read_journal,
+    read_point_arrays,
 )
 
 CHECKPOINT_SECONDS = 20.0
@@ -135,8 +136,9 @@ def new_campaign(path: Path, spec: CampaignSpec, spec_text: str | None = None,
                          provenance(command_line))
 
 
-def load_campaign(path: Path) -> CampaignState:
-    """The state of a campaign file: statuses from the file, the journal's points applied."""
+def _read(path: Path, read):
+    """``(spec_text, spec, branches, attrs, read(file))`` of a campaign file, with one-line
+    errors for a missing or foreign file; ``attrs`` without those the layout writes itself."""
     import h5py
 
     path = Path(path)
@@ -144,24 +146,26 @@ def load_campaign(path: Path) -> CampaignState:
         raise ParameterError(f"campaign file '{path}': no such file")
     try:
         with h5py.File(path, "r") as f:
-            attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
-            g = f["branches"]
-            branches = [
-                {"direction": d.decode() if isinstance(d, bytes) else str(d), "ic": int(ic),
-                 "index2": int(i2)}
-                for d, ic, i2 in zip(g["direction"][()], g["ic"][()], g["index2"][()],
-                                     strict=True)
-            ]
-            status = f["points/status"][()]
-            n_states = f["points/final_state"].shape[2]
-            spec_text = attrs["spec"]
-            legacy = f["points/reason"].dtype.kind != "S"
+            attrs, branches = read_header(f)
+            extra = read(f)
     except (OSError, KeyError) as exc:
         raise ParameterError(f"campaign file '{path}' is not a cfdyn campaign: {exc}") from None
-    spec = spec_from_toml_text(spec_text, str(path))
-    state = CampaignState(spec_text, spec, branches, n_states,
-                          {k: v for k, v in attrs.items()
-                           if k not in ("spec", "model", "name", "checkpoint_utc")})
+    spec = spec_from_toml_text(attrs["spec"], str(path))
+    kept = {k: v for k, v in attrs.items() if k not in ("spec", "model", "name",
+                                                          "checkpoint_utc")}
+    return attrs["spec"], spec, branches, kept, extra
+
+
+def load_campaign(path: Path) -> CampaignState:
+    """The state of a campaign file: statuses from the file, the journal's points applied."""
+
+    def essentials(f):
+        return (f["points/status"][()], f["points/final_state"].shape[2],
+                f["points/reason"].dtype.kind != "S")
+
+    path = Path(path)
+    spec_text, spec, branches, attrs, (status, n_states, legacy) = _read(path, essentials)
+    state = CampaignState(spec_text, spec, branches, n_states, attrs)
     state.status[...] = status
     for r in read_journal(path):
         state.apply(r)
@@ -176,16 +180,8 @@ def read_campaign(path: Path) -> CampaignData:
     """Every array of a campaign file, with the journal of an unfinished run applied (for
     readers: figures, summaries; the runner never holds this)."""
     path = Path(path)
-    if not path.exists():
-        raise ParameterError(f"campaign file '{path}': no such file")
-    try:
-        spec_text, branches, arrays, attrs = read_campaign_file(path)
-    except (OSError, KeyError) as exc:
-        raise ParameterError(f"campaign file '{path}' is not a cfdyn campaign: {exc}") from None
-    spec = spec_from_toml_text(spec_text, str(path))
-    data = CampaignData(spec_text, spec, branches, arrays,
-                        {k: v for k, v in attrs.items()
-                         if k not in ("spec", "model", "name", "checkpoint_utc")})
+    spec_text, spec, branches, attrs, arrays = _read(path, read_point_arrays)
+    data = CampaignData(spec_text, spec, branches, arrays, attrs)
     for r in read_journal(path):
         data.apply(r)
     return data

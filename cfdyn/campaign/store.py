@@ -358,19 +358,23 @@ class CampaignData:
             _put(self.arrays[name], (b, i), v)
 
 
-def read_campaign_file(path: Path):
-    """``(spec_text, branches, arrays, attrs)`` from the HDF5 file alone."""
-    with h5py.File(path, "r") as f:
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
-        g = f["branches"]
-        branches = [
-            {"direction": d.decode() if isinstance(d, bytes) else str(d), "ic": int(ic),
-             "index2": int(i2)}
-            for d, ic, i2 in zip(g["direction"][()], g["ic"][()], g["index2"][()], strict=True)
-        ]
-        p = f["points"]
-        arrays = {k: p[k][()] for k in p}
+def read_header(f: h5py.File) -> tuple[dict, list[dict]]:
+    """The root attributes and the branch table of an open campaign file."""
+    attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+    g = f["branches"]
+    branches = [
+        {"direction": d.decode() if isinstance(d, bytes) else str(d), "ic": int(ic),
+         "index2": int(i2)}
+        for d, ic, i2 in zip(g["direction"][()], g["ic"][()], g["index2"][()], strict=True)
+    ]
+    return attrs, branches
+
+
+def read_point_arrays(f: h5py.File) -> dict:
+    """Every per-point dataset of an open campaign file, strings decoded."""
+    p = f["points"]
+    arrays = {k: p[k][()] for k in p}
     for k in ("reason", "label"):  # fixed-length bytes (variable-length in files before 0.2)
         arrays[k] = np.array([x.decode(errors="ignore") if isinstance(x, bytes) else str(x)
                               for x in arrays[k].ravel()], dtype=object).reshape(arrays[k].shape)
-    return attrs["spec"], branches, arrays, attrs
+    return arrays
