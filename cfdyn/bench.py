@@ -73,9 +73,10 @@ def dop853_comparison(omega_h: float = 0.3, mesh_periods: int = 36) -> dict:
 
     system = build_system("bending-torsion", omega_h)
     tau = mesh_periods * 2 * np.pi / omega_h
-    t0 = time.perf_counter()
+    solve_reference(system, system.static_state, 1.0)  # compile or load its kernels first
     sol = solve_reference(system, system.static_state, tau, rtol=1e-11, atol=1e-12)
-    t_ref = time.perf_counter() - t0
+    t_ref = _best(lambda: solve_reference(system, system.static_state, tau, rtol=1e-11,
+                                          atol=1e-12), 3)
     n = mesh_periods * system.steps_per_mesh
     y = system.static_state.copy()
     t_rk4 = _best(lambda: advance(system, system.static_state.copy(), 0, n, record=False), 5)
@@ -108,11 +109,11 @@ def dop853_equal_accuracy(omega_h: float = 0.3, periods: int = 2) -> dict:
     t_rk4 = _best(lambda: advance(system, system.static_state.copy(), 0, n, record=False), 5)
     chosen = None
     for rtol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
-        t0 = time.perf_counter()
         sol = solve_reference(system, system.static_state, tau, rtol=rtol, atol=rtol * 1e-1)
-        t_ref = time.perf_counter() - t0
         err = float(np.max(np.abs(sol.y[:, -1] - ref)))
         if err <= err_rk4:
+            t_ref = _best(lambda rtol=rtol: solve_reference(
+                system, system.static_state, tau, rtol=rtol, atol=rtol * 1e-1), 3)
             chosen = (rtol, err, t_ref, int(sol.nfev))
             break
     mesh_periods = periods * system.mesh_per_period
