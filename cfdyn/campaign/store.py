@@ -302,15 +302,14 @@ def checkpoint(path: Path, state: CampaignState) -> None:
     Memory: one chunk at a time, whatever the size of the campaign.
     """
     path = Path(path)
-    results = state.pending
     fields = point_fields(state.spec, state.n_states)
     n1 = state.status.shape[1]
     width = min(n1, CHUNK_POINTS)
-    touched: dict[tuple[int, int], list[dict]] = {}
-    for r in results:
-        touched.setdefault((r["branch"], r["index"] // width * width), []).append(r)
-    values = [point_values(r) for r in results]
-    by_id = {id(r): v for r, v in zip(results, values, strict=True)}
+    # chunk (branch, first point) -> [(point, values by dataset)]
+    touched: dict[tuple[int, int], list[tuple[int, dict]]] = {}
+    for r in state.pending:
+        touched.setdefault((r["branch"], r["index"] // width * width), []).append(
+            (r["index"], point_values(r)))
 
     def fill(dst):
         _layout(dst, state)
@@ -324,13 +323,12 @@ def checkpoint(path: Path, state: CampaignState) -> None:
                         continue
                     mask, raw = sid.read_direct_chunk(offset)
                     did.write_direct_chunk(offset, raw, mask)
-                for (b, i0), rs in touched.items():
+                for (b, i0), points in touched.items():
                     sel = (b, slice(i0, min(i0 + width, n1)))
                     block = s_ds[sel]
-                    for r in rs:
-                        v = by_id[id(r)].get(name)
-                        if v is not None:
-                            _put(block, (r["index"] - i0,), v)
+                    for i, values in points:
+                        if name in values:
+                            _put(block, (i - i0,), values[name])
                     d_ds[sel] = block
 
     _replace_atomically(path, fill)
