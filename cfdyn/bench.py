@@ -131,14 +131,11 @@ def dop853_equal_accuracy(omega_h: float = 0.3, periods: int = 2) -> dict:
     return out
 
 
-def _worker_ping() -> int:
+def _worker_ping(spec) -> int:
     """Load the kernels in a worker (what each worker pays once per campaign)."""
-    from .models import build_system
-    from .simulate import advance
+    from .campaign.runner import load_kernels
 
-    system = build_system("bending-torsion", 0.3)
-    advance(system, system.static_state.copy(), 0, 2, record=True,
-            section=("ddelta", 0.0, -1), max_sections=1)
+    load_kernels(spec)
     return os.getpid()
 
 
@@ -153,7 +150,7 @@ def sweep_throughput(points: int = 200) -> dict:
     out = {"points": 2 * points, "forcing_periods_per_point": 200}
     t0 = time.perf_counter()
     ex = ProcessExecutor(2)
-    pids = {f.result() for f in [ex.submit(_worker_ping) for _ in range(4)]}
+    pids = {f.result() for f in [ex.submit(_worker_ping, spec) for _ in range(4)]}
     ex.shutdown()
     out["worker_startup_seconds"] = time.perf_counter() - t0
     out["workers_seen"] = len(pids)

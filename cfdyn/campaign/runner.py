@@ -194,7 +194,7 @@ def _pending_points(state: CampaignState, b: int, n1: int):
             yield i
 
 
-def _warm_cache(spec: CampaignSpec) -> None:
+def load_kernels(spec: CampaignSpec) -> None:
     """Compile (or load) the kernels once here, before workers start, so they share the cache."""
     try:
         system = point_system(spec, {a.name: a.values[0] for a in spec.axes})
@@ -232,7 +232,7 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
             workers = workers or min(2, os.cpu_count() or 1)
             active = sum(1 for i in upcoming if i is not None)
             if workers > 1 and active > 1:
-                _warm_cache(spec)
+                load_kernels(spec)
                 executor = ProcessExecutor(min(workers, active))
             else:
                 executor = SerialExecutor()
@@ -267,7 +267,8 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
                     last = time.monotonic()
         finally:
             executor.shutdown()
-        checkpoint(path, data)
+        if data.pending:
+            checkpoint(path, data)
         if data.done == data.total:
             jp = journal_path(path)
             if jp.exists():

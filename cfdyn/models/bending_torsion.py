@@ -56,17 +56,14 @@ STATE_NAMES = ("x1", "y1", "x2", "y2", "p", "vx1", "vy1", "vx2", "vy2", "vp")
 N_PRM = 13
 
 
-def _backlash(delta):
-    """``f(delta)`` of Eq. 12 with unit half gap."""
+@njit(inline="always")
+def backlash(delta):
+    """``f(delta)`` of Eq. 12 with unit half gap (inlined into every kernel that uses it)."""
     if delta > 1.0:
         return delta - 1.0
     if delta < -1.0:
         return delta + 1.0
     return 0.0
-
-
-backlash = njit(cache=True)(_backlash)
-_backlash_inline = njit(inline="always")(_backlash)
 
 
 @njit(inline="always")
@@ -85,7 +82,7 @@ def mesh_terms(x1, y1, x2, y2, p, vx1, vy1, vx2, vy2, vp, tab, row, stage, prm):
     ddelta = ((c * (vx1 - vx2) + s * (vy1 - vy2))
               + (vp + prm[P_NU] * (tab[row, stage, C_DCOS] * dx + tab[row, stage, C_DSIN] * dy
                                    - tab[row, stage, C_E1])))
-    force = tab[row, stage, C_KBAR] * _backlash_inline(delta) + prm[P_ZM2] * ddelta
+    force = tab[row, stage, C_KBAR] * backlash(delta) + prm[P_ZM2] * ddelta
     return delta, ddelta, force
 
 
@@ -177,7 +174,7 @@ def step(rhs, y, yout, tab, row, prm, h, k1, k2, k3, k4, yt):
     return delta
 
 
-@njit(cache=True)
+@njit(inline="always")
 def backlash_slope(delta):
     """``f'(delta)``: 1 in contact, 0 in separation (Eq. 12)."""
     return 1.0 if (delta > 1.0 or delta < -1.0) else 0.0
