@@ -12,7 +12,7 @@ import numpy as np
 from cfdyn.integrate.reference import solve_reference_piecewise
 from cfdyn.models import build_system
 from cfdyn.models.base import default_steps_per_mesh
-from cfdyn.simulate import simulate
+from cfdyn.response import simulate
 
 PERIODS = 10
 

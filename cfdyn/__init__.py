@@ -1,5 +1,17 @@
-"""cfdyn: nonlinear dynamics of curve-face gear drives (Cai & Lin's model, MODEL.md)."""
+"""cfdyn: nonlinear dynamics of curve-face gear drives (Cai & Lin's model, MODEL.md).
 
+The public surface (docs/api.md), with the same names as the command line::
+
+    model, simulate, classify, poincare, spectrum, lyapunov, sweep, regime_map, limit,
+    open_campaign, resume
+
+plus the types they take and return (``ModelInstance``, ``System``, ``Record``, the registry
+``REGISTRY``) and the errors (``CfdynError``, ``ParameterError``, ``IntegrationError``).
+Figures are in ``cfdyn.plotting``.  The names load on first use, so that ``import cfdyn`` and
+``cfdyn --help`` do not pay for numba.
+"""
+
+from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
 
 try:
@@ -7,9 +19,23 @@ try:
 except PackageNotFoundError:  # running from a source tree without installation
     __version__ = "0.0.0+unknown"
 
+_PUBLIC = {
+    "model": "api", "ModelInstance": "api", "simulate": "api", "classify": "api",
+    "poincare": "api", "spectrum": "api", "lyapunov": "api", "sweep": "api",
+    "regime_map": "api", "limit": "api", "open_campaign": "api", "resume": "api",
+    "REGISTRY": "models", "System": "models", "Record": "simulate",
+    "CfdynError": "errors", "ParameterError": "errors", "IntegrationError": "errors",
+}
+__all__ = ["__version__", *_PUBLIC]
 
-def open_campaign(path):
-    """Read a campaign's HDF5 file back (see ``cfdyn.campaign.open_campaign``)."""
-    from .campaign import open_campaign as _open
 
-    return _open(path)
+def __getattr__(name):
+    if name in _PUBLIC:
+        value = getattr(import_module(f".{_PUBLIC[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'cfdyn' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

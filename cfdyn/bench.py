@@ -37,12 +37,12 @@ def _best(fn, repeats: int) -> float:
 
 def kernel_step_times(omega_h: float = 0.3, periods: int = 20, repeats: int = 5) -> dict:
     """Seconds per RK4 step of each model's driver, warm (compiled) and without recording."""
-    from .models import MODELS, build_system
-    from .simulate import advance
+    from .models import REGISTRY, build_system
+    from .response import advance
 
     out = {}
-    for name in MODELS:
-        system = build_system(name, omega_h)
+    for name, model in REGISTRY.items():
+        system = build_system(name, omega_h if model.forced else None)
         n = periods * system.steps_per_period
         y0 = system.static_state.copy()
         advance(system, y0.copy(), 0, 10, record=False)  # compile or load
@@ -69,7 +69,7 @@ def dop853_comparison(omega_h: float = 0.3, mesh_periods: int = 36) -> dict:
     """DOP853 (rtol 1e-11) against the fixed-step driver over the same simulated time."""
     from .integrate.reference import solve_reference
     from .models import build_system
-    from .simulate import advance
+    from .response import advance
 
     system = build_system("bending-torsion", omega_h)
     tau = mesh_periods * 2 * np.pi / omega_h
@@ -97,7 +97,7 @@ def dop853_equal_accuracy(omega_h: float = 0.3, periods: int = 2) -> dict:
     of both (right-hand-side evaluations per mesh period and the cost of one)."""
     from .integrate.reference import solve_reference
     from .models import build_system
-    from .simulate import advance
+    from .response import advance
 
     system = build_system("bending-torsion", omega_h)
     tau = periods * system.forcing_period

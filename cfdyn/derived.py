@@ -16,7 +16,7 @@ from functools import cached_property
 
 from .excitation import forcing_period_in_mesh_periods, stiffness_harmonics
 from .geometry import PitchGeometry
-from .params import GearParams, SdofParams
+from .params import GearParams
 
 
 @dataclass(frozen=True)
@@ -107,14 +107,3 @@ class GearScales:
             "stiffness_harmonics_over_kmm": [float(x) for x in amp],
             "stiffness_phases_rad": [float(x) for x in phase],
         }
-
-
-def sdof_summary(params: SdofParams) -> dict:
-    """Derived quantities of the dimensionless ``sdof`` model."""
-    static = 1.0 + params.F_m if params.F_m > 0 else (-1.0 + params.F_m if params.F_m < 0 else 0.0)
-    return {
-        "static_deflection_over_b": static,
-        "forcing_period_mesh_periods": 1,
-        "linear_natural_frequency": 1.0,
-        "zeta": params.zeta,
-    }

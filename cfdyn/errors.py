@@ -21,3 +21,11 @@ class IntegrationError(CfdynError, RuntimeError):
         self.status = status
         self.step = step
         self.partial = partial
+
+
+class RunFailed(CfdynError, RuntimeError):
+    """A run that could not give its result (diverged, Newton failed, interrupted): exit 1."""
+
+
+class Interrupted(CfdynError):
+    """Ctrl-C or SIGTERM: what was computed is saved; the message says how to go on (exit 130)."""

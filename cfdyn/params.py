@@ -23,6 +23,8 @@ from typing import Any
 
 from .errors import ParameterError
 
+MAX_MAGNITUDE = 1e15  # |value| of any numeric parameter: beyond it derived quantities overflow
+
 
 @dataclass(frozen=True)
 class Spec:
@@ -277,6 +279,9 @@ def _coerce(name: str, spec: Spec, value: Any):
             raise bad("not a list of numbers") from None
         if not all(math.isfinite(x) for x in out):
             raise bad("not finite")
+        if any(abs(x) > MAX_MAGNITUDE for x in out) or len(out) > 50:
+            raise ParameterError(f"parameter '{name}' = {value} is out of range: allowed are at "
+                                 f"most 50 numbers with |x| <= {MAX_MAGNITUDE:g}")
         return out
     if spec.kind is int:
         if isinstance(value, bool):
@@ -300,6 +305,10 @@ def _coerce(name: str, spec: Spec, value: Any):
             raise bad("not a number") from None
         if not math.isfinite(out):
             raise bad("not finite")
+    if abs(out) > MAX_MAGNITUDE:
+        raise ParameterError(f"parameter '{name}' = {value} is out of range: allowed is "
+                             f"{spec.allowed()} with |x| <= {MAX_MAGNITUDE:g} (larger values "
+                             "overflow the derived quantities)")
     if spec.lo is not None and (out < spec.lo or (spec.lo_open and out == spec.lo)):
         raise bad("out of range")
     if spec.hi is not None and (out > spec.hi or (spec.hi_open and out == spec.hi)):
@@ -353,8 +362,13 @@ def parse_assignments(items: Iterable[str]) -> dict[str, str]:
             raise ParameterError(
                 f"option '--set' = {item!r} is not of the form name=value"
             )
-        name, value = item.split("=", 1)
-        out[name.strip()] = value.strip()
+        name, value = (t.strip() for t in item.split("=", 1))
+        if not name:
+            raise ParameterError(f"option '--set' = {item!r} has no parameter name before '='")
+        if name in out:
+            raise ParameterError(f"option '--set' gives '{name}' twice ({out[name]} and "
+                                 f"{value}): give each parameter once")
+        out[name] = value
     return out
 
 
@@ -362,11 +376,17 @@ def load_toml(path: str | Path) -> dict[str, Any]:
     """Read parameter values from a TOML file: top-level keys or a ``[params]`` table."""
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ParameterError(f"option '--config' = '{p}': no such file") from None
+    except (IsADirectoryError, UnicodeDecodeError):
+        raise ParameterError(f"option '--config' = '{p}' is not a TOML text file") from None
+    except OSError as exc:
+        raise ParameterError(f"option '--config' = '{p}' cannot be read: {exc.strerror}") \
+            from None
     except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"option '--config' = '{p}' is not valid TOML: {exc}") from None
+        raise ParameterError(f"option '--config' = '{p}' is not valid TOML: "
+                             f"{' '.join(str(exc).split())}") from None
     if "params" in data and isinstance(data["params"], dict):
         data = data["params"]
     return dict(data)

@@ -26,8 +26,8 @@ def run(*args):
         (["info", "--set", "alpha_u=95"], ["'alpha_u'", "95", "0 < x < 90"]),
         (["info", "--model", "sdof", "--set", "kappa=0.7,0.5"], ["'kappa'", "sum|kappa_i| < 1"]),
         (["info", "--model", "spur"], ["unknown model 'spur'"]),
-        (["simulate", "--omega-h", "-1"], ["'omega_h'", "-1", "> 0"]),
-        (["simulate", "--periods", "0"], ["'periods'", "0", ">= 1"]),
+        (["simulate", "--omega-h", "-1"], ["'omega_h'", "-1", ">= 1e-6"]),
+        (["simulate", "--periods", "0"], ["'periods'", "0", "from 1"]),
         (["simulate", "--init", "1,2"], ["'init'", "10 values"]),
         (["info", "--config", "/nonexistent.toml"], ["--config", "no such file"]),
     ],
@@ -87,7 +87,8 @@ def test_config_file_and_set_override(tmp_path):
 
 def test_divergence_exits_1_and_saves_what_was_computed(tmp_path):
     h5 = tmp_path / "d.h5"
-    res = run("simulate", "--omega-h", "3", "--set", "b=1e-7", "--transient", "0",
+    # RK4 is unstable at 4 steps a mesh period (dt = 5.2 against |lambda| = 1.39)
+    res = run("simulate", "--omega-h", "0.3", "--steps-per-mesh", "4", "--transient", "0",
               "--out", str(h5))
     assert res.returncode == 1
     assert "diverged" in res.stderr and "Traceback" not in res.stderr

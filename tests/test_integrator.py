@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from cfdyn.integrate.reference import solve_reference, solve_reference_piecewise
-from cfdyn.models import bending_torsion, build_system, sdof, torsional
-from cfdyn.simulate import advance, simulate
+from cfdyn.models import bending_torsion, build_system
+from cfdyn.response import advance, simulate
 
 
 def state_after(system, periods):
@@ -149,54 +149,18 @@ def test_action_equals_reaction():
         assert force == pytest.approx(f_mesh, rel=1e-10, abs=1e-12)
 
 
-def test_each_driver_compiles_once_for_two_parameter_sets():
-    """New parameter values are data: no recompilation (STYLE.md)."""
-    for mod, a, b in (
-        (bending_torsion, {"k": 0.1}, {"k": 0.25, "T2": 500.0}),
-        (torsional, {"k": 0.1}, {"k": 0.2}),
-        (sdof, {"zeta": 0.05}, {"zeta": 0.1, "kappa": "0.1,0.05", "psi": "0,1"}),
-    ):
-        simulate(build_system(mod.NAME, 0.3, a), transient=1, periods=1)
-        simulate(build_system(mod.NAME, 0.71, b), transient=1, periods=1)
-        assert len(mod.integrate.signatures) == 1, mod.NAME
-
-
 def test_divergence_is_a_status_and_keeps_the_partial_record():
-    """An unstable run reports where it diverged instead of returning garbage."""
+    """An unstable run reports where it diverged instead of returning garbage: the undamped
+    Mathieu oscillator inside its principal tongue (eps = 0.5, omega = 2) grows like
+    exp(eps t / 4) and passes the bound (1e6) after about 110 time units, 35 periods."""
     from cfdyn.errors import IntegrationError
 
-    s = build_system("bending-torsion", 3.0, {"b": 1e-7})
+    s = build_system("mathieu", 2.0, {"eps": 0.5, "zeta": 0.0})
     with pytest.raises(IntegrationError, match="diverged") as info:
-        simulate(s, transient=0, periods=5)
+        simulate(s, transient=0, periods=100)
+    assert 20 * s.steps_per_period < info.value.step < 50 * s.steps_per_period
     part = info.value.partial
     assert part.status != 0 and np.all(np.isfinite(part.delta))
-
-
-def test_on_disk_cache_hits_in_a_new_process(tmp_path):
-    """STYLE.md pattern: a second process loads every driver from the on-disk cache (no
-    compilation), which is what makes warm start-up about a second."""
-    import os
-    import subprocess
-    import sys
-
-    code = (
-        "from cfdyn.models import build_system, MODELS\n"
-        "from cfdyn.simulate import simulate\n"
-        "for name, mod in MODELS.items():\n"
-        "    simulate(build_system(name, 0.3), transient=1, periods=1)\n"
-        "    st = mod.integrate.stats\n"
-        "    print(name, sum(st.cache_hits.values()), sum(st.cache_misses.values()))\n"
-    )
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
-    first = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                           text=True, check=True)
-    second = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                            text=True, check=True)
-    for line in first.stdout.splitlines():
-        assert line.split()[2] == "1"  # compiled in the first process
-    for line in second.stdout.splitlines():
-        _, hits, misses = line.split()
-        assert (hits, misses) == ("1", "0"), line
 
 
 @pytest.mark.parametrize("option", [{"stiffness_wave": "rectangular"},

@@ -1,6 +1,5 @@
 """The notebooks run end to end at a small size (they must never rot)."""
 
-import os
 from pathlib import Path
 
 import nbformat
@@ -21,4 +20,8 @@ def test_notebook_runs_and_is_stored_without_outputs(path, monkeypatch):
     client = NotebookClient(nb, timeout=600, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parent)}})
     client.execute()
-    assert os.environ["CFDYN_NOTEBOOK_SMALL"] == "1"
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
+              if o.get("output_type") == "error"]
+    assert not errors
+    ran = [c for c in nb.cells if c.cell_type == "code"]
+    assert ran and all(c.get("execution_count") for c in ran), "every code cell ran"

@@ -23,10 +23,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .. import validate
 from ..errors import ParameterError
 from ..integrate.rk4 import STATUS_OK
 from ..models import build_system
-from ..simulate import advance
+from ..response import advance
 
 DOUBLE = "double-sided impact"
 SEPARATION = "separation"
@@ -148,14 +149,20 @@ def find_limits(model: str = "bending-torsion", params=None, values=None,
     if not 0 < a < b:
         raise ParameterError(f"option '--range' = {a:g} {b:g} is not allowed: allowed is "
                              "0 < A < B")
-    if not tol > 0:
-        raise ParameterError(f"option '--tol' = {tol:g} is out of range: allowed is > 0")
+    tol = validate.number("--tol", tol, 1e-9 * (b - a), b - a, hi_open=True)
+    transient = validate.integer("--transient", transient, 0, validate.MAX_FORCING_PERIODS)
+    record = validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS)
     if params is None:
         params = make_params(model, values)
     ev = _Evaluator(model, params, transient, record, steps_per_mesh)
     n = max(3, int(np.ceil((b - a) / coarse_step)) + 1)
     grid = np.linspace(a, b, n)
     first = ev.system(grid[0])
+    # every trial integrates transient + record forcing periods; the grid, then about
+    # log2(step / tol) bisections for each of the four boundaries
+    trials = n + 4 * max(1, int(np.ceil(np.log2(max(coarse_step / tol, 2.0)))))
+    validate.work(trials * (transient + record) * first.steps_per_period,
+                  f"the limit search ({trials} trials of {transient} + {record} forcing periods)")
     rpm_per = None if first.scales is None else first.scales.rpm_per_omega_h
     res = LimitResult(model, (a, b), tol, rpm_per_omega_h=rpm_per)
     for direction in ("up", "down"):

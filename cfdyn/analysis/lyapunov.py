@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import IntegrationError
 from ..integrate.rk4 import STATUS_OK, STATUS_TEXT
 from ..models.base import System
-from ..simulate import advance, simulate
+from ..response import advance, simulate
 
 
 @dataclass

@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import IntegrationError, ParameterError
 from ..integrate.rk4 import STATUS_OK, STATUS_TEXT
 from ..models.base import System
-from ..simulate import SECTION_OBSERVABLES, advance, simulate
+from ..response import SECTION_OBSERVABLES, advance, simulate
 
 
 @dataclass

@@ -10,15 +10,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.classify import decide, repeat_period
+from ..analysis.classify import Policy, motion_evidence, problem_scale
 from ..analysis.contact import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED, contact_regime
 from ..analysis.poincare import observables_at
-from ..analysis.zero_one import zero_one_test
 from ..errors import CfdynError, IntegrationError
 from ..integrate.rk4 import STATUS_TEXT
 from ..models import build_system
 from ..params import make_params
-from ..simulate import advance, stride_for
+from ..response import advance, stride_for
 
 REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}
 REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
@@ -130,27 +129,26 @@ def compute_point(spec, task: PointTask) -> dict:
             raise IntegrationError(f"diverged while recording: {STATUS_TEXT[seg.status]}")
         states, delta = seg.states, seg.obs[:, 0]
         per_period = n_per // stride
-        strob = states[::per_period]
-        strob_delta = delta[::per_period]
         if spec.section == "forcing":
-            sec = strob_delta
+            sec = delta[::per_period]
         elif spec.section == "mesh":
             sec = delta[:: system.steps_per_mesh // stride]
         else:
             tau = seg.sections[:, 0] * system.dt
             sec = observables_at(system, tau, seg.sections[:, 1:])[:, 0]
-        n = repeat_period(strob, spec.max_period, spec.tol, size=np.ptp(states, axis=0))
+        policy = Policy(max_period=spec.max_period, tol=spec.tol)
         lam = unc = None
         if spec.lyapunov:
             from ..analysis.lyapunov import lyapunov_spectrum
 
             res = lyapunov_spectrum(system, n_exponents=1, transient=0,
-                                    periods=min(record, 100), y0=y,
+                                    periods=min(record, policy.lyapunov_periods), y0=y,
                                     seed=spec.seed)
             lam = float(res.per_forcing_period[0])
             unc = float(res.uncertainty[0] * system.forcing_period)
-        K = zero_one_test(strob_delta) if (n is None and strob_delta.size >= 100) else None
-        label, _ = decide(n, lam, unc, K, 0, spec.max_period)
+        ev = motion_evidence(states, delta, per_period, problem_scale(system), policy, lam, unc,
+                             seed=spec.seed)
+        label, n, K = ev.label, ev.period, ev.zero_one_K
         contact = contact_regime(delta, seg.delta_range)
     except CfdynError as exc:
         return {**out, "status": STATUS_FAILED, "reason": str(exc)[:200], "final_state": None}

@@ -22,7 +22,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from ..errors import ParameterError
+from ..errors import Interrupted, ParameterError
 from ..provenance import provenance
 from .point import STATUS_DONE, STATUS_PENDING, PointTask, compute_point, point_system
 from .spec import CampaignSpec, spec_from_toml_text
@@ -37,6 +37,7 @@ from .store import (
     read_header,
     read_journal,
     read_point_arrays,
+    spec_digest,
 )
 
 CHECKPOINT_SECONDS = 20.0
@@ -60,8 +61,12 @@ class SerialExecutor:
 
 def _exit_with_parent(parent_pid: int) -> None:
     """Worker initializer: leave as soon as the runner is gone (even after SIGKILL), so that a
-    killed campaign leaves no orphaned workers behind."""
+    killed campaign leaves no orphaned workers behind; ignore Ctrl-C, which the terminal sends
+    to the whole process group: the runner stops the workers itself and reports once."""
+    import signal
     import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
     def watch():
         while True:
@@ -76,6 +81,10 @@ class ProcessExecutor:
     """A pool of worker processes (spawned: safe with the progress thread of the parent)."""
 
     def __init__(self, workers: int):
+        # After a SIGKILL of the runner, multiprocessing's resource tracker (a process of its
+        # own, started with the pool) removes the pool's semaphores and then warns that it had
+        # to; the cleanup is what it is for, the warning is noise on the user's terminal.
+        os.environ.setdefault("PYTHONWARNINGS", "ignore:resource_tracker:UserWarning")
         self.pool = cf.ProcessPoolExecutor(max_workers=workers,
                                            mp_context=mp.get_context("spawn"),
                                            initializer=_exit_with_parent,
@@ -86,6 +95,16 @@ class ProcessExecutor:
 
     def shutdown(self):
         self.pool.shutdown(wait=True, cancel_futures=True)
+
+    def terminate(self):
+        """Stop at once (an interrupt): cancel what has not started, end the workers (their
+        points are computed again on resume)."""
+        processes = list(getattr(self.pool, "_processes", {}).values())
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        for proc in processes:
+            proc.terminate()
+        for proc in processes:
+            proc.join(5)
 
 
 def plan_branches(spec: CampaignSpec) -> list[dict]:
@@ -125,7 +144,7 @@ def _task(spec, state: CampaignState, path: Path, b: int, i: int) -> PointTask:
 def _n_states(spec) -> int:
     from ..models import get_model
 
-    return len(get_model(spec.model).STATE_NAMES)
+    return get_model(spec.model).n_states
 
 
 def new_campaign(path: Path, spec: CampaignSpec, spec_text: str | None = None,
@@ -136,24 +155,69 @@ def new_campaign(path: Path, spec: CampaignSpec, spec_text: str | None = None,
                          provenance(command_line))
 
 
+class DamagedCampaign(ParameterError):
+    """A campaign file that is not what cfdyn wrote: refused, and left as it is."""
+
+
+def _check_layout(f, path: Path, spec, branches: list[dict]) -> None:
+    """The file's branches and arrays match what its spec plans (a damaged file is refused
+    before anything is read from it or written to it)."""
+    for key, value in (("model", spec.model), ("name", spec.name)):
+        if key in f.attrs and f.attrs[key] != value:
+            raise DamagedCampaign(f"campaign file '{path}' was edited or damaged: its '{key}' "
+                                  f"attribute is not the {key} of its spec; refused (the file is "
+                                  "left as it is)")
+    planned = plan_branches(spec)
+    if branches != planned:
+        raise DamagedCampaign(f"campaign file '{path}' is damaged: its {len(branches)} branches "
+                              f"are not the {len(planned)} that its spec plans")
+    n1 = spec.axes[0].size
+    for axis in spec.axes:
+        ds = f.get(f"axes/{axis.name}")
+        if ds is None or ds.shape != (axis.size,):
+            raise DamagedCampaign(f"campaign file '{path}' is damaged: axis '{axis.name}' does "
+                                  f"not hold the {axis.size} values of its spec")
+    for name in ("status", "final_state", "label", "reason"):
+        ds = f.get(f"points/{name}")
+        if ds is None or ds.shape[:2] != (len(planned), n1):
+            raise DamagedCampaign(f"campaign file '{path}' is damaged: dataset 'points/{name}' "
+                                  f"is missing or not of shape ({len(planned)}, {n1})")
+
+
 def _read(path: Path, read):
     """``(spec_text, spec, branches, attrs, read(file))`` of a campaign file, with one-line
-    errors for a missing or foreign file; ``attrs`` without those the layout writes itself."""
+    errors for a missing, foreign, edited or damaged file; ``attrs`` without those the layout
+    writes itself.  The file is only read."""
     import h5py
 
     path = Path(path)
     if not path.exists():
         raise ParameterError(f"campaign file '{path}': no such file")
+    if path.is_dir():
+        raise ParameterError(f"campaign file '{path}' is a folder: give an HDF5 file")
     try:
         with h5py.File(path, "r") as f:
             attrs, branches = read_header(f)
+            text = attrs.get("spec")
+            if not isinstance(text, str):
+                raise DamagedCampaign(f"campaign file '{path}' is damaged: its 'spec' attribute "
+                                      "is missing or not text")
+            digest = attrs.get("spec_sha256")
+            if digest is not None and digest != spec_digest(text):
+                raise DamagedCampaign(
+                    f"campaign file '{path}' was edited or damaged: its spec does not match "
+                    "the checksum written with it; refused (the file is left as it is)")
+            spec = spec_from_toml_text(text, f"{path} (stored spec)")
+            _check_layout(f, path, spec, branches)
             extra = read(f)
-    except (OSError, KeyError) as exc:
-        raise ParameterError(f"campaign file '{path}' is not a cfdyn campaign: {exc}") from None
-    spec = spec_from_toml_text(attrs["spec"], str(path))
+    except (OSError, KeyError, ValueError, TypeError, IndexError) as exc:
+        if isinstance(exc, ParameterError):
+            raise
+        raise ParameterError(f"campaign file '{path}' is not a readable cfdyn campaign: "
+                             f"{' '.join(str(exc).split())[:200]}") from None
     kept = {k: v for k, v in attrs.items() if k not in ("spec", "model", "name",
-                                                          "checkpoint_utc")}
-    return attrs["spec"], spec, branches, kept, extra
+                                                          "checkpoint_utc", "spec_sha256")}
+    return text, spec, branches, kept, extra
 
 
 def load_campaign(path: Path) -> CampaignState:
@@ -161,14 +225,19 @@ def load_campaign(path: Path) -> CampaignState:
 
     def essentials(f):
         return (f["points/status"][()], f["points/final_state"].shape[2],
-                f["points/reason"].dtype.kind != "S")
+                f["points/reason"].dtype.kind != "S", "spec_sha256" in f.attrs)
 
     path = Path(path)
-    spec_text, spec, branches, attrs, (status, n_states, legacy) = _read(path, essentials)
+    spec_text, spec, branches, attrs, (status, n_states, legacy, digest) = _read(
+        path, essentials)
     state = CampaignState(spec_text, spec, branches, n_states, attrs)
     state.status[...] = status
     for r in read_journal(path):
         state.apply(r)
+    if not digest and not legacy and state.done < state.total:
+        raise DamagedCampaign(
+            f"campaign file '{path}' carries no checksum of its spec (written by an older "
+            "cfdyn): it can be read but not continued; run the campaign again")
     if legacy and state.done < state.total:
         raise ParameterError(
             f"campaign file '{path}' was written by an older cfdyn (variable-length strings) "
@@ -200,7 +269,7 @@ def load_kernels(spec: CampaignSpec) -> None:
         system = point_system(spec, {a.name: a.values[0] for a in spec.axes})
     except Exception:
         return
-    from ..simulate import advance
+    from ..response import advance
 
     advance(system, system.static_state.copy(), 0, 2, record=True,
             section=("ddelta", 0.0, -1), max_sections=1)
@@ -243,6 +312,7 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
         point_spec = dataclasses.replace(spec, axes=())
         last = time.monotonic()
         in_flight: dict[cf.Future, int] = {}
+        interrupted = False
         try:
             while True:
                 busy = set(in_flight.values())
@@ -265,10 +335,19 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
                         or len(data.pending) >= CHECKPOINT_POINTS):
                     checkpoint(path, data)
                     last = time.monotonic()
+        except KeyboardInterrupt:  # Ctrl-C, or SIGTERM turned into it by the CLI
+            interrupted = True
         finally:
-            executor.shutdown()
+            if interrupted and hasattr(executor, "terminate"):
+                executor.terminate()
+            else:
+                executor.shutdown()
         if data.pending:
             checkpoint(path, data)
+        if interrupted:
+            raise Interrupted(
+                f"interrupted: {data.done} of {data.total} points are done and saved in {path}; "
+                f"continue with `cfdyn campaign resume {path}`")
         if data.done == data.total:
             jp = journal_path(path)
             if jp.exists():

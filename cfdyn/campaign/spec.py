@@ -45,6 +45,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..params import PARAM_CLASSES, make_params, specs, unknown_name_error
+from ..validate import MAX_CAMPAIGN_POINTS, MAX_FORCING_PERIODS
 
 SECTIONS = ("forcing", "mesh", "max")
 DIRECTIONS = ("up", "down", "both")
@@ -126,26 +127,34 @@ def _toml_value(v):
     return repr(v)
 
 
+def _finite_number(what: str, v) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ParameterError(f"{what} = {v!r} is not allowed: allowed is a finite number")
+    return float(v)
+
+
 def axis_values(name: str, start=None, stop=None, points=None, values=None) -> tuple[float, ...]:
-    """Values of a sweep axis from ``start/stop/points`` (inclusive linspace) or a list."""
+    """Values of a sweep axis from ``start/stop/points`` (inclusive linspace) or a list; at
+    most ``MAX_CAMPAIGN_POINTS`` of them, checked before any is made."""
     if values is not None:
-        try:
-            vals = tuple(float(v) for v in values)
-        except (TypeError, ValueError):
-            raise ParameterError(f"axis '{name}': values must be numbers") from None
+        if not isinstance(values, (list, tuple)):
+            raise ParameterError(f"axis '{name}': values = {values!r} is not a list of numbers")
+        if len(values) > MAX_CAMPAIGN_POINTS:
+            raise ParameterError(f"axis '{name}' has {len(values):,} values: allowed are at most "
+                                 f"{MAX_CAMPAIGN_POINTS:,} points in a campaign")
+        vals = tuple(_finite_number(f"axis '{name}': a value", v) for v in values)
         if not vals:
             raise ParameterError(f"axis '{name}': values is empty: give at least one value")
         return vals
     if start is None or stop is None or points is None:
         raise ParameterError(f"axis '{name}' needs start, stop and points (or values)")
-    try:
-        n = int(points)
-    except (TypeError, ValueError):
-        raise ParameterError(f"axis '{name}': points = {points!r} is not an integer") from None
-    if n < 1 or n != points:
-        raise ParameterError(f"axis '{name}': points = {points!r} is out of range: allowed is "
-                             "an integer >= 1")
-    return tuple(float(x) for x in np.linspace(float(start), float(stop), n))
+    a = _finite_number(f"axis '{name}': start", start)
+    b = _finite_number(f"axis '{name}': stop", stop)
+    if isinstance(points, bool) or not isinstance(points, int) or \
+            not 1 <= points <= MAX_CAMPAIGN_POINTS:
+        raise ParameterError(f"axis '{name}': points = {points!r} is out of range: allowed is an "
+                             f"integer from 1 to {MAX_CAMPAIGN_POINTS:,}")
+    return tuple(float(x) for x in np.linspace(a, b, points))
 
 
 def _check_axis_name(model: str, name: str) -> None:
@@ -162,29 +171,53 @@ def _check_axis_name(model: str, name: str) -> None:
 def build_spec(model: str, axes: list[dict], params: dict | None = None, **options) -> \
         CampaignSpec:
     """Validate everything once, here: a bad spec fails before any computation."""
+    if not isinstance(model, str):
+        raise ParameterError(f"campaign field 'model' = {model!r} is not a model name: allowed "
+                             "is one of " + ", ".join(PARAM_CLASSES))
     if model not in PARAM_CLASSES:
         raise unknown_name_error(model, PARAM_CLASSES, what="model")
+    if not isinstance(params, (dict, type(None))):
+        raise ParameterError(f"campaign table [params] = {params!r} is not a table of "
+                             "name = value")
     params = dict(params or {})
+    if not isinstance(axes, (list, tuple)):
+        raise ParameterError(f"campaign field 'axes' = {axes!r} is not a list of [[axes]] "
+                             "tables: give one or two")
     if not 1 <= len(axes) <= 2:
-        raise ParameterError(f"a campaign has one or two axes, not {len(axes)}")
+        raise ParameterError(f"a campaign has one or two [[axes]], not {len(axes)}")
     ax = []
     for a in axes:
+        if not isinstance(a, dict):
+            raise ParameterError(f"campaign axis {a!r} is not a table: write it as [[axes]] "
+                                 "with name and start/stop/points or values")
         name = a.get("name")
-        if not name:
-            raise ParameterError("every [[axes]] entry needs a name")
+        if not isinstance(name, str) or not name:
+            raise ParameterError(f"every [[axes]] entry needs a name (a string), not {name!r}")
+        unknown = set(a) - {"name", "start", "stop", "points", "values"}
+        if unknown:
+            raise unknown_name_error(sorted(unknown)[0], ["name", "start", "stop", "points",
+                                                          "values"], what="key of [[axes]]")
         _check_axis_name(model, name)
         ax.append(Axis(name, axis_values(name, a.get("start"), a.get("stop"), a.get("points"),
                                          a.get("values"))))
     if len(ax) == 2 and ax[0].name == ax[1].name:
         raise ParameterError(f"the two axes sweep the same parameter '{ax[0].name}'")
+    for key, value in options.items():
+        _check_type(key, value)
+    if "limit_range" in options:
+        options["limit_range"] = tuple(float(x) for x in options["limit_range"])
+    for key in ("tol", "omega_h", "limit_tol"):
+        if options.get(key) is not None:
+            options[key] = float(options[key])
     spec = CampaignSpec(model=model, axes=tuple(ax), params=params, **options)
     _validate_options(spec)
     # every point's parameter set must be valid: check the corners and the fixed values
     make_params(model, params)  # the fixed values alone must be valid
     for a in spec.axes:
         if a.name == "omega_h":
-            if min(a.values) <= 0 or not all(math.isfinite(v) for v in a.values):
-                raise ParameterError("axis 'omega_h' has values <= 0: allowed is omega_h > 0")
+            if min(a.values) < 1e-6:
+                raise ParameterError(f"axis 'omega_h' has the value {min(a.values):g}: allowed "
+                                     "are omega_h >= 1e-6")
         else:
             for v in (min(a.values), max(a.values)):
                 try:
@@ -196,6 +229,39 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None, **optio
     return spec
 
 
+# the type of every option (TOML gives ints for 1 and floats for 1.0; a float field takes both)
+OPTION_TYPES = {
+    "name": str, "direction": str, "initial_conditions": int, "seed": int, "transient": int,
+    "record": int, "steps_per_mesh": int, "min_mesh_periods": int, "section": str,
+    "max_sections": int, "lyapunov": bool, "max_period": int, "tol": float, "omega_h": float,
+    "task": str, "limit_range": "range", "limit_tol": float,
+}
+
+
+def _check_type(key: str, value) -> None:
+    kind = OPTION_TYPES.get(key)
+    if kind is None:
+        raise unknown_name_error(key, OPTION_TYPES, what="campaign option")
+    if key == "omega_h" and value is None:
+        return
+    names = {str: "a string", int: "an integer", bool: "true or false", float: "a number",
+             "range": "[A, B], two numbers"}
+    if kind is float:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and \
+            math.isfinite(value)
+    elif kind is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif kind == "range":
+        ok = isinstance(value, (list, tuple)) and len(value) == 2 and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+            for x in value)
+    else:
+        ok = isinstance(value, kind)
+    if not ok:
+        raise ParameterError(f"campaign option '{key}' = {value!r} is not allowed: allowed is "
+                             f"{names[kind]}")
+
+
 def _validate_options(spec: CampaignSpec) -> None:
     def bad(name, value, allowed):
         raise ParameterError(f"campaign option '{name}' = {value!r} is not allowed: allowed is "
@@ -205,18 +271,21 @@ def _validate_options(spec: CampaignSpec) -> None:
         bad("direction", spec.direction, "up, down or both")
     if spec.section not in SECTIONS:
         bad("section", spec.section, "forcing, mesh or max")
-    for name, lo in (("initial_conditions", 1), ("transient", 0), ("record", 1),
-                     ("min_mesh_periods", 0),
-                     ("max_sections", 1), ("max_period", 1), ("steps_per_mesh", 0)):
+    for name, lo, hi in (("initial_conditions", 1, 10_000),
+                         ("transient", 0, MAX_FORCING_PERIODS),
+                         ("record", 1, MAX_FORCING_PERIODS),
+                         ("min_mesh_periods", 0, MAX_FORCING_PERIODS),
+                         ("max_sections", 1, 100_000), ("max_period", 1, 10_000),
+                         ("steps_per_mesh", 0, 100_000), ("seed", 0, 2**63 - 1)):
         v = getattr(spec, name)
-        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-            bad(name, v, f"an integer >= {lo}")
+        if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+            bad(name, v, f"an integer from {lo:,} to {hi:,}")
     if 0 < spec.steps_per_mesh < 4:
         bad("steps_per_mesh", spec.steps_per_mesh, "0 (default) or an integer >= 4")
-    if not (isinstance(spec.tol, float) and spec.tol > 0):
-        bad("tol", spec.tol, "a number > 0")
-    if spec.omega_h is not None and not spec.omega_h > 0:
-        bad("omega_h", spec.omega_h, "a number > 0")
+    if not 0 < spec.tol < 1:
+        bad("tol", spec.tol, "a number with 0 < tol < 1")
+    if spec.omega_h is not None and not spec.omega_h >= 1e-6:
+        bad("omega_h", spec.omega_h, "a number >= 1e-6")
     if spec.task not in ("orbit", "limit", "panels"):
         bad("task", spec.task, "orbit, limit or panels")
     if spec.task == "limit" and any(a.name == "omega_h" for a in spec.axes):
@@ -225,8 +294,14 @@ def _validate_options(spec: CampaignSpec) -> None:
     lo, hi = spec.limit_range
     if not 0 < lo < hi:
         bad("limit_range", spec.limit_range, "[A, B] with 0 < A < B")
-    if not spec.limit_tol > 0:
-        bad("limit_tol", spec.limit_tol, "a number > 0")
+    if not 0 < spec.limit_tol < hi - lo:
+        bad("limit_tol", spec.limit_tol, "a number with 0 < limit_tol < B - A")
+    dirs = 2 if spec.direction == "both" else 1
+    n2 = spec.axes[1].size if len(spec.axes) == 2 else 1
+    total = (dirs + spec.initial_conditions - 1) * n2 * spec.axes[0].size
+    if total > MAX_CAMPAIGN_POINTS:
+        raise ParameterError(f"the campaign has {total:,} points (branches x values): allowed "
+                             f"are at most {MAX_CAMPAIGN_POINTS:,}; split it into several")
 
 
 _SECTIONS_OF_TOML = {
@@ -242,36 +317,43 @@ def spec_from_toml_text(text: str, source: str = "spec") -> CampaignSpec:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"campaign spec '{source}' is not valid TOML: {exc}") from None
+        raise ParameterError(f"campaign spec '{source}' is not valid TOML: "
+                             f"{' '.join(str(exc).split())}") from None
     known = {"params", "axes", *_SECTIONS_OF_TOML}
     for key in data:
         if key not in known:
             raise unknown_name_error(key, known, what=f"table in '{source}'")
     opts = {}
     for table, names in _SECTIONS_OF_TOML.items():
-        for key, value in data.get(table, {}).items():
+        section = data.get(table, {})
+        if not isinstance(section, dict):
+            raise ParameterError(f"campaign spec '{source}': '{table}' = {section!r} is not a "
+                                 f"table: write it as [{table}]")
+        for key, value in section.items():
             if key not in names:
                 raise unknown_name_error(key, names, what=f"key of [{table}] in '{source}'")
             opts[key] = value
-    if "tol" in opts:
-        opts["tol"] = float(opts["tol"])
-    if "omega_h" in opts:
-        opts["omega_h"] = float(opts["omega_h"])
-    if "limit_range" in opts:
-        opts["limit_range"] = tuple(float(x) for x in opts["limit_range"])
-    if "limit_tol" in opts:
-        opts["limit_tol"] = float(opts["limit_tol"])
     model = opts.pop("model", "bending-torsion")
     axes = data.get("axes")
     if not axes:
         raise ParameterError(f"campaign spec '{source}' has no [[axes]]: give one or two")
-    return build_spec(model, axes, data.get("params", {}), **opts)
+    params = data.get("params", {})
+    if not isinstance(params, dict):
+        raise ParameterError(f"campaign spec '{source}': 'params' = {params!r} is not a table: "
+                             "write it as [params]")
+    return build_spec(model, axes, params, **opts)
 
 
 def load_spec(path: str | Path) -> CampaignSpec:
     p = Path(path)
     try:
-        text = p.read_text()
+        text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ParameterError(f"campaign spec '{p}': no such file") from None
+    except IsADirectoryError:
+        raise ParameterError(f"campaign spec '{p}' is a folder: give a .toml file") from None
+    except UnicodeDecodeError:
+        raise ParameterError(f"campaign spec '{p}' is not a text (TOML) file") from None
+    except OSError as exc:
+        raise ParameterError(f"campaign spec '{p}' cannot be read: {exc.strerror}") from None
     return spec_from_toml_text(text, str(p))

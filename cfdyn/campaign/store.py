@@ -242,15 +242,24 @@ COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
 CHUNK_POINTS = 256  # points of one branch per chunk
 
 
+def spec_digest(spec_text: str) -> str:
+    """The SHA-256 of a stored spec: an edited or damaged spec no longer matches it."""
+    import hashlib
+
+    return hashlib.sha256(spec_text.encode()).hexdigest()
+
+
 def _layout(f: h5py.File, state: CampaignState) -> None:
     """Attributes, axes, branches and empty (fill-valued, unallocated) per-point datasets."""
     spec = state.spec
     a = f.attrs
     a["spec"] = state.spec_text
+    a["spec_sha256"] = spec_digest(state.spec_text)
     a["model"] = spec.model
     a["name"] = spec.name
     for k, v in state.attrs.items():
-        a[k] = v
+        if k != "spec_sha256":
+            a[k] = v
     a["checkpoint_utc"] = provenance()["created_utc"]
     ax = f.create_group("axes")
     for axis in spec.axes:

@@ -1,44 +1,65 @@
-"""The models of cfdyn; see ``base.py`` for the contract every model fulfils."""
+"""The model registry: every model of cfdyn, by name, with its written contract
+(``contract.Model``).  Commands ask a model what it has, never test its name."""
 
 from __future__ import annotations
 
-from types import ModuleType
-
+from ..errors import ParameterError
 from ..params import make_params, unknown_name_error
-from . import bending_torsion, sdof, torsional
-from .base import System
-from .reference_systems import duffing, lorenz, mathieu
+from . import bending_torsion, duffing, lorenz, mathieu, sdof, torsional
+from .base import DEFAULT_OMEGA_H, System
+from .contract import Model
 
-MODELS: dict[str, ModuleType] = {
-    bending_torsion.NAME: bending_torsion,
-    torsional.NAME: torsional,
-    sdof.NAME: sdof,
-    duffing.NAME: duffing,
-    lorenz.NAME: lorenz,
-    mathieu.NAME: mathieu,
+REGISTRY: dict[str, Model] = {
+    m.MODEL.name: m.MODEL
+    for m in (bending_torsion, torsional, sdof, duffing, lorenz, mathieu)
 }
-GEAR_MODELS = (bending_torsion.NAME, torsional.NAME)
 DEFAULT_MODEL = bending_torsion.NAME
-DEFAULT_OMEGA_H = 0.3
 
 
-def get_model(name: str) -> ModuleType:
-    """The model module called ``name`` (ParameterError with a suggestion if unknown)."""
+def get_model(name) -> Model:
+    """The registered model called ``name`` (ParameterError with a suggestion if unknown)."""
+    if isinstance(name, Model):
+        return name
+    if not isinstance(name, str):
+        raise ParameterError(f"option 'model' = {name!r} is not a model name: allowed is one of "
+                             + ", ".join(REGISTRY))
     try:
-        return MODELS[name]
+        return REGISTRY[name]
     except KeyError:
-        raise unknown_name_error(name, MODELS, what="model") from None
+        raise unknown_name_error(name, REGISTRY, what="model") from None
 
 
-def build_system(model: str = DEFAULT_MODEL, omega_h: float | None = 0.3, values=None,
+def require(model, capability: str, command: str) -> Model:
+    """The model, or a one-line ParameterError saying why ``command`` does not apply to it.
+
+    ``capability``: ``forced`` (a forcing period), ``backlash`` (contact regimes) or
+    ``gear_geometry``.
+    """
+    m = get_model(model)
+    if getattr(m, capability):
+        return m
+    why = {"forced": "it is autonomous (no forcing frequency or period)",
+           "backlash": "it has no backlash (no contact regimes, no reverse contact)",
+           "gear_geometry": "it has no gear geometry"}[capability]
+    allowed = ", ".join(n for n, r in REGISTRY.items() if getattr(r, capability))
+    raise ParameterError(f"option 'model' = {m.name} does not apply to {command}: {why}; "
+                         f"allowed are {allowed}")
+
+
+def build_system(model=DEFAULT_MODEL, omega_h: float | None = None, values=None,
                  steps_per_mesh=None, params=None) -> System:
-    """Validate parameters and bind ``model`` at ``omega_h`` (the usual entry point)."""
-    mod = get_model(model)
-    if omega_h is None and model in (*GEAR_MODELS, sdof.NAME):
-        omega_h = DEFAULT_OMEGA_H
+    """Validate parameters and bind ``model`` at ``omega_h`` (the usual entry point).
+
+    ``omega_h`` None means the model's default (0.3 for the gears and sdof, the parameter
+    ``omega`` for Duffing and Mathieu; Lorenz takes none).
+    """
+    m = get_model(model)
     if params is None:
-        params = make_params(model, values)
-    return mod.build(params, omega_h, steps_per_mesh)
+        params = make_params(m.name, values)
+    if omega_h is None and isinstance(m.default_frequency, float):
+        omega_h = m.default_frequency
+    return m.build(params, omega_h, steps_per_mesh)
 
 
-__all__ = ["DEFAULT_MODEL", "GEAR_MODELS", "MODELS", "System", "build_system", "get_model"]
+__all__ = ["DEFAULT_MODEL", "DEFAULT_OMEGA_H", "REGISTRY", "Model", "System", "build_system",
+           "get_model", "require"]

@@ -1,16 +1,9 @@
-"""What every model provides, and the bound ``System`` that the integrator and analyses use.
+"""The bound ``System`` that the integrator and analyses use, and the checks every build shares.
 
-A model module (``bending_torsion``, ``torsional``, ``sdof``) provides:
-
-* ``NAME``, ``STATE_NAMES`` (dimensionless states: positions then velocities);
-* jitted kernels ``rhs(y, tab, row, stage, prm, dydt) -> delta`` and
-  ``mesh(y, tab, row, stage, prm) -> (delta, ddelta, force)`` (see ``cfdyn.integrate.rk4``);
-* a cached driver ``integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs)``
-  that inlines the generic RK4 loop with the module's own ``rhs`` (STYLE.md pattern: cached
-  across processes, no recompilation for new parameter values);
-* ``build(params, omega_h, steps_per_mesh=None) -> System``.
-
-Times are dimensionless (``tau``), lengths in units of the half backlash ``b``.
+A ``System`` is a model of the registry (``contract.Model``, the written contract) bound to
+validated parameters at one frequency: coefficient tables over one forcing period, kernel
+scalars, the rest state, the step and the divergence bound.  Times are dimensionless (``tau``),
+lengths in units of the half backlash ``b``.
 """
 
 from __future__ import annotations
@@ -18,12 +11,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from types import ModuleType
 from typing import Any
 
 import numpy as np
 
 from ..errors import ParameterError
+from .contract import Model
 
 # Accuracy study (docs/accuracy.md, benchmarks/accuracy_study.py): the RK4 error of delta/b on
 # the default gear falls as dt^4 (impacts included, thanks to the kink splitting) and is set by
@@ -32,7 +25,32 @@ from ..errors import ParameterError
 # over whole orbits, in contact and through impacts.
 DEFAULT_MIN_STEPS_PER_MESH = 64
 DEFAULT_MAX_DTAU = 0.06
-DIVERGENCE_BOUND = 1.0e3
+DIVERGENCE_FACTOR = 1.0e3
+DEFAULT_OMEGA_H = 0.3
+MAX_SCALE = 1.0e9  # a static deflection of 1e9 half gaps is an input error, not a gear
+# a record or a table larger than this is refused up front (a size that cannot finish)
+MAX_STEPS_PER_MESH = 100_000
+MAX_TABLE_ROWS = 1_000_000
+
+
+def natural_scale(*scales: float) -> float:
+    """The problem's natural size in its length unit: the largest of 1 and its own scales
+    (static deflection, excitation amplitudes).  It sets the divergence bound and the size
+    below which a response is at rest (``cfdyn.analysis.classify``)."""
+    scale = max((1.0, *(abs(float(x)) for x in scales)))
+    if not scale <= MAX_SCALE:
+        raise ParameterError(
+            f"the parameter values give a response scale of {scale:.3g} (static deflection or "
+            f"excitation, in units of the half backlash b): allowed is at most {MAX_SCALE:g}; "
+            "check the magnitudes set with --set")
+    return scale
+
+
+def divergence_bound(*scales: float) -> float:
+    """``|delta/b|`` beyond which a response is called diverged: ``DIVERGENCE_FACTOR`` times the
+    natural scale, so that a large but bounded response of a heavily loaded system is not
+    called diverged."""
+    return DIVERGENCE_FACTOR * natural_scale(*scales)
 
 
 def default_steps_per_mesh(omega_h: float) -> int:
@@ -52,21 +70,34 @@ def check_omega_h(omega_h: float) -> float:
         raise ParameterError(
             f"parameter 'omega_h' = {omega_h!r} is not a number: allowed is a number > 0"
         ) from None
-    if not (math.isfinite(w) and w > 0.0):
+    if not (math.isfinite(w) and w >= 1e-6):
         raise ParameterError(
-            f"parameter 'omega_h' = {omega_h!r} is out of range: allowed is a number > 0"
+            f"parameter 'omega_h' = {omega_h!r} is out of range: allowed is a finite number "
+            ">= 1e-6"
         )
     return w
 
 
-def check_steps_per_mesh(n) -> int:
+def check_steps_per_mesh(n) -> int | None:
     if n is None:
         return None
-    if isinstance(n, bool) or int(n) != n or int(n) < 4:
+    ok = isinstance(n, (int, float)) and not isinstance(n, bool) and math.isfinite(n)
+    if not ok or int(n) != n or not 4 <= int(n) <= MAX_STEPS_PER_MESH:
         raise ParameterError(
-            f"option 'steps_per_mesh' = {n!r} is out of range: allowed is an integer >= 4"
+            f"option 'steps_per_mesh' = {n!r} is out of range: allowed is an integer from 4 "
+            f"to {MAX_STEPS_PER_MESH}"
         )
     return int(n)
+
+
+def check_table_size(steps_per_mesh: int, mesh_per_period: int, omega_h: float) -> None:
+    """Refuse a step so small that one forcing period's table cannot be held."""
+    rows = steps_per_mesh * mesh_per_period
+    if rows > MAX_TABLE_ROWS:
+        raise ParameterError(
+            f"parameter 'omega_h' = {omega_h:g} needs {rows:.3g} steps per forcing period "
+            f"({steps_per_mesh} a mesh period): allowed are at most {MAX_TABLE_ROWS:,} "
+            "(raise omega_h or lower steps_per_mesh)")
 
 
 def phase_grid(steps_per_mesh: int, mesh_per_period: int, z1: int):
@@ -89,7 +120,7 @@ def phase_grid(steps_per_mesh: int, mesh_per_period: int, z1: int):
 class System:
     """A model bound to its parameters, a mesh frequency and a step."""
 
-    model: ModuleType
+    model: Model
     params: Any
     omega_h: float
     steps_per_mesh: int
@@ -100,20 +131,30 @@ class System:
     coefficients_at: Callable[[float], np.ndarray]  # (n_coef,) at any tau, for the reference
     scales: Any = None  # GearScales for the gear models, None for sdof
     warnings: list[str] = field(default_factory=list)
-    bound: float = DIVERGENCE_BOUND
+    bound: float = DIVERGENCE_FACTOR
+    scale: float = 1.0  # natural size of the response (natural_scale)
     constants: np.ndarray | None = None  # gear models: the vector g of gear_coefficients
+
+    def __post_init__(self):
+        for what, arr in (("kernel scalars", self.prm), ("coefficient table", self.table),
+                          ("rest state", self.static_state)):
+            if not np.all(np.isfinite(arr)):
+                raise ParameterError(
+                    f"the parameter values of model '{self.model.name}' give a non-finite "
+                    f"{what} at omega_h = {self.omega_h:g} (an overflow): allowed are values "
+                    "whose products stay finite; check the magnitudes set with --set")
 
     @property
     def name(self) -> str:
-        return self.model.NAME
+        return self.model.name
 
     @property
     def state_names(self) -> tuple[str, ...]:
-        return self.model.STATE_NAMES
+        return self.model.state_names
 
     @property
     def n_states(self) -> int:
-        return len(self.model.STATE_NAMES)
+        return len(self.model.state_names)
 
     @property
     def dt(self) -> float:
@@ -141,5 +182,5 @@ class System:
 
     @property
     def has_backlash(self) -> bool:
-        """True for the models whose delta/b has contact regimes (gear models and sdof)."""
-        return self.scales is not None or self.name == "sdof"
+        """True for the models whose delta/b has contact regimes (the model says)."""
+        return self.model.backlash

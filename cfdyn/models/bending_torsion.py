@@ -33,7 +33,11 @@ from numba import njit
 
 from ..integrate.rk4 import rk4_run, rk4_step
 from ..integrate.tangent import tangent_rhs, tangent_run
-from .gear_build import build_gear_system
+from ..params import GearParams
+from .backlash import backlash, backlash_slope, static_delta
+from .base import DEFAULT_OMEGA_H
+from .contract import Model
+from .gear_build import build_gear_system, gear_summary
 from .gear_coefficients import (
     C_COS,
     C_DCOS,
@@ -48,22 +52,24 @@ from .gear_coefficients import (
     N_COEF,
     gear_point,
 )
+from .gear_scalars import (
+    P_KX1,
+    P_KX2,
+    P_KY1,
+    P_KY2,
+    P_MU1,
+    P_MU2,
+    P_NU,
+    P_NU2,
+    P_ZM2,
+    P_ZX1,
+    P_ZX2,
+    P_ZY1,
+    P_ZY2,
+)
 
 NAME = "bending-torsion"
 STATE_NAMES = ("x1", "y1", "x2", "y2", "p", "vx1", "vy1", "vx2", "vy2", "vp")
-(P_NU, P_NU2, P_ZM2, P_ZX1, P_ZY1, P_ZX2, P_ZY2, P_KX1, P_KY1, P_KX2, P_KY2, P_MU1,
- P_MU2) = range(13)
-N_PRM = 13
-
-
-@njit(inline="always")
-def backlash(delta):
-    """``f(delta)`` of Eq. 12 with unit half gap (inlined into every kernel that uses it)."""
-    if delta > 1.0:
-        return delta - 1.0
-    if delta < -1.0:
-        return delta + 1.0
-    return 0.0
 
 
 @njit(inline="always")
@@ -175,12 +181,6 @@ def step(rhs, y, yout, tab, row, prm, h, k1, k2, k3, k4, yt):
 
 
 @njit(inline="always")
-def backlash_slope(delta):
-    """``f'(delta)``: 1 in contact, 0 in separation (Eq. 12)."""
-    return 1.0 if (delta > 1.0 or delta < -1.0) else 0.0
-
-
-@njit(inline="always")
 def jvp(y, v, tab, row, stage, prm, out):
     """Jacobian-vector product ``J(y, tau) v`` of ``rhs`` (piecewise linear backlash)."""
     c = tab[row, stage, C_COS]
@@ -262,37 +262,6 @@ def integrate_direct(y, g, z1, steps_per_mesh, mesh_per_period, j0, n_steps, prm
     return 0
 
 
-def kernel_scalars(scales, omega_h: float) -> np.ndarray:
-    """The scalar vector ``prm`` (layout P_*) for one gear and mesh frequency."""
-    p = scales.params
-    w2 = scales.omega_n**2
-    prm = np.empty(N_PRM)
-    nu = omega_h / p.z1
-    prm[P_NU] = nu
-    prm[P_NU2] = nu * nu
-    prm[P_ZM2] = 2.0 * scales.zeta_m
-    prm[P_ZX1] = p.c_x1 / (p.m1 * scales.omega_n)
-    prm[P_ZY1] = p.c_y1 / (p.m1 * scales.omega_n)
-    prm[P_ZX2] = p.c_x2 / (p.m2 * scales.omega_n)
-    prm[P_ZY2] = p.c_y2 / (p.m2 * scales.omega_n)
-    prm[P_KX1] = p.k_x1 / (p.m1 * w2)
-    prm[P_KY1] = p.k_y1 / (p.m1 * w2)
-    prm[P_KX2] = p.k_x2 / (p.m2 * w2)
-    prm[P_KY2] = p.k_y2 / (p.m2 * w2)
-    prm[P_MU1] = scales.me0 / p.m1
-    prm[P_MU2] = scales.me0 / p.m2
-    return prm
-
-
-def static_delta(force: float, kbar: float) -> float:
-    """Inverse of ``kbar f(delta) = force`` on the contact side (0 for zero force)."""
-    if force > 0.0:
-        return 1.0 + force / kbar
-    if force < 0.0:
-        return -1.0 + force / kbar
-    return 0.0
-
-
 def rest_state(coef: np.ndarray, prm: np.ndarray) -> np.ndarray:
     """At rest with the supports and the mesh deflected by the nominal force at tau = 0."""
     force = coef[C_FA] + prm[P_NU2] * coef[C_FB]
@@ -306,8 +275,26 @@ def rest_state(coef: np.ndarray, prm: np.ndarray) -> np.ndarray:
     return np.array([x1, y1, x2, y2, p, 0.0, 0.0, 0.0, 0.0, 0.0])
 
 
+def trace(system, y, tau: float) -> float:
+    """Trace of the Jacobian at ``tau`` in closed form (Liouville): the support dampings plus
+    the mesh damping seen by each body (``c^2 + s^2 = 1``)::
+
+        tr J = -(2 zeta_x1 + 2 zeta_y1 + 2 zeta_x2 + 2 zeta_y2) - 2 zeta_m (mu1 + mu2 + me0/me)
+    """
+    prm = system.prm
+    minv = system.coefficients_at(tau)[C_MINV]
+    return (-(prm[P_ZX1] + prm[P_ZY1] + prm[P_ZX2] + prm[P_ZY2])
+            - prm[P_ZM2] * (prm[P_MU1] + prm[P_MU2] + minv))
+
+
 def build(params, omega_h, steps_per_mesh=None):
     """Bind this model to ``params`` at mesh frequency ``omega_h``."""
-    import sys
+    return build_gear_system(MODEL, rest_state, params, omega_h, steps_per_mesh)
 
-    return build_gear_system(sys.modules[__name__], params, omega_h, steps_per_mesh)
+
+MODEL = Model(
+    name=NAME, state_names=STATE_NAMES, params_class=GearParams, frequency="omega_h",
+    default_frequency=DEFAULT_OMEGA_H, backlash=True, gear_geometry=True, rhs=rhs, jvp=jvp,
+    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent, trace=trace,
+    build=build, summary=gear_summary,
+    description="5-DOF bending-torsion model of the curve-face gear pair (Cai & Lin)")

@@ -7,7 +7,17 @@ import numpy as np
 from ..derived import GearScales
 from ..geometry import arc_length_phase
 from . import gear_coefficients as gc
-from .base import System, check_omega_h, check_steps_per_mesh, default_steps_per_mesh, phase_grid
+from .base import (
+    DIVERGENCE_FACTOR,
+    System,
+    check_omega_h,
+    check_steps_per_mesh,
+    check_table_size,
+    default_steps_per_mesh,
+    natural_scale,
+    phase_grid,
+)
+from .gear_scalars import kernel_scalars
 
 
 def mesh_phase(params, phi1):
@@ -25,14 +35,21 @@ def mesh_phase(params, phi1):
             np.zeros_like(phi1))
 
 
-def build_gear_system(model, params, omega_h, steps_per_mesh=None) -> System:
-    """Tabulate the coefficients of a gear model over one forcing period (3 stages a step)."""
+def gear_summary(params) -> dict:
+    """What ``cfdyn info`` prints for a gear: geometry, ranges, scales (``GearScales``)."""
+    return GearScales(params).summary()
+
+
+def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -> System:
+    """Tabulate the coefficients of a gear model over one forcing period (3 stages a step);
+    ``model`` is its registry record, ``rest_state(coef, prm)`` its state at rest."""
     omega_h = check_omega_h(omega_h)
     steps_per_mesh = check_steps_per_mesh(steps_per_mesh) or default_steps_per_mesh(omega_h)
     warnings = params.check()
     scales = GearScales(params)
     g = gc.constants_vector(scales.geometry, params, scales.omega_n, scales.me0)
     P = scales.mesh_per_period
+    check_table_size(steps_per_mesh, P, omega_h)
     phi1, frac, left = phase_grid(steps_per_mesh, P, params.z1)
     if params.mesh_phase == "arc-length":
         frac, dth, ddth = mesh_phase(params, phi1)
@@ -56,7 +73,9 @@ def build_gear_system(model, params, omega_h, steps_per_mesh=None) -> System:
         gc.gear_point(ph, f, d1, d2, False, g, out)
         return out
 
-    prm = model.kernel_scalars(scales, omega_h)
+    prm = kernel_scalars(scales, omega_h)
+    rest = rest_state(table[0, 0], prm)
+    scale = natural_scale(np.max(np.abs(rest)), np.max(np.abs(table[..., gc.C_E])))
     return System(
         model=model,
         params=params,
@@ -65,9 +84,11 @@ def build_gear_system(model, params, omega_h, steps_per_mesh=None) -> System:
         mesh_per_period=P,
         table=table,
         prm=prm,
-        static_state=model.rest_state(table[0, 0], prm),
+        static_state=rest,
         coefficients_at=coefficients_at,
         scales=scales,
         warnings=warnings,
         constants=g,
+        bound=DIVERGENCE_FACTOR * scale,
+        scale=scale,
     )

@@ -19,8 +19,20 @@ from numba import njit
 
 from ..integrate.rk4 import rk4_run, rk4_step
 from ..integrate.tangent import tangent_rhs, tangent_run
-from .base import System, check_omega_h, check_steps_per_mesh, default_steps_per_mesh, phase_grid
-from .bending_torsion import backlash, backlash_slope, static_delta
+from ..params import SdofParams
+from .backlash import backlash, backlash_slope, static_delta
+from .base import (
+    DEFAULT_OMEGA_H,
+    DIVERGENCE_FACTOR,
+    System,
+    check_omega_h,
+    check_steps_per_mesh,
+    check_table_size,
+    default_steps_per_mesh,
+    natural_scale,
+    phase_grid,
+)
+from .contract import Model
 
 NAME = "sdof"
 STATE_NAMES = ("delta", "vdelta")
@@ -99,12 +111,18 @@ def coefficients(theta, params) -> np.ndarray:
     return out
 
 
+def response_scale(params, omega_h: float) -> float:
+    """The largest linear response the excitation can drive, in units of b: the force and the
+    error acceleration over the damping (``A / (2 zeta)`` at resonance; zeta floored at 0.005)."""
+    excitation = abs(params.F_m) + abs(params.F_a) + params.e_r * max(1.0, omega_h * omega_h)
+    return 1.0 + excitation / max(2.0 * params.zeta, 0.01)
+
+
 def build(params, omega_h, steps_per_mesh=None) -> System:
     """Bind the sdof model to ``params`` at mesh frequency ``omega_h``."""
-    import sys
-
     omega_h = check_omega_h(omega_h)
     steps_per_mesh = check_steps_per_mesh(steps_per_mesh) or default_steps_per_mesh(omega_h)
+    check_table_size(steps_per_mesh, 1, omega_h)
     warnings = params.check()
     _, frac, _ = phase_grid(steps_per_mesh, 1, 1)
     table = np.ascontiguousarray(coefficients(2.0 * math.pi * frac, params))
@@ -113,10 +131,11 @@ def build(params, omega_h, steps_per_mesh=None) -> System:
     def coefficients_at(tau: float) -> np.ndarray:
         return coefficients(omega_h * tau, params)
 
+    scale = natural_scale(response_scale(params, omega_h))
     c0 = table[0, 0]
     rest = np.array([static_delta(c0[S_FORCE], c0[S_KBAR]), 0.0])
     return System(
-        model=sys.modules[__name__],
+        model=MODEL,
         params=params,
         omega_h=omega_h,
         steps_per_mesh=steps_per_mesh,
@@ -127,4 +146,29 @@ def build(params, omega_h, steps_per_mesh=None) -> System:
         coefficients_at=coefficients_at,
         scales=None,
         warnings=warnings,
+        bound=DIVERGENCE_FACTOR * scale,
+        scale=scale,
     )
+
+
+def trace(system, y, tau: float) -> float:
+    """Trace of the Jacobian: ``-2 zeta`` everywhere (contact or not)."""
+    return -system.prm[P_Z2]
+
+
+def summary(params) -> dict:
+    """Derived quantities of the dimensionless ``sdof`` model."""
+    return {
+        "static_deflection_over_b": static_delta(params.F_m, 1.0),
+        "forcing_period_mesh_periods": 1,
+        "linear_natural_frequency": 1.0,
+        "zeta": params.zeta,
+    }
+
+
+MODEL = Model(
+    name=NAME, state_names=STATE_NAMES, params_class=SdofParams, frequency="omega_h",
+    default_frequency=DEFAULT_OMEGA_H, backlash=True, gear_geometry=False, rhs=rhs, jvp=jvp,
+    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent, trace=trace,
+    build=build, summary=summary,
+    description="classic dimensionless single-DOF gear pair with backlash")

@@ -19,23 +19,16 @@ from numba import njit
 
 from ..integrate.rk4 import rk4_run, rk4_step
 from ..integrate.tangent import tangent_rhs, tangent_run
-from .bending_torsion import (
-    P_NU,
-    P_NU2,
-    P_ZM2,
-    backlash,
-    backlash_slope,
-    kernel_scalars,
-    static_delta,
-)
-from .gear_build import build_gear_system
+from ..params import GearParams
+from .backlash import backlash, backlash_slope, static_delta
+from .base import DEFAULT_OMEGA_H
+from .contract import Model
+from .gear_build import build_gear_system, gear_summary
 from .gear_coefficients import C_E, C_E1, C_FA, C_FB, C_KBAR, C_MINV
+from .gear_scalars import P_NU, P_NU2, P_ZM2
 
 NAME = "torsional"
 STATE_NAMES = ("p", "vp")
-
-__all__ = ["NAME", "STATE_NAMES", "build", "integrate", "kernel_scalars", "rhs"]
-
 
 @njit(inline="always")
 def mesh(y, tab, row, stage, prm):
@@ -103,8 +96,19 @@ def rest_state(coef: np.ndarray, prm: np.ndarray) -> np.ndarray:
     return np.array([static_delta(force, coef[C_KBAR]) + coef[C_E], 0.0])
 
 
+def trace(system, y, tau: float) -> float:
+    """Trace of the Jacobian in closed form: ``tr J = -2 zeta_m me0/me(tau)``."""
+    return -system.prm[P_ZM2] * system.coefficients_at(tau)[C_MINV]
+
+
 def build(params, omega_h, steps_per_mesh=None):
     """Bind this model to ``params`` at mesh frequency ``omega_h``."""
-    import sys
+    return build_gear_system(MODEL, rest_state, params, omega_h, steps_per_mesh)
 
-    return build_gear_system(sys.modules[__name__], params, omega_h, steps_per_mesh)
+
+MODEL = Model(
+    name=NAME, state_names=STATE_NAMES, params_class=GearParams, frequency="omega_h",
+    default_frequency=DEFAULT_OMEGA_H, backlash=True, gear_geometry=True, rhs=rhs, jvp=jvp,
+    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent, trace=trace,
+    build=build, summary=gear_summary,
+    description="torsional curve-face gear model (supports rigid)")

@@ -6,7 +6,8 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
-from .orbit import REGIME_COLORS, REGIME_LABELS, motion_class
+from ..analysis.motion import motion_class
+from .orbit import REGIME_COLORS, REGIME_LABELS
 from .response import plt, wrap_title
 
 

@@ -11,22 +11,16 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
+from ..analysis.motion import motion_class
 from .response import plt, wrap_title
 
 BRANCH_COLORS = {"up": "C0", "down": "C3", "ic": "0.35"}
 REGIME_COLORS = ["#4daf4a", "#ffbf00", "#e41a1c"]  # no impact, single-, double-sided
 REGIME_LABELS = ["no impact", "single-sided impact", "double-sided impact"]
-MOTION_COLORS = {"period-1": "#9ecae1", "period-2": "#3182bd", "period-n": "#08519c",
+MOTION_COLORS = {"fixed point": "#c7e9c0", "period-1": "#9ecae1", "period-2": "#3182bd",
+                 "period-n": "#08519c",
                  "quasi-periodic": "#fd8d3c", "chaotic": "#a50f15", "other": "#bdbdbd",
                  "failed": "#000000"}
-
-
-def motion_class(label: str) -> str:
-    if label in ("period-1", "period-2", "quasi-periodic", "chaotic"):
-        return label
-    if label.startswith("period-"):
-        return "period-n"
-    return "other" if label else "failed"
 
 
 def _edges(x):

@@ -7,10 +7,6 @@ Functions take data and an optional Axes and return the Axes: no computation, no
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-
 import matplotlib.pyplot as plt
 
 BAND_COLOR = "0.88"
@@ -63,10 +59,18 @@ def plot_phase_diagram(delta, ddelta, ax=None, label=None, **kw):
 def parameter_caption(system) -> str:
     """One line naming the model and the values shown; assumed values (MODEL.md 6) starred."""
     p = system.params
-    if system.scales is None:
-        kap = ",".join(f"{x:g}" for x in p.kappa)
-        return (rf"sdof model, $\omega_h$ = {system.omega_h:g}, $\zeta$ = {p.zeta:g}, "
-                rf"$F_m$ = {p.F_m:g}, $F_a$ = {p.F_a:g}, $e_r/b$ = {p.e_r:g}, $\kappa$ = {kap}")
+    if not system.model.gear_geometry:
+        import dataclasses
+
+        def fmt(v):
+            return ",".join(f"{x:g}" for x in v) if isinstance(v, tuple) else f"{v:g}"
+
+        freq = system.model.frequency
+        head = f"{system.name} model" + ("" if freq is None else
+                                         f", {freq} = {system.omega_h:g}")
+        vals = ", ".join(f"{f.name} = {fmt(getattr(p, f.name))}" for f in dataclasses.fields(p)
+                         if f.name != freq)
+        return f"{head}, {vals}"
     return (
         rf"{system.name} model, $\omega_h$ = {system.omega_h:g} ({system.rpm:,.0f} rpm pinion), "
         + gear_values(p) + "\n* assumed value (not in the paper, MODEL.md section 6); "

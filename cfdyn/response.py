@@ -7,6 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import validate
 from .errors import IntegrationError, ParameterError
 from .integrate.rk4 import STATUS_OK, STATUS_TEXT
 from .models.base import System
@@ -68,11 +69,7 @@ def stride_for(system: System, samples_per_mesh: int | None) -> int:
     n = system.steps_per_mesh
     if samples_per_mesh is None:
         return 1
-    want = int(samples_per_mesh)
-    if want < 1:
-        raise ParameterError(
-            f"option 'samples_per_mesh' = {samples_per_mesh!r} is out of range: allowed >= 1"
-        )
+    want = validate.integer("samples_per_mesh", samples_per_mesh, 1, n, "at most one a step")
     target = max(1, n // want)
     for s in range(target, 0, -1):
         if n % s == 0:
@@ -143,18 +140,18 @@ def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
     Raises ``IntegrationError`` (with the partial ``Record`` as ``.partial``) if the response
     diverges, unless ``raise_on_divergence`` is False.
     """
-    for name, v, lo in (("transient", transient, 0), ("periods", periods, 1)):
-        if isinstance(v, bool) or int(v) != v or v < lo:
-            raise ParameterError(
-                f"option '{name}' = {v!r} is out of range: allowed is an integer >= {lo} "
-                "(forcing periods)"
-            )
+    transient = validate.integer("transient", transient, 0, validate.MAX_FORCING_PERIODS,
+                                 "forcing periods")
+    periods = validate.integer("periods", periods, 1, validate.MAX_FORCING_PERIODS,
+                               "forcing periods")
+    validate.work((transient + periods) * system.steps_per_period,
+                  f"{transient} + {periods} forcing periods")
     y = _as_state(system, y0)
     if stride is None:
         stride = stride_for(system, samples_per_mesh)
-    elif isinstance(stride, bool) or int(stride) != stride or stride < 1:
-        raise ParameterError(f"option 'stride' = {stride!r} is out of range: allowed >= 1")
-    stride = int(stride)
+    stride = validate.integer("stride", stride, 1, system.steps_per_period * periods)
+    validate.record_bytes(8 * (system.n_states + 3) * (periods * system.steps_per_period
+                                                       // stride), "the record")
     n_per = system.steps_per_period
     j = 0
     status, done, *_ = advance(system, y, 0, int(transient) * n_per, record=False)

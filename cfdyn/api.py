@@ -1,0 +1,238 @@
+"""The Python API: the same names and defaults as the command line, returning data.
+
+    import numpy as np, cfdyn
+    m = cfdyn.model("bending-torsion", k=0.2)            # same names as --set, validated
+    r = cfdyn.simulate(m, omega_h=0.45, transient=20, periods=5)
+    c = cfdyn.classify(m, omega_h=0.45)                   # or cfdyn.classify(r)
+    s = cfdyn.sweep(m, "omega_h", np.linspace(0.30, 0.50, 5), out="s.h5")
+    lim = cfdyn.limit(m)
+
+Every function takes a ``ModelInstance`` (from ``cfdyn.model``) or a bound ``System``; the
+single-point analyses also take a recorded response (``Record``) and then analyse it as it is.
+Figures are in ``cfdyn.plotting``: each returns a matplotlib Figure and saves only when asked.
+See docs/api.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ParameterError
+from .models import Model, System, get_model, require
+from .params import as_dict, make_params, replace
+from .response import DEFAULT_RECORD_PERIODS, DEFAULT_TRANSIENT_PERIODS, Record
+
+
+@dataclass(frozen=True)
+class ModelInstance:
+    """A registered model with validated parameter values (``cfdyn.model``)."""
+
+    model: Model
+    params: Any
+
+    @property
+    def name(self) -> str:
+        return self.model.name
+
+    def at(self, omega_h: float | None = None, steps_per_mesh: int | None = None) -> System:
+        """The system bound at ``omega_h`` (default: the model's own)."""
+        from .models import build_system
+
+        return build_system(self.model, omega_h, params=self.params,
+                            steps_per_mesh=steps_per_mesh)
+
+    def with_values(self, **values) -> ModelInstance:
+        """A copy with some parameter values changed (validated)."""
+        return ModelInstance(self.model, replace(self.params, **values))
+
+    def values(self) -> dict:
+        """Every parameter value, by name."""
+        return as_dict(self.params)
+
+
+def model(name: str = "bending-torsion", **values) -> ModelInstance:
+    """The model ``name`` of the registry with parameter ``values`` (the names of ``--set``)."""
+    m = get_model(name)
+    return ModelInstance(m, make_params(m.name, values))
+
+
+def _system(target, omega_h=None, steps_per_mesh=None) -> System:
+    if isinstance(target, System):
+        if omega_h is not None and omega_h != target.omega_h:
+            return target.model.build(target.params, omega_h, steps_per_mesh)
+        return target
+    if isinstance(target, ModelInstance):
+        return target.at(omega_h, steps_per_mesh)
+    if isinstance(target, str):
+        return model(target).at(omega_h, steps_per_mesh)
+    raise ParameterError(f"argument 'model' = {target!r} is not a model: allowed is "
+                         "cfdyn.model(...), a System or a model name")
+
+
+def simulate(target, omega_h: float | None = None, transient: int = DEFAULT_TRANSIENT_PERIODS,
+             periods: int = DEFAULT_RECORD_PERIODS, samples_per_mesh: int | None = None,
+             y0=None, steps_per_mesh: int | None = None) -> Record:
+    """Integrate from rest (or ``y0``), drop ``transient`` forcing periods, record ``periods``
+    (``cfdyn simulate``).  Raises IntegrationError, with the partial record, on divergence."""
+    from .response import simulate as run
+
+    return run(_system(target, omega_h, steps_per_mesh), transient=transient, periods=periods,
+               samples_per_mesh=samples_per_mesh, y0=y0)
+
+
+def classify(target, omega_h: float | None = None, transient: int = 200, periods: int = 300,
+             max_period: int = 32, tol: float = 1e-5, lyapunov: bool = True,
+             steps_per_mesh: int | None = None):
+    """Motion type with its evidence, and the contact regime (``cfdyn classify``).  Given a
+    ``Record``, classifies that record as it is (transient and periods do not apply)."""
+    from .analysis.classify import Policy, classify_record
+    from .analysis.classify import classify as run
+
+    if isinstance(target, Record):
+        return classify_record(target, Policy(max_period=max_period, tol=tol),
+                               lyapunov=lyapunov)
+    return run(_system(target, omega_h, steps_per_mesh), transient=transient, periods=periods,
+               max_period=max_period, tol=tol, lyapunov=lyapunov)
+
+
+def poincare(target, omega_h: float | None = None, section: str = "forcing",
+             transient: int = 100, periods: int = 200, steps_per_mesh: int | None = None):
+    """Stroboscopic Poincare section at the forcing or mesh period (``cfdyn poincare``).  Given
+    a ``Record``, the section of that record (its samples at whole periods)."""
+    from .analysis.poincare import Section, stroboscopic
+
+    if isinstance(target, Record):
+        sys_ = target.system
+        if section not in ("forcing", "mesh"):
+            raise ParameterError(f"option 'section' = {section!r} is not allowed for a record: "
+                                 "allowed is forcing or mesh")
+        steps = sys_.steps_per_period if section == "forcing" else sys_.steps_per_mesh
+        if steps % target.stride:
+            raise ParameterError(f"the record's stride ({target.stride} steps) does not divide "
+                                 f"the {section} period ({steps} steps)")
+        every = steps // target.stride
+        return Section(f"stroboscopic ({section} period)", target.tau[::every],
+                       target.states[::every], target.delta[::every], target.ddelta[::every])
+    return stroboscopic(_system(target, omega_h, steps_per_mesh), transient, periods,
+                        at=section)
+
+
+def spectrum(target, omega_h: float | None = None, observable: str = "delta",
+             window: str = "rect", transient: int = 100, periods: int = 20,
+             steps_per_mesh: int | None = None):
+    """Amplitude spectrum over whole forcing periods (``cfdyn spectrum``); of a ``Record`` as
+    it is."""
+    from .analysis.spectrum import record_spectrum
+
+    if not isinstance(target, Record):
+        target = simulate(target, omega_h, transient=transient, periods=periods,
+                          samples_per_mesh=64, steps_per_mesh=steps_per_mesh)
+    return record_spectrum(target, observable, window)
+
+
+def lyapunov(target, omega_h: float | None = None, n_exponents: int | None = 1,
+             transient: int = 50, periods: int = 200, steps_per_mesh: int | None = None):
+    """The largest Lyapunov exponents from the variational equations (Benettin); given a
+    ``Record``, started from its final state with no further transient."""
+    from .analysis.lyapunov import lyapunov_spectrum
+
+    if isinstance(target, Record):
+        return lyapunov_spectrum(target.system, n_exponents, transient=0, periods=periods,
+                                 y0=target.final_state)
+    return lyapunov_spectrum(_system(target, omega_h, steps_per_mesh), n_exponents,
+                             transient=transient, periods=periods)
+
+
+def _instance(target) -> ModelInstance:
+    if isinstance(target, ModelInstance):
+        return target
+    if isinstance(target, System):
+        return ModelInstance(target.model, target.params)
+    if isinstance(target, str):
+        return model(target)
+    raise ParameterError(f"argument 'model' = {target!r} is not a model: allowed is "
+                         "cfdyn.model(...), a System or a model name")
+
+
+def _fixed_values(inst: ModelInstance) -> dict:
+    """The parameter values that differ from the defaults (what a campaign spec stores)."""
+    default = inst.model.params_class()
+    return {f.name: getattr(inst.params, f.name) for f in dataclasses.fields(inst.params)
+            if getattr(inst.params, f.name) != getattr(default, f.name)}
+
+
+def _run_new_campaign(spec, out, workers, progress=None):
+    from .campaign import new_campaign, open_campaign, run_campaign
+
+    out = Path(out)
+    if out.exists():
+        raise ParameterError(f"option 'out' = {out} exists: remove it, choose another file, or "
+                             "continue it with cfdyn.resume(...)")
+    run_campaign(out, new_campaign(out, spec), workers=workers, progress=progress)
+    return open_campaign(out)
+
+
+def sweep(target, param: str, values, out, direction: str = "both", omega_h=None,
+          initial_conditions: int = 1, transient: int = 40, record: int = 30,
+          section: str = "forcing", lyapunov: bool = False, workers: int | None = None,
+          progress=None, **options):
+    """Orbit diagram over ``param`` continued up and/or down (``cfdyn bifurcation``): a
+    one-axis campaign written to ``out`` (HDF5) and returned read back (``Campaign``)."""
+    from .campaign import build_spec
+
+    inst = _instance(target)
+    if param == "omega_h":
+        require(inst.model, "forced", "a sweep over omega_h")
+    spec = build_spec(inst.name, [{"name": param, "values": list(np.ravel(values))}],
+                      _fixed_values(inst), direction=direction, omega_h=omega_h,
+                      initial_conditions=initial_conditions, transient=transient,
+                      record=record, section=section, lyapunov=lyapunov,
+                      name=f"orbit diagram over {param}", **options)
+    return _run_new_campaign(spec, out, workers, progress)
+
+
+def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: str = "up",
+               transient: int = 40, record: int = 20, workers: int | None = None,
+               progress=None):
+    """Regime map over two axes (``cfdyn map``): ``x = ("omega_h", values)`` is continued,
+    ``y = (name, values)`` has one branch per value; returns the ``Campaign``."""
+    from .campaign import build_spec
+
+    inst = _instance(target)
+    require(inst.model, "backlash", "a regime map")
+    axes = [{"name": n, "values": list(np.ravel(v))} for n, v in (x, y)]
+    spec = build_spec(inst.name, axes, _fixed_values(inst), direction=direction,
+                      transient=transient, record=record, name="regime map")
+    return _run_new_campaign(spec, out, workers, progress)
+
+
+def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float = 1e-3,
+          transient: int = 40, record: int = 20, steps_per_mesh: int | None = None):
+    """The reverse-contact limit and the separation onset, up and down (``cfdyn limit``)."""
+    from .analysis.limit import find_limits
+
+    inst = _instance(target)
+    require(inst.model, "backlash", "a reverse-contact limit")
+    require(inst.model, "forced", "a reverse-contact limit")
+    return find_limits(inst.name, params=inst.params, omega_range=omega_range, tol=tol,
+                       transient=transient, record=record, steps_per_mesh=steps_per_mesh)
+
+
+def open_campaign(path):
+    """Read a campaign's HDF5 file back (``Campaign``: labelled arrays, spec, provenance)."""
+    from .campaign import open_campaign as _open
+
+    return _open(path)
+
+
+def resume(path, workers: int | None = None, progress=None):
+    """Finish an interrupted campaign (``cfdyn campaign resume``) and return it read back."""
+    from .campaign import load_campaign, open_campaign, run_campaign
+
+    run_campaign(Path(path), load_campaign(Path(path)), workers=workers, progress=progress)
+    return open_campaign(path)

@@ -1,0 +1,39 @@
+"""What a campaign found, as data: per branch, the intervals of constant motion class and
+contact regime, and where double-sided impact (reverse contact) first appears."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.motion import motion_class
+
+
+def campaign_summary(camp) -> dict:
+    """The JSON summary of a read campaign (``cfdyn campaign show --json``)."""
+    out = {"file": str(camp.path), "model": camp.spec.model, "axes": {
+        a.name: [min(a.values), max(a.values), a.size] for a in camp.spec.axes},
+        **camp.counts(), "branches": []}
+    status = camp["status"]
+    for b, br in enumerate(camp.branches):
+        labels = camp["label"][b]
+        regime = camp["regime"][b]
+
+        def key(i, labels=labels, regime=regime, b=b):
+            return (motion_class(labels[i]), regime[i], int(status[b, i]))
+
+        rows = []
+        start = 0
+        for i in range(1, labels.size + 1):
+            if i == labels.size or key(i) != key(start):
+                st = int(status[b, start])
+                motion = labels[start] or ("failed" if st == 2 else "pending")
+                rows.append({"from": float(camp.axis[start]), "to": float(camp.axis[i - 1]),
+                             "motion": motion, "contact": camp.regime_name(regime[start])})
+                if st == 2:
+                    rows[-1]["reason"] = str(camp["reason"][b, start])
+                start = i
+        back = np.where(regime == 2)[0]
+        out["branches"].append({**br, "intervals": rows,
+                                "first_double_sided": float(camp.axis[back[0]])
+                                if back.size else None})
+    return out

@@ -1,0 +1,20 @@
+"""The ``cfdyn`` command line: thin typer wrappers over the library, one module per command group.
+
+Errors in the input print one line naming the parameter, the value and what is allowed, and exit
+with status 2; a run that fails (diverged) exits with status 1 after saving what was computed; an
+interrupt exits with 130 and says how to resume.  Heavy modules (numba, matplotlib, h5py) are
+imported inside the commands so that ``cfdyn --help`` starts quickly.
+"""
+
+from __future__ import annotations
+
+from . import campaigns, info, single, sweeps, tools  # noqa: F401  (they register the commands)
+from .common import app
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app(prog_name="cfdyn")
+
+
+__all__ = ["app", "main"]

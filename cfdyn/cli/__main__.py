@@ -1,0 +1,5 @@
+"""``python -m cfdyn.cli``."""
+
+from . import main
+
+main()

@@ -1,0 +1,132 @@
+"""``cfdyn campaign run|resume|status|show``: studies stored in HDF5."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from .common import (
+    JsonOpt,
+    PlotOpt,
+    QuietOpt,
+    WorkersOpt,
+    campaign_app,
+    check_workers,
+    plot_path,
+    print_json,
+    reports_errors,
+    run_with_progress,
+)
+
+
+def report(camp, as_json: bool, plot: Path | None):
+    """Print (or emit as JSON) a campaign's summary and draw its figure when asked."""
+    from ..campaign.summary import campaign_summary
+    from ..plotting.campaign_figures import campaign_figures
+
+    files = campaign_figures(camp, plot) if plot is not None else []
+    summary = campaign_summary(camp)
+    summary["figures"] = [str(f) for f in files]
+    if as_json:
+        print_json(summary)
+        return
+    c = camp.counts()
+    typer.echo(f"{camp.path}: {c['done']} of {c['total']} points done, {c['failed']} failed, "
+               f"{c['pending']} pending")
+    for br in summary["branches"]:
+        typer.echo(f"  branch {br['direction']} (ic {br['ic']}, axis-2 index {br['index2']}):")
+        for r in br["intervals"]:
+            typer.echo(f"    {camp.axis_name} {r['from']:.4g} .. {r['to']:.4g}: {r['motion']}, "
+                       f"{r['contact']}")
+    for f in files:
+        typer.echo(f"figure written to {f}")
+
+
+def run_and_report(path, data, workers, quiet, as_json, plot):
+    """Run a campaign with progress, then report it."""
+    from ..campaign import open_campaign
+
+    run_with_progress(path, data, workers, quiet or as_json)
+    report(open_campaign(path), as_json, plot)
+
+
+@campaign_app.command("run")
+@reports_errors
+def campaign_run(
+    spec_path: Annotated[Path, typer.Argument(help="Campaign spec (TOML) or a folder of "
+                                                   "specs (every *.toml, in name order).")],
+    results: Annotated[Path, typer.Option(help="Folder for figures and summaries; HDF5 data "
+                                               "goes to RESULTS/data/.")] = Path("results"),
+    workers: WorkersOpt = None,
+    force: Annotated[bool, typer.Option(help="Recompute campaigns whose stored spec "
+                                             "differs.")] = False,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Run campaign specs: new ones are computed, interrupted ones resumed, finished ones only
+    redrawn.  Figures and JSON summaries go to RESULTS/, HDF5 to RESULTS/data/."""
+    import time as _time
+
+    from ..studies import run_study, spec_files
+
+    workers = check_workers(workers)
+    files = spec_files(spec_path)
+
+    def run(path, data, w):
+        return run_with_progress(path, data, w, quiet or as_json)
+
+    summaries = {}
+    for f in files:
+        t0 = _time.perf_counter()
+        summaries[f.stem] = run_study(f, results, workers, force, run=run)
+        summaries[f.stem]["seconds"] = _time.perf_counter() - t0
+        if not as_json:
+            typer.echo(f"{f}: done in {summaries[f.stem]['seconds']:.1f} s -> "
+                       f"{results / (f.stem + '.png')}")
+    if as_json:
+        print_json(summaries)
+
+
+@campaign_app.command("resume")
+@reports_errors
+def campaign_resume(
+    file: Annotated[Path, typer.Argument(help="Campaign HDF5 file.")],
+    plot: PlotOpt = None,
+    workers: WorkersOpt = None,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Finish an interrupted campaign without recomputing finished points."""
+    from ..campaign import load_campaign
+
+    workers, plot = check_workers(workers), plot_path(plot)
+    run_and_report(file, load_campaign(file), workers, quiet, as_json, plot)
+
+
+@campaign_app.command("status")
+@reports_errors
+def campaign_status(file: Annotated[Path, typer.Argument(help="Campaign HDF5 file.")],
+                    as_json: JsonOpt = False):
+    """Points done, failed and pending (journal of an interrupted run included)."""
+    from ..campaign import open_campaign
+
+    camp = open_campaign(file)
+    c = camp.counts()
+    if as_json:
+        print_json({"file": str(file), **c})
+        return
+    typer.echo(f"{file}: {c['done']} of {c['total']} done, {c['failed']} failed, "
+               f"{c['pending']} pending")
+
+
+@campaign_app.command("show")
+@reports_errors
+def campaign_show(file: Annotated[Path, typer.Argument(help="Campaign HDF5 file.")],
+                  plot: PlotOpt = None, as_json: JsonOpt = False):
+    """Summarise a campaign (motion and contact intervals per branch) and draw its figure."""
+    from ..campaign import open_campaign
+
+    plot = plot_path(plot)
+    report(open_campaign(file), as_json, plot)

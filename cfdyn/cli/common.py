@@ -1,0 +1,262 @@
+"""What every command shares: the command group, the option types, the error contract, the
+checks of output paths and worker counts, parameter gathering, JSON and the progress bar.
+
+Errors in the input (a CfdynError) print one line naming the parameter, the value and what is
+allowed, and exit with status 2; a diverged integration exits with status 1 after saving what was
+computed.  Heavy modules (numba, matplotlib, h5py) are imported inside the commands so that
+``cfdyn --help`` and ``cfdyn info`` start quickly.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from typer.core import TyperGroup
+
+from ..errors import CfdynError, IntegrationError
+
+try:  # typer >= 0.25 carries its own copy of click
+    from typer._click import exceptions as _click_exc
+except ImportError:  # pragma: no cover - older typer on click
+    from click import exceptions as _click_exc
+
+INTERRUPTED = 130
+
+
+def _terminate_as_interrupt(signum, frame):
+    """SIGTERM stops a command as Ctrl-C does: what is done is saved, one line says so."""
+    raise KeyboardInterrupt
+
+
+class OneLineGroup(TyperGroup):
+    """The command group: usage errors (a wrong type, an unknown option) as one line and exit
+    status 2, like every other input error, instead of click's boxed usage message."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
+             **extra):
+        import os
+        import signal
+        import threading
+
+        os.environ.setdefault("MPLBACKEND", "Agg")  # the CLI writes files, it never shows
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
+        try:
+            rv = super().main(args=args, prog_name=prog_name, complete_var=complete_var,
+                              standalone_mode=False, **extra)
+        except _click_exc.NoArgsIsHelpError as exc:
+            typer.echo(exc.ctx.get_help())
+            rv = 0
+        except _click_exc.UsageError as exc:
+            msg = " ".join(exc.format_message().split())
+            where = f" (cfdyn {exc.ctx.info_name})" if exc.ctx is not None and \
+                exc.ctx.parent is not None else ""
+            typer.echo(f"Error: {msg}{where}", err=True)
+            rv = 2
+        except typer.Abort:
+            typer.echo("Error: interrupted", err=True)
+            rv = INTERRUPTED
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
+        if not standalone_mode:
+            return rv
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+app = typer.Typer(
+    cls=OneLineGroup,
+    add_completion=False,
+    no_args_is_help=True,
+    help="cfdyn: nonlinear dynamics of curve-face gear drives (Cai & Lin's model).",
+    pretty_exceptions_enable=False,
+)
+
+ModelOpt = Annotated[
+    str, typer.Option("--model", "-m", help="bending-torsion (default), torsional or sdof.")
+]
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option("--set", "-s", help="Parameter override name=value (repeatable).",
+                 metavar="NAME=VALUE"),
+]
+ConfigOpt = Annotated[
+    Path | None, typer.Option("--config", help="TOML file of parameter values.")
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object (SI values).")]
+OmegaOpt = Annotated[
+    float | None,
+    typer.Option("--omega-h", "-w", help="Dimensionless mesh frequency omega_h (default 0.3; "
+                 "the forcing frequency omega for duffing and mathieu)."),
+]
+TransientOpt = Annotated[int, typer.Option(help="Forcing periods dropped as transient.")]
+PeriodsOpt = Annotated[int, typer.Option(help="Forcing periods recorded.")]
+StepsOpt = Annotated[int | None, typer.Option(
+    help="RK4 steps per mesh period (default: max(64, 2 pi/(0.06 omega_h)), see "
+         "docs/accuracy.md).")]
+PlotOpt = Annotated[Path | None, typer.Option(help="Save the figure (PNG or PDF).")]
+
+
+def fail(message: str, code: int) -> None:
+    typer.echo(f"Error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def reports_errors(func):
+    """Every way a command can end, as one line: CfdynError (bad input) exit 2, a failed run
+    (IntegrationError, RunFailed) exit 1, an interrupt 130 with how to resume, and anything
+    unexpected exit 1 naming the command, never a traceback.  Numerical warnings are errors
+    inside commands: a result that silently overflowed is not a result."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        import warnings
+
+        from ..errors import Interrupted, RunFailed
+
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                warnings.filterwarnings("ignore", category=DeprecationWarning)
+                warnings.filterwarnings("ignore", category=PendingDeprecationWarning)
+                return func(*args, **kwargs)
+        except Interrupted as exc:
+            fail(str(exc), INTERRUPTED)
+        except (IntegrationError, RunFailed) as exc:
+            fail(str(exc), 1)
+        except CfdynError as exc:
+            fail(str(exc), 2)
+        except KeyboardInterrupt:
+            fail("interrupted", INTERRUPTED)
+        except (typer.Exit, _click_exc.ClickException, typer.Abort):
+            raise
+        except (ArithmeticError, RuntimeWarning) as exc:
+            fail(f"{func.__name__.replace('_', ' ')}: the values given overflow ({exc}): "
+                  "allowed are magnitudes whose products stay finite", 2)
+        except MemoryError:
+            fail(f"{func.__name__.replace('_', ' ')}: out of memory; ask for a smaller run", 1)
+        except Exception as exc:  # a defect: say where, in one line, and keep the exit status
+            fail(f"{func.__name__.replace('_', ' ')} failed unexpectedly: "
+                  f"{type(exc).__name__}: {' '.join(str(exc).split())[:300]} (a cfdyn defect: "
+                  "please report it with the command line)", 1)
+
+    return wrapper
+
+
+def plot_path(plot):
+    """``--plot``: checked before any work (a figure format matplotlib writes, a writable
+    place), and the CLI draws without a display."""
+    if plot is None:
+        return None
+    from .. import validate
+
+    return validate.output_path("--plot", plot, validate.PLOT_SUFFIXES)
+
+
+def data_path(out):
+    """``--out``: an HDF5 file that can be written, checked before any work."""
+    if out is None:
+        return None
+    from .. import validate
+
+    return validate.output_path("--out", out, validate.DATA_SUFFIXES)
+
+
+def check_workers(workers):
+    if workers is None:
+        return None
+    from .. import validate
+
+    return validate.integer("--workers", workers, 1, 1024, "worker processes")
+
+
+def gather_values(config: Path | None, assignments: list[str] | None) -> dict:
+    from ..params import load_toml, parse_assignments
+
+    values = load_toml(config) if config is not None else {}
+    values.update(parse_assignments(assignments or []))
+    return values
+
+
+def print_json(obj: dict) -> None:
+    from ..studies import finite_json
+
+    typer.echo(json.dumps(finite_json(obj), indent=2))
+
+
+def version_callback(value: bool):
+    if value:
+        from . import __version__
+
+        typer.echo(f"cfdyn {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: Annotated[
+        bool | None,
+        typer.Option("--version", callback=version_callback, is_eager=True,
+                     help="Print the version and exit."),
+    ] = None,
+):
+    """cfdyn: simulate a curve-face gear pair, sweep its speed, find the reverse-contact limit."""
+
+
+campaign_app = typer.Typer(help="Run, inspect and resume campaigns stored in HDF5.",
+                           no_args_is_help=True)
+app.add_typer(campaign_app, name="campaign")
+
+QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")]
+WorkersOpt = Annotated[int | None, typer.Option(help="Worker processes (default: all cores, "
+                                                     "at most one per branch).")]
+
+
+def progress_bar(quiet: bool):
+    """A rich progress callback on a terminal, else None."""
+    if quiet or not sys.stderr.isatty():
+        return None, None
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    prog = Progress(TextColumn("points"), BarColumn(), MofNCompleteColumn(),
+                    TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),
+                    TextColumn("elapsed,"), TimeRemainingColumn(), TextColumn("left"),
+                    transient=False)
+    task = prog.add_task("points", total=None, rate="")
+    t0 = [None, 0]
+
+    def update(done, total):
+        import time as _t
+
+        if t0[0] is None:
+            t0[0], t0[1] = _t.monotonic(), done
+        dt = _t.monotonic() - t0[0]
+        rate = (done - t0[1]) / dt if dt > 0 else 0.0
+        prog.update(task, completed=done, total=total, rate=f"{rate:.1f}/s")
+
+    return prog, update
+
+
+def run_with_progress(path, data, workers, quiet):
+    """Run a campaign with a progress bar on a terminal (none when quiet or piped)."""
+    from ..campaign import run_campaign
+
+    prog, update = progress_bar(quiet)
+    if prog is None:
+        return run_campaign(path, data, workers=workers)
+    with prog:
+        return run_campaign(path, data, workers=workers, progress=update)
+

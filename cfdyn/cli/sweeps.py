@@ -1,0 +1,325 @@
+"""Sweeps: ``bifurcation`` (orbit diagrams), ``limit`` (reverse-contact limits and limit charts)
+and ``map`` (regime maps)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..plotting.captions import campaign_caption
+from .campaigns import run_and_report
+from .common import (
+    ConfigOpt,
+    JsonOpt,
+    ModelOpt,
+    PlotOpt,
+    QuietOpt,
+    SetOpt,
+    WorkersOpt,
+    app,
+    check_workers,
+    data_path,
+    gather_values,
+    plot_path,
+    print_json,
+    reports_errors,
+    run_with_progress,
+)
+
+
+@app.command()
+@reports_errors
+def bifurcation(
+    param: Annotated[str, typer.Option(help="Parameter swept: omega_h or any numeric model "
+                                            "parameter (k, e_r, b, T2, zeta, F_m, ...).")]
+    = "omega_h",
+    start: Annotated[float | None, typer.Option(help="First value.")] = None,
+    stop: Annotated[float | None, typer.Option(help="Last value.")] = None,
+    points: Annotated[int, typer.Option(help="Number of values (inclusive linspace).")] = 141,
+    values: Annotated[str | None, typer.Option(help="Comma-separated values instead of "
+                                                    "start/stop/points.")] = None,
+    direction: Annotated[str, typer.Option(help="up, down or both (overlaid: hysteresis).")]
+    = "both",
+    initial_conditions: Annotated[int, typer.Option(
+        "--ic", help="Random starts per point besides the continued sweeps (coexisting "
+                     "attractors).")] = 1,
+    model: ModelOpt = "bending-torsion",
+    set_: SetOpt = None,
+    config: ConfigOpt = None,
+    omega_h: Annotated[float | None, typer.Option(
+        "--omega-h", "-w", help="Fixed omega_h when sweeping another parameter.")] = None,
+    section: Annotated[str, typer.Option(help="forcing | mesh (stroboscopic) | max "
+                                              "(maxima of delta/b).")] = "forcing",
+    observable: Annotated[str, typer.Option(help="Section observable (delta).")] = "delta",
+    transient: Annotated[int, typer.Option(help="Forcing periods of transient per point.")]
+    = 40,
+    record: Annotated[int, typer.Option(help="Forcing periods analysed per point.")] = 30,
+    steps_per_mesh: Annotated[int, typer.Option(help="0: default step.")] = 0,
+    lyapunov: Annotated[bool, typer.Option(help="Largest exponent at each point.")] = False,
+    out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/bifurcation_"
+                                                  "PARAM.h5).")] = None,
+    plot: Annotated[Path | None, typer.Option(help="Figure (default results/bifurcation_"
+                                                   "PARAM.png).")] = None,
+    workers: WorkersOpt = None,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Orbit (bifurcation) diagram over one parameter, continued up and down (a one-axis
+    campaign stored in HDF5, resumable with `cfdyn campaign resume`)."""
+    from ..campaign import build_spec, new_campaign
+    from ..errors import ParameterError
+    from ..models import get_model, require
+
+    m = get_model(model)
+    if param == "omega_h":
+        require(m, "forced", "an orbit diagram over omega_h")
+    workers = check_workers(workers)
+    if out is not None:
+        out = data_path(out)
+    if plot is not None:
+        plot = plot_path(plot)
+    if observable != "delta":
+        raise ParameterError(f"option '--observable' = {observable} is not allowed: allowed is "
+                             "delta")
+    if values is not None:
+        axis = {"name": param, "values": parse_values("--values", values)}
+    else:
+        if param == "omega_h":
+            start = 0.1 if start is None else start
+            stop = 1.5 if stop is None else stop
+        if start is None or stop is None:
+            raise ParameterError(f"option '--start'/'--stop' missing: sweeping '{param}' needs "
+                                 "both (or --values)")
+        axis = {"name": param, "start": start, "stop": stop, "points": points}
+    spec = build_spec(model, [axis], gather_values(config, set_), direction=direction,
+                      initial_conditions=initial_conditions, transient=transient,
+                      record=record, steps_per_mesh=steps_per_mesh, section=section,
+                      lyapunov=lyapunov, omega_h=omega_h,
+                      name=f"orbit diagram over {param}")
+    if out is None:
+        out = Path("results") / f"bifurcation_{param}.h5"
+        if out.exists():  # the default output is a scratch file: replace it
+            from ..campaign.store import WriterLock
+
+            with WriterLock(out):
+                out.unlink()
+                journal = out.with_name(out.name + ".journal")
+                if journal.exists():
+                    journal.unlink()
+            if not as_json:
+                typer.echo(f"replacing {out}", err=True)
+    elif out.exists():
+        raise ParameterError(f"option '--out' = {out} exists: remove it, choose another file, "
+                             "or continue it with `cfdyn campaign resume`")
+    plot = plot or out.with_suffix(".png")
+    run_and_report(out, new_campaign(out, spec), workers, quiet, as_json, plot)
+
+
+def parse_values(option: str, text: str) -> list[float]:
+    from ..errors import ParameterError
+
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ParameterError(f"option '{option}' = {text!r} is not a comma-separated list of "
+                             "numbers") from None
+    if not vals:
+        raise ParameterError(f"option '{option}' = {text!r} is empty: give at least one value")
+    return vals
+
+
+def parse_over(item: str) -> dict:
+    """``name=a:b:n`` (inclusive linspace) or ``name=v1,v2,...`` into an axis dict."""
+    from ..errors import ParameterError
+
+    if "=" not in item:
+        raise ParameterError(f"option '--over' = {item!r} is not of the form name=a:b:n or "
+                             "name=v1,v2,...")
+    name, rhs = (t.strip() for t in item.split("=", 1))
+    try:
+        if ":" in rhs:
+            a, b, n = rhs.split(":")
+            return {"name": name, "start": float(a), "stop": float(b), "points": int(n)}
+        return {"name": name, "values": [float(v) for v in rhs.split(",") if v.strip()]}
+    except ValueError:
+        raise ParameterError(f"option '--over' = {item!r} is not of the form name=a:b:n or "
+                             "name=v1,v2,...") from None
+
+
+@app.command()
+@reports_errors
+def limit(
+    model: ModelOpt = "bending-torsion",
+    set_: SetOpt = None,
+    config: ConfigOpt = None,
+    range_: Annotated[tuple[float, float], typer.Option(
+        "--range", help="omega_h interval searched.")] = (0.05, 1.5),
+    tol: Annotated[float, typer.Option(help="Width to which each boundary is refined.")]
+    = 1e-3,
+    over: Annotated[list[str] | None, typer.Option(
+        help="Limit chart: name=a:b:n or name=v1,v2 (once or twice), stored as a campaign.")]
+    = None,
+    transient: Annotated[int, typer.Option(help="Forcing periods of transient per trial.")]
+    = 40,
+    record: Annotated[int, typer.Option(help="Forcing periods examined per trial.")] = 20,
+    out: Annotated[Path | None, typer.Option(help="HDF5 of a limit chart (default "
+                                                  "results/limit_chart.h5).")] = None,
+    plot: PlotOpt = None,
+    workers: WorkersOpt = None,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Reverse-contact limit frequency (lowest omega_h with double-sided impact), up and down,
+    in omega_h and rpm, with the separation onset; or a limit chart with --over."""
+    from .. import validate
+    from ..errors import ParameterError
+    from ..models import require
+
+    require(model, "backlash", "cfdyn limit")
+    require(model, "forced", "cfdyn limit")
+    workers = check_workers(workers)
+    plot = plot_path(plot)
+    out = data_path(out)
+    lo = validate.number("--range", range_[0], 0.0, None, lo_open=True)
+    hi = validate.number("--range", range_[1], 0.0, None, lo_open=True)
+    if not lo < hi:
+        raise ParameterError(f"option '--range' = {lo:g} {hi:g} is not allowed: allowed is "
+                             "0 < A < B")
+    validate.number("--tol", tol, 0.0, hi - lo, lo_open=True)
+    validate.integer("--transient", transient, 0, validate.MAX_FORCING_PERIODS, "forcing periods")
+    validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS, "forcing periods")
+    values = gather_values(config, set_)
+    if over:
+        from ..campaign import build_spec, new_campaign, open_campaign
+        from ..plotting.limits import plot_limit_chart
+
+        axes = [parse_over(o) for o in over]
+        spec = build_spec(model, axes, values, task="limit", direction="up",
+                          transient=transient, record=record, limit_range=tuple(range_),
+                          limit_tol=tol, name="reverse-contact limit chart")
+        out = out or Path("results") / "limit_chart.h5"
+        if out.exists():
+            raise ParameterError(f"option '--out' = {out} exists: remove it or continue it "
+                                 "with `cfdyn campaign resume`")
+        run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
+        camp = open_campaign(out)
+        plot = plot or out.with_suffix(".png")
+        plot.parent.mkdir(parents=True, exist_ok=True)
+        plot_limit_chart(camp, plot, title=campaign_caption(spec))
+        rows = []
+        for b, br in enumerate(camp.branches):
+            for i, x in enumerate(camp.axis):
+                row = {camp.axis_name: float(x)}
+                if camp.axis2 is not None:
+                    row[spec.axes[1].name] = float(camp.axis2[br["index2"]])
+                if camp["status"][b, i] == 2:
+                    row["skipped"] = camp["reason"][b, i]
+                else:
+                    for k in ("limit_up", "limit_rpm_up", "limit_down", "limit_rpm_down",
+                              "separation_up", "separation_rpm_up"):
+                        v = float(camp[k][b, i])
+                        row[k] = None if v != v else v
+                rows.append(row)
+        if as_json:
+            print_json({"file": str(out), "figure": str(plot), "rows": rows})
+            return
+        for r in rows:
+            head = ", ".join(f"{k} = {r[k]:g}" for k in list(r)[:2] if isinstance(r[k], float))
+            if "skipped" in r:
+                typer.echo(f"{head}: skipped ({r['skipped']})")
+            elif r["limit_up"] is None:
+                typer.echo(f"{head}: no reverse contact in the range")
+            else:
+                typer.echo(f"{head}: limit omega_h {r['limit_up']:.4f} up / "
+                           f"{r['limit_down']:.4f} down ({r['limit_rpm_up'] or 0:,.0f} rpm); "
+                           f"separation from {r['separation_up'] or float('nan'):.4f}")
+        typer.echo(f"chart written to {plot}; data in {out}")
+        return
+    from ..analysis.limit import DOUBLE, SEPARATION, find_limits
+
+    res = find_limits(model, values=values, omega_range=tuple(range_), tol=tol,
+                      transient=transient, record=record)
+    if plot is not None:
+        from ..params import make_params
+        from ..plotting.limits import plot_limit_search
+        from ..plotting.response import gear_values
+
+        plot.parent.mkdir(parents=True, exist_ok=True)
+        params = make_params(model, values)
+        title = f"{model} model, " + (gear_values(params) + "\n* assumed value (MODEL.md "
+                                      "section 6)" if hasattr(params, "k") else "")
+        plot_limit_search(res, plot, title=title)
+    if as_json:
+        print_json(res.as_dict())
+        return
+    for kind in (DOUBLE, SEPARATION):
+        for d in ("up", "down"):
+            b = res.get(kind, d)
+            if b.omega_h is None:
+                continue
+            rpm = "" if b.rpm is None else f" = {b.rpm:,.0f} rpm"
+            typer.echo(f"{kind} onset, sweep {d}: omega_h = {b.omega_h:.4f} +- "
+                       f"{b.uncertainty:.1e}{rpm}; motion {b.motion_below} below, "
+                       f"{b.motion_above} above")
+    if res.hysteresis is not None:
+        typer.echo(f"hysteresis of the limit: {res.hysteresis:.4f} in omega_h")
+    for m in res.messages:
+        typer.echo(m)
+    if plot is not None:
+        typer.echo(f"figure written to {plot}")
+
+
+@app.command("map")
+@reports_errors
+def regime_map(
+    x: Annotated[str, typer.Option(help="Axis 1, continued: name=a:b:n (usually omega_h).")]
+    = "omega_h=0.1:1.2:56",
+    y: Annotated[str, typer.Option(help="Axis 2: name=a:b:n or name=v1,v2.")] = "k=0:0.3:7",
+    model: ModelOpt = "bending-torsion",
+    set_: SetOpt = None,
+    config: ConfigOpt = None,
+    direction: Annotated[str, typer.Option(help="up, down or both.")] = "up",
+    transient: Annotated[int, typer.Option(help="Forcing periods of transient per point.")]
+    = 40,
+    record: Annotated[int, typer.Option(help="Forcing periods analysed per point.")] = 20,
+    out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/map.h5).")]
+    = None,
+    plot: PlotOpt = None,
+    workers: WorkersOpt = None,
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Regime map: a two-axis campaign coloured by contact regime, motion types marked, with
+    the reverse-contact limit curve."""
+    from ..campaign import build_spec, new_campaign, open_campaign
+    from ..errors import ParameterError
+    from ..models import require
+    from ..plotting.limits import plot_regime_map
+
+    require(model, "backlash", "cfdyn map (it is coloured by contact regime)")
+    workers = check_workers(workers)
+    plot = plot_path(plot)
+    out = data_path(out)
+    spec = build_spec(model, [parse_over(x), parse_over(y)], gather_values(config, set_),
+                      direction=direction, transient=transient, record=record,
+                      name="regime map")
+    out = out or Path("results") / "map.h5"
+    if out.exists():
+        raise ParameterError(f"option '--out' = {out} exists: remove it or continue it with "
+                             "`cfdyn campaign resume`")
+    run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
+    camp = open_campaign(out)
+    plot = plot or out.with_suffix(".png")
+    plot.parent.mkdir(parents=True, exist_ok=True)
+    d = "up" if direction in ("up", "both") else "down"
+    plot_regime_map(camp, plot, title=campaign_caption(spec), direction=d)
+    from ..campaign.summary import campaign_summary
+
+    summary = campaign_summary(camp)
+    if as_json:
+        print_json({**summary, "figure": str(plot)})
+        return
+    c = camp.counts()
+    typer.echo(f"{out}: {c['done']} points done, {c['failed']} failed; map written to {plot}")

@@ -1,0 +1,104 @@
+"""``cfdyn bench`` and ``cfdyn clear-cache``."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from .common import (
+    JsonOpt,
+    app,
+    print_json,
+    reports_errors,
+)
+
+
+@app.command()
+@reports_errors
+def bench(as_json: JsonOpt = False,
+          startup: Annotated[bool, typer.Option(help="Also time cold and warm start-up.")] = True,
+          sweeps: Annotated[bool, typer.Option(help="Also time sweeps on 1 and 2 workers and "
+                                                    "the peak memory of campaigns.")] = True,
+          memory_points: Annotated[str, typer.Option(
+              help="Comma-separated campaign sizes for the peak-memory test (100000 takes "
+                   "about 2 minutes).")] = "1000,10000"):
+    """Benchmark: ns per RK4 step, ratios to scipy DOP853, sweep throughput, memory, start-up."""
+    from ..bench import run_all
+    from ..errors import ParameterError
+
+    try:
+        sizes = tuple(int(v) for v in memory_points.split(","))
+        if not sizes or min(sizes) < 1:
+            raise ValueError
+    except ValueError:
+        raise ParameterError(f"option '--memory-points' = {memory_points!r} is not allowed: "
+                             "allowed are comma-separated integers >= 1") from None
+    res = run_all(startup=startup, sweeps=sweeps, memory_points=sizes)
+    if as_json:
+        print_json(res)
+        return
+    m = res["machine"]
+    typer.echo(f"machine: {m['cpu']}, {m['cores']} cores; numpy {m['numpy']}, "
+               f"numba {m['numba']}; {m['date_utc']}")
+    for name, r in res["rk4"].items():
+        typer.echo(f"  {name:16s} {r['seconds_per_step'] * 1e9:8.1f} ns per RK4 step "
+                   f"({r['steps_per_mesh']} steps per mesh period)")
+        if "direct_seconds_per_step" in r:
+            d = r["direct_seconds_per_step"]
+            typer.echo(f"  {'':16s} {d * 1e9:8.1f} ns with the coefficients evaluated at every "
+                       f"stage instead of tabulated ({d / r['seconds_per_step']:.1f}x)")
+    d = res["dop853"]
+    typer.echo(f"  DOP853 (rtol 1e-11): {d['dop853_seconds_per_mesh_period'] * 1e3:.2f} ms per "
+               f"mesh period; RK4 {d['rk4_seconds_per_mesh_period'] * 1e6:.1f} us; ratio "
+               f"{d['speedup_per_mesh_period']:.0f}x; states differ by "
+               f"{d['max_state_difference']:.1e}")
+    e = res["dop853_equal_accuracy"]
+    if "dop853_rtol" in e:
+        typer.echo(f"  at equal accuracy (state error {e['rk4_error']:.1e}): DOP853 rtol "
+                   f"{e['dop853_rtol']:.0e}, {e['dop853_seconds_per_mesh_period'] * 1e3:.2f} ms "
+                   f"per mesh period, {e['speedup_at_equal_accuracy']:.0f}x the RK4 time")
+        typer.echo(f"  {'':16s} per mesh period: DOP853 "
+                   f"{e['dop853_evaluations_per_mesh_period']:.0f} evaluations of "
+                   f"{e['dop853_seconds_per_evaluation'] * 1e6:.1f} us, RK4 "
+                   f"{e['rk4_evaluations_per_mesh_period']} of "
+                   f"{e['rk4_seconds_per_evaluation'] * 1e9:.1f} ns")
+    if "sweep" in res:
+        sw = res["sweep"]
+        typer.echo(f"  sweep of {sw['points']} points x {sw['forcing_periods_per_point']} "
+                   f"forcing periods: {sw['seconds_1_worker']:.1f} s on 1 worker, "
+                   f"{sw['seconds_2_worker']:.1f} s on 2 (speed-up {sw['speedup_2_workers']:.2f}; "
+                   f"{sw['speedup_2_workers_after_startup']:.2f} without the "
+                   f"{sw['worker_startup_seconds']:.1f} s the workers take to start)")
+        typer.echo("  campaign peak memory (serial, sdof): " + ", ".join(
+            f"{k} points {v['peak_rss_mib']:.0f} MiB ({v['seconds']:.0f} s)"
+            for k, v in res["memory"].items()))
+    if "startup" in res:
+        st = res["startup"]
+        typer.echo(f"  start-up: cold {st['cold_start_seconds']:.1f} s, warm "
+                   f"{st['warm_start_seconds']:.1f} s (cfdyn simulate); cfdyn info "
+                   f"{st['info_seconds']:.2f} s")
+
+
+@app.command("clear-cache")
+def clear_cache():
+    """Delete numba's compiled kernels of cfdyn (after editing kernels, or if stale)."""
+    import shutil
+    from pathlib import Path as _P
+
+    roots = []
+    import os
+
+    env = os.environ.get("NUMBA_CACHE_DIR")
+    if env:
+        roots.append(_P(env))
+    roots.append(_P(__file__).resolve().parent)
+    removed = 0
+    for root in roots:
+        for d in root.rglob("__pycache__"):
+            for f in list(d.glob("*.nbi")) + list(d.glob("*.nbc")):
+                f.unlink()
+                removed += 1
+        if env and root == _P(env) and root.exists():
+            shutil.rmtree(root, ignore_errors=True)
+    typer.echo(f"removed {removed} cached kernel files")

@@ -1,0 +1,52 @@
+"""The figure of a finished campaign, chosen by what it holds: a limit chart (task limit), a
+regime map (two axes over omega_h), or orbit diagrams (one per value of axis 2)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .captions import campaign_caption
+
+
+def campaign_figures(camp, png: Path) -> list[Path]:
+    """Draw the campaign's figure(s) to ``png`` (one file per axis-2 value for a two-axis
+    orbit diagram); returns the files written."""
+    png = Path(png)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    spec = camp.spec
+    if spec.task == "limit":
+        from .limits import plot_limit_chart
+
+        plot_limit_chart(camp, png, title=campaign_caption(spec))
+        return [png]
+    if camp.axis2 is not None and camp.axis_name == "omega_h":
+        from .limits import plot_regime_map
+
+        d = "up" if spec.direction in ("up", "both") else "down"
+        plot_regime_map(camp, png, title=campaign_caption(spec), direction=d)
+        return [png]
+    return orbit_diagrams(camp, png)
+
+
+def orbit_diagrams(camp, png: Path) -> list[Path]:
+    """Orbit diagram(s) of an orbit campaign, with a pinion-rpm axis for the gear models."""
+    from ..models import get_model
+    from .orbit import plot_orbit_diagram
+
+    rpm = None
+    if get_model(camp.spec.model).gear_geometry:
+        from ..derived import GearScales
+        from ..params import make_params
+
+        rpm = GearScales(make_params(camp.spec.model, camp.spec.params)).rpm_per_omega_h
+    if camp.axis2 is None:
+        plot_orbit_diagram(camp, png, title=campaign_caption(camp.spec), rpm_per_unit=rpm)
+        return [png]
+    out = []
+    for i2, v in enumerate(camp.axis2):
+        p = png.with_name(f"{png.stem}_{camp.spec.axes[1].name}{i2:03d}{png.suffix}")
+        title = campaign_caption(camp.spec) + f"; {camp.spec.axes[1].name} = {v:g}"
+        plot_orbit_diagram(camp, p, rpm_per_unit=rpm, title=title,
+                           branch_filter=lambda br, i2=i2: br["index2"] == i2)
+        out.append(p)
+    return out
