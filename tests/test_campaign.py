@@ -18,8 +18,9 @@ from cfdyn.campaign import (
     run_campaign,
     spec_from_toml_text,
 )
+from cfdyn.campaign.journal import journal_path
+from cfdyn.campaign.lock import CampaignLocked, WriterLock
 from cfdyn.campaign.runner import SerialExecutor, load_campaign
-from cfdyn.campaign.store import CampaignLocked, WriterLock, journal_path
 from cfdyn.errors import ParameterError
 
 SMALL = dict(transient=6, record=6)
@@ -183,7 +184,7 @@ def test_sigkill_at_random_moments_then_resume_equals_uninterrupted(tmp_path):
     same(open_campaign(path).arrays, open_campaign(ref).arrays)
 
 
-def test_bifurcation_cli_default_run_writes_file_and_figure(tmp_path):
+def test_bifurcation_cli_default_run_writes_file_and_figure(tmp_path, assert_png):
     h5 = tmp_path / "b.h5"
     res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", "--param",
                           "omega_h", "--start", "0.3", "--stop", "0.5", "--points", "5",
@@ -191,7 +192,8 @@ def test_bifurcation_cli_default_run_writes_file_and_figure(tmp_path):
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
-    assert out["done"] == 10 and h5.exists() and h5.with_suffix(".png").exists()
+    assert out["done"] == 10 and h5.exists()
+    assert_png(h5.with_suffix(".png"))
     res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "campaign", "status", str(h5),
                           "--json"], capture_output=True, text=True)
     assert json.loads(res.stdout)["pending"] == 0
@@ -217,20 +219,22 @@ def test_two_axis_campaign_maps_every_value(tmp_path):
 
 
 def test_every_committed_spec_is_valid():
-    """campaigns/*.toml parse and validate (the paper's study cannot rot silently)."""
+    """campaigns/*.toml parse and validate (the paper's study cannot rot silently), and each
+    reads back unchanged from the TOML text the store writes into its campaign file (what
+    `campaign resume` continues from)."""
     from pathlib import Path
 
-    from cfdyn.campaign import load_spec
+    from cfdyn.campaign import load_spec, spec_from_toml_text
 
     files = sorted((Path(__file__).parent.parent / "campaigns").glob("*.toml"))
     assert len(files) >= 8
     for f in files:
         spec = load_spec(f)
         assert f.read_text().lstrip().startswith("#"), f"{f.name}: say what it reproduces"
-        assert spec.axes
+        assert spec_from_toml_text(spec.to_toml(), f.name) == spec, f.name
 
 
-def test_folder_run_computes_then_only_redraws(tmp_path):
+def test_folder_run_computes_then_only_redraws(tmp_path, assert_png):
     """`cfdyn campaign run FOLDER`: panels and an orbit campaign; a second run reuses the
     stored campaign (same HDF5 data) and redraws the figures."""
     specs = tmp_path / "specs"
@@ -247,9 +251,10 @@ def test_folder_run_computes_then_only_redraws(tmp_path):
            str(res), "--json"]
     first = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert first.returncode == 0, first.stderr
-    for name in ("a_panels.png", "a_panels.json", "b_orbit.png", "b_orbit.json",
-                 "data/b_orbit.h5"):
+    for name in ("a_panels.json", "b_orbit.json", "data/b_orbit.h5"):
         assert (res / name).exists(), name
+    assert_png(res / "a_panels.png", min_bytes=50_000)
+    assert_png(res / "b_orbit.png")
     before = open_campaign(res / "data" / "b_orbit.h5").arrays
     second = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert second.returncode == 0, second.stderr

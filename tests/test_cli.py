@@ -56,7 +56,7 @@ def test_info_json_keys_and_values():
     assert "b" in out["assumptions"]
 
 
-def test_simulate_json_hdf5_and_plot(tmp_path):
+def test_simulate_json_hdf5_and_plot(tmp_path, assert_png):
     h5 = tmp_path / "r.h5"
     png = tmp_path / "r.png"
     res = run("simulate", "--omega-h", "0.3", "--transient", "5", "--periods", "1",
@@ -65,7 +65,7 @@ def test_simulate_json_hdf5_and_plot(tmp_path):
     out = json.loads(res.stdout)
     assert out["contact_regime"] == "no impact"
     assert out["status"] == "ok"
-    assert png.stat().st_size > 10000
+    assert_png(png, min_bytes=50_000)
     with h5py.File(h5) as f:
         for key in ("tau", "states", "delta_over_b", "ddelta_over_b", "mesh_force"):
             assert key in f
@@ -96,7 +96,7 @@ def test_divergence_exits_1_and_saves_what_was_computed(tmp_path):
         assert f.attrs["status"] != 0
 
 
-def test_classify_json_gives_label_evidence_and_contact(tmp_path):
+def test_classify_json_gives_label_evidence_and_contact(tmp_path, assert_png):
     png = tmp_path / "c.png"
     res = run("classify", "--omega-h", "0.45", "--transient", "30", "--periods", "40",
               "--json", "--plot", str(png))
@@ -106,7 +106,7 @@ def test_classify_json_gives_label_evidence_and_contact(tmp_path):
     assert out["contact"]["regime"] == "double-sided impact"
     for key in ("lyapunov_per_period", "zero_one_K", "off_grid_lines", "confidence"):
         assert key in out
-    assert png.stat().st_size > 10000
+    assert_png(png, min_bytes=50_000)
 
 
 def test_poincare_and_spectrum_json():
@@ -131,7 +131,7 @@ def test_limit_json_and_no_reverse_contact_message():
     assert res.returncode == 2 and "--range" in res.stderr
 
 
-def test_limit_chart_skips_invalid_geometry_with_the_reason(tmp_path):
+def test_limit_chart_skips_invalid_geometry_with_the_reason(tmp_path, assert_png):
     h5 = tmp_path / "lc.h5"
     res = run("limit", "--over", "k=0.1,0.3", "--over", "n1=2", "--range", "0.2", "0.5",
               "--tol", "0.01", "--transient", "10", "--record", "5", "--out", str(h5),
@@ -140,13 +140,14 @@ def test_limit_chart_skips_invalid_geometry_with_the_reason(tmp_path):
     rows = json.loads(res.stdout)["rows"]
     assert rows[0]["limit_up"] is not None and 0.2 < rows[0]["limit_up"] < 0.5
     assert "pressure angle" in rows[1]["skipped"]
-    assert h5.with_suffix(".png").exists()
+    assert_png(h5.with_suffix(".png"))
 
 
-def test_regime_map_is_a_two_axis_campaign(tmp_path):
+def test_regime_map_is_a_two_axis_campaign(tmp_path, assert_png):
     h5 = tmp_path / "m.h5"
     res = run("map", "--x", "omega_h=0.3:0.5:3", "--y", "k=0.1,0.2", "--transient", "5",
               "--record", "3", "--out", str(h5), "--json")
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
-    assert out["done"] == 6 and out["figure"].endswith(".png")
+    assert out["done"] == 6
+    assert_png(out["figure"])

@@ -24,18 +24,16 @@ from pathlib import Path
 
 from ..errors import Interrupted, ParameterError
 from ..provenance import provenance
+from .journal import append_journal, journal_path, read_journal
+from .lock import WriterLock
 from .point import STATUS_DONE, STATUS_PENDING, PointTask, compute_point, point_system
 from .spec import CampaignSpec, spec_from_toml_text
 from .store import (
     CampaignData,
     CampaignState,
-    WriterLock,
-    append_journal,
     checkpoint,
     create_campaign_file,
-    journal_path,
     read_header,
-    read_journal,
     read_point_arrays,
     spec_digest,
 )

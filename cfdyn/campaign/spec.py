@@ -36,6 +36,7 @@ Format (every field but ``[[axes]]`` has a default; see docs/campaigns.md)::
 
 from __future__ import annotations
 
+import json
 import math
 import tomllib
 from dataclasses import asdict, dataclass, field
@@ -92,8 +93,8 @@ class CampaignSpec:
 
     def to_toml(self) -> str:
         """A TOML text that reads back into the same spec."""
-        lines = ["[campaign]", f"name = {self.name!r}".replace("'", '"'),
-                 f'model = "{self.model}"']
+        lines = ["[campaign]", f"name = {_toml_value(self.name)}",
+                 f"model = {_toml_value(self.model)}"]
         if self.omega_h is not None:
             lines.append(f"omega_h = {self.omega_h!r}")
         lines.append("\n[params]")
@@ -121,7 +122,7 @@ def _toml_value(v):
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, str):
-        return f'"{v}"'
+        return json.dumps(v)  # a JSON string is a TOML basic string (same escapes)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     return repr(v)

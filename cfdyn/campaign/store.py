@@ -1,4 +1,6 @@
-"""Campaign storage: one HDF5 file per campaign, a write-ahead journal beside it, and a lock.
+"""Campaign storage: the HDF5 layout, checkpoints, the runner's state and the readers.
+
+The write-ahead journal is ``journal.py``, the writer's lock ``lock.py``.
 
 Why a journal: HDF5 is not crash-safe while it is being modified, and compressed chunks move
 when rewritten.  So the runner, the single writer, appends each finished point to
@@ -34,21 +36,16 @@ gzip-compressed; chunks of points not yet computed are not allocated.
 
 from __future__ import annotations
 
-import fcntl
 import os
-import pickle
-import struct
-import zlib
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from ..errors import CfdynError
 from ..provenance import provenance
+from .journal import reset_journal
 from .point import LABEL_LEN, STATUS_DONE, STATUS_PENDING
 
-MAGIC = b"CFDJ"
 SCALARS = {
     "period": (np.int16, -1),
     "regime": (np.int8, -1),
@@ -67,86 +64,6 @@ SCALARS = {
     "separation_down": (np.float64, np.nan),
     "separation_rpm_up": (np.float64, np.nan),
 }
-
-
-class CampaignLocked(CfdynError):
-    """Another process is writing this campaign."""
-
-
-def journal_path(path: Path) -> Path:
-    return path.with_name(path.name + ".journal")
-
-
-def lock_path(path: Path) -> Path:
-    return path.with_name(path.name + ".lock")
-
-
-class WriterLock:
-    """Exclusive, non-blocking OS lock on ``FILE.h5.lock`` for the lifetime of a run."""
-
-    def __init__(self, path: Path):
-        self.path = lock_path(Path(path))
-        self.fd = None
-
-    def __enter__(self):
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(self.fd)
-            self.fd = None
-            raise CampaignLocked(
-                f"campaign file '{self.path.with_suffix('')}' is being written by another run "
-                "(its lock is held); wait for it to finish or stop it first"
-            ) from None
-        return self
-
-    def __exit__(self, *exc):
-        if self.fd is not None:
-            fcntl.flock(self.fd, fcntl.LOCK_UN)
-            os.close(self.fd)
-            self.fd = None
-
-
-# ------------------------------------------------------------------ journal
-def append_journal(path: Path, result: dict) -> None:
-    """Append one point's result and fsync: after this returns, the point is safe."""
-    payload = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
-    rec = MAGIC + struct.pack("<QI", len(payload), zlib.crc32(payload)) + payload
-    with open(journal_path(path), "ab") as f:
-        f.write(rec)
-        f.flush()
-        os.fsync(f.fileno())
-
-
-def read_journal(path: Path) -> list[dict]:
-    """Every complete record of the journal (a torn or corrupt tail is ignored)."""
-    jp = journal_path(path)
-    if not jp.exists():
-        return []
-    data = jp.read_bytes()
-    out, pos, head = [], 0, len(MAGIC) + 12
-    while pos + head <= len(data):
-        if data[pos:pos + 4] != MAGIC:
-            break
-        length, crc = struct.unpack("<QI", data[pos + 4:pos + head])
-        payload = data[pos + head:pos + head + length]
-        if len(payload) < length or zlib.crc32(payload) != crc:
-            break
-        out.append(pickle.loads(payload))
-        pos += head + length
-    return out
-
-
-def reset_journal(path: Path) -> None:
-    """Empty the journal (its points are in the file now) and make that durable."""
-    jp = journal_path(path)
-    if jp.exists():
-        with open(jp, "r+b") as f:
-            f.truncate(0)
-            f.flush()
-            os.fsync(f.fileno())
 
 
 # ------------------------------------------------------------------ per-point fields

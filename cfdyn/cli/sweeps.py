@@ -101,7 +101,7 @@ def bifurcation(
     if out is None:
         out = Path("results") / f"bifurcation_{param}.h5"
         if out.exists():  # the default output is a scratch file: replace it
-            from ..campaign.store import WriterLock
+            from ..campaign.lock import WriterLock
 
             with WriterLock(out):
                 out.unlink()
