@@ -73,6 +73,23 @@ def record_bytes(n_bytes: int, what: str) -> None:
                              "periods or fewer samples per mesh period)")
 
 
+def output_folder(name: str, path) -> Path:
+    """A folder that exists or can be made, where files can be created (checked first)."""
+    text = "" if path is None else str(path)
+    if not text.strip():
+        raise ParameterError(f"option '{name}' = {text!r} is not a folder name")
+    p = Path(text)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".cfdyn-probe-", dir=p)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ParameterError(f"option '{name}' = {text} cannot be written: "
+                             f"{exc.strerror or exc}") from None
+    return p
+
+
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 DATA_SUFFIXES = (".h5", ".hdf5")
 

@@ -143,7 +143,7 @@ def axis_values(name: str, start=None, stop=None, points=None, values=None) -> t
         if len(values) > MAX_CAMPAIGN_POINTS:
             raise ParameterError(f"axis '{name}' has {len(values):,} values: allowed are at most "
                                  f"{MAX_CAMPAIGN_POINTS:,} points in a campaign")
-        vals = tuple(_finite_number(f"axis '{name}': a value", v) for v in values)
+        vals = tuple(_finite_number(f"axis '{name}': an entry of values", v) for v in values)
         if not vals:
             raise ParameterError(f"axis '{name}': values is empty: give at least one value")
         return vals

@@ -69,10 +69,12 @@ def campaign_run(
     redrawn.  Figures and JSON summaries go to RESULTS/, HDF5 to RESULTS/data/."""
     import time as _time
 
+    from .. import validate
     from ..studies import run_study, spec_files
 
     workers = check_workers(workers)
     files = spec_files(spec_path)
+    results = validate.output_folder("--results", results)
 
     def run(path, data, w):
         return run_with_progress(path, data, w, quiet or as_json)

@@ -185,10 +185,10 @@ def poincare(
         sec = pc.hyperplane(system, observable, level, direction, transient, periods)
     if plot is not None:
         from ..plotting.panel import plot_section
-        from ..plotting.response import parameter_caption, plt
+        from ..plotting.response import axis_names, parameter_caption, plt
 
         fig, ax = plt.subplots(figsize=(6.5, 5), constrained_layout=True)
-        plot_section(sec, ax=ax)
+        plot_section(sec, ax=ax, names=axis_names(system))
         fig.suptitle(parameter_caption(system), fontsize=8)
         fig.savefig(plot, dpi=150)
         plt.close(fig)
@@ -235,10 +235,10 @@ def spectrum(
     pk = spec.peaks(system.pinion_teeth, n=peaks)
     if plot is not None:
         from ..plotting.panel import plot_spectrum
-        from ..plotting.response import parameter_caption, plt
+        from ..plotting.response import axis_names, parameter_caption, plt
 
         fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
-        plot_spectrum(spec, ax=ax, peaks=pk)
+        plot_spectrum(spec, ax=ax, peaks=pk, names=axis_names(system))
         fig.suptitle(parameter_caption(system), fontsize=8)
         fig.savefig(plot, dpi=150)
         plt.close(fig)

@@ -75,7 +75,11 @@ def bifurcation(
     m = get_model(model)
     if param == "omega_h":
         require(m, "forced", "an orbit diagram over omega_h")
+    from .. import validate
+
     workers = check_workers(workers)
+    validate.integer("--ic", initial_conditions, 1, 10_000, "random starts per point")
+    validate.integer("--points", points, 1, validate.MAX_CAMPAIGN_POINTS)
     if out is not None:
         out = data_path(out)
     if plot is not None:

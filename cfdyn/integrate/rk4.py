@@ -169,7 +169,8 @@ def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, 
     both) is located inside its step (``refine_section``) and stored as a row
     ``[step + theta, state...]``, until ``out_sec`` is full.
 
-    Backlash kinks (``split_kinks``): a step whose ends lie on different sides of
+    Backlash kinks (``split_kinks``; the table's last column is then the side hint, 0 on the
+    table): a step whose ends lie on different sides of
     ``delta/b = +-1`` is redone as two RK4 sub-steps split at the crossing (located on the cubic
     Hermite interpolant of delta/b; coefficients inside the step from the quadratic through the
     tabulated stages).  Each part then has a smooth right-hand side, which keeps the global order
@@ -192,6 +193,7 @@ def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, 
     y1 = np.empty(n)
     ym = np.empty(n)
     scratch = np.empty((1, 3, tab.shape[2]))
+    hint = tab.shape[2] - 1
     row = j0 % rows
     until_record = 0
     i_rec = 0
@@ -228,9 +230,16 @@ def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, 
                 theta = hermite_crossing(obs_start[0], dt * obs_start[1], obs_end[0],
                                          dt * obs_end[1], level)
                 if 1e-9 < theta < 1.0 - 1e-9:
+                    # the last table column is the side hint of the variational equations
+                    # (cfdyn.models.backlash.tangent_slope): each sub-step keeps its own side
+                    after = 1 if abs(side0 - side1) == 2 else side1
                     interpolate_stages(tab, row, 0.0, theta, scratch)
+                    for st in range(3):
+                        scratch[0, st, hint] = side0 + 1.0
                     step(rhs, y, ym, scratch, 0, prm, theta * dt, k1, k2, k3, k4, yt)
                     interpolate_stages(tab, row, theta, 1.0, scratch)
+                    for st in range(3):
+                        scratch[0, st, hint] = after + 1.0
                     step(rhs, ym, y1, scratch, 0, prm, (1.0 - theta) * dt, k1, k2, k3, k4, yt)
                     obs_end = mesh(y1, tab, row, 2, prm)
         if n_sec < max_sec:

@@ -50,6 +50,23 @@ def orthonormalise(Y, n, m, log_sums):
 
 
 @njit(inline="always")
+def variational_run(ext_rhs, mesh, split_kinks, Y, tab, j0, n_steps, prm, dt, bound):
+    """``n_steps`` RK4 steps of the extended system ``Y = [y, v_1, ..., v_m]`` with no
+    re-orthonormalisation: started from ``v_k = e_k`` it carries the state transition matrix
+    (the monodromy matrix after a forcing period).  RK4 applied to the variational equations is
+    the exact derivative of the RK4 map of ``y`` (explicit Runge-Kutta methods commute with
+    differentiation), and the kink splitting of ``rk4_run`` splits both together.  Returns
+    ``(status, steps_done)``."""
+    no_y = np.empty((0, Y.shape[0]))
+    no_obs = np.empty((0, 3))
+    no_sec = np.empty((0, 1 + Y.shape[0]))
+    no_range = np.empty(2)
+    status, done, _ = rk4_run(ext_rhs, rk4_step, mesh, split_kinks, Y, tab, j0, n_steps, 1, prm,
+                              dt, bound, no_y, no_obs, 0, 0.0, 0, no_sec, no_range)
+    return status, done
+
+
+@njit(inline="always")
 def tangent_run(ext_rhs, mesh, split_kinks, Y, tab, j0, n_blocks, renorm, prm, dt, bound, n,
                 log_sums, history):
     """``n_blocks`` blocks of ``renorm`` RK4 steps of the extended system, re-orthonormalising

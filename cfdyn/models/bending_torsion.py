@@ -32,9 +32,9 @@ import numpy as np
 from numba import njit
 
 from ..integrate.rk4 import rk4_run, rk4_step
-from ..integrate.tangent import tangent_rhs, tangent_run
+from ..integrate.tangent import tangent_rhs, tangent_run, variational_run
 from ..params import GearParams
-from .backlash import backlash, backlash_slope, static_delta
+from .backlash import backlash, static_delta, tangent_slope
 from .base import DEFAULT_OMEGA_H
 from .contract import Model
 from .gear_build import build_gear_system, gear_summary
@@ -48,6 +48,7 @@ from .gear_coefficients import (
     C_FB,
     C_KBAR,
     C_MINV,
+    C_SIDE,
     C_SIN,
     N_COEF,
     gear_point,
@@ -192,7 +193,8 @@ def jvp(y, v, tab, row, stage, prm, out):
     d_delta = c * dx + s * dy + v[4]
     d_ddelta = (c * (v[5] - v[7]) + s * (v[6] - v[8]) + v[9]
                 + nu * (tab[row, stage, C_DCOS] * dx + tab[row, stage, C_DSIN] * dy))
-    d_force = tab[row, stage, C_KBAR] * backlash_slope(delta) * d_delta + prm[P_ZM2] * d_ddelta
+    slope = tangent_slope(delta, tab[row, stage, C_SIDE])
+    d_force = tab[row, stage, C_KBAR] * slope * d_delta + prm[P_ZM2] * d_ddelta
     f1 = prm[P_MU1] * d_force
     f2 = prm[P_MU2] * d_force
     out[0] = v[5]
@@ -217,6 +219,13 @@ def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, hi
     """Cached driver of the variational equations (``cfdyn.integrate.tangent``)."""
     return tangent_run(tangent, mesh, True, Y, tab, j0, n_blocks, renorm, prm, dt, bound, 10,
                        log_sums, history)
+
+
+@njit(cache=True)
+def integrate_variational(Y, tab, j0, n_steps, prm, dt, bound):
+    """Cached driver of the variational equations without re-orthonormalisation (monodromy
+    matrices, ``cfdyn.integrate.tangent.variational_run``)."""
+    return variational_run(tangent, mesh, True, Y, tab, j0, n_steps, prm, dt, bound)
 
 
 @njit(cache=True)
@@ -295,6 +304,7 @@ def build(params, omega_h, steps_per_mesh=None):
 MODEL = Model(
     name=NAME, state_names=STATE_NAMES, params_class=GearParams, frequency="omega_h",
     default_frequency=DEFAULT_OMEGA_H, backlash=True, gear_geometry=True, rhs=rhs, jvp=jvp,
-    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent, trace=trace,
+    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent,
+    integrate_variational=integrate_variational, trace=trace,
     build=build, summary=gear_summary,
     description="5-DOF bending-torsion model of the curve-face gear pair (Cai & Lin)")

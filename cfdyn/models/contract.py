@@ -31,7 +31,9 @@ Kernels (numba, STYLE.md pattern: the drivers are ``cache=True`` and inline the 
     the scipy reference); ``jvp(y, v, tab, row, stage, prm, out)``, the Jacobian-vector product;
     ``observe(y, tab, row, stage, prm) -> (delta/b, d(delta/b)/dtau, force)``;
     ``integrate(...)`` the RK4 driver (``cfdyn.integrate.rk4.rk4_run``) and
-    ``integrate_tangent(...)`` the variational driver (``cfdyn.integrate.tangent.tangent_run``).
+    ``integrate_tangent(...)`` the variational driver with re-orthonormalisation (Lyapunov
+    exponents, ``cfdyn.integrate.tangent.tangent_run``) and ``integrate_variational(...)`` the
+    one without (monodromy matrices, ``variational_run``).
 ``trace``
     ``trace(system, y, tau) -> float``, the trace of the Jacobian in closed form (Liouville's
     formula: the sum of the Lyapunov exponents and ``log det`` of a monodromy matrix).
@@ -68,6 +70,7 @@ class Model:
     observe: Any
     integrate: Any
     integrate_tangent: Any
+    integrate_variational: Any
     trace: Callable
     build: Callable
     summary: Callable[[Any], dict]

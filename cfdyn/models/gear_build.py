@@ -59,7 +59,8 @@ def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -
     tab = np.empty((phi1.size, gc.N_COEF))
     gc.fill_table(phi1.ravel(), np.ascontiguousarray(frac).ravel(), dth.ravel(), ddth.ravel(),
                   np.ascontiguousarray(left).ravel(), g, tab)
-    table = np.ascontiguousarray(tab.reshape(phi1.shape[0], 3, gc.N_COEF))
+    table = np.zeros((phi1.shape[0], 3, gc.N_TABLE))
+    table[..., :gc.N_COEF] = tab.reshape(phi1.shape[0], 3, gc.N_COEF)
 
     nu = omega_h / params.z1
 
@@ -69,7 +70,7 @@ def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -
             f, d1, d2 = (float(x) for x in mesh_phase(params, ph))
         else:
             f, d1, d2 = omega_h * tau / (2.0 * np.pi), float(params.z1), 0.0
-        out = np.empty(gc.N_COEF)
+        out = np.zeros(gc.N_TABLE)
         gc.gear_point(ph, f, d1, d2, False, g, out)
         return out
 

@@ -36,6 +36,8 @@ from ..geometry import pitch_radius_derivatives
 
 C_COS, C_SIN, C_DCOS, C_DSIN, C_KBAR, C_MINV, C_FA, C_FB, C_E, C_E1, C_E2 = range(11)
 N_COEF = 11
+C_SIDE = N_COEF  # the tables' last column: side hint of the variational equations (0)
+N_TABLE = N_COEF + 1
 
 # layout of the constant vector g
 (G_K, G_N1, G_ALPHA_U, G_A, G_R, G_I1, G_I2, G_ME0, G_KB, G_T2, G_OMN2, G_EPS_MM, G_NH,

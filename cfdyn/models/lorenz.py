@@ -16,7 +16,7 @@ from numba import njit
 
 from ..errors import ParameterError
 from ..integrate.rk4 import rk4_run, rk4_step
-from ..integrate.tangent import tangent_rhs, tangent_run
+from ..integrate.tangent import tangent_rhs, tangent_run, variational_run
 from ..params import LorenzParams
 from .base import System, check_steps_per_mesh, divergence_bound, natural_scale
 from .contract import Model
@@ -74,6 +74,13 @@ def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, hi
 
 
 @njit(cache=True)
+def integrate_variational(Y, tab, j0, n_steps, prm, dt, bound):
+    """Cached driver of the variational equations without re-orthonormalisation (monodromy
+    matrices, ``cfdyn.integrate.tangent.variational_run``)."""
+    return variational_run(tangent, observables, False, Y, tab, j0, n_steps, prm, dt, bound)
+
+
+@njit(cache=True)
 def observe(y, tab, row, stage, prm):
     """Jitted wrapper of ``observables`` for Python callers."""
     return observables(y, tab, row, stage, prm)
@@ -104,6 +111,7 @@ def build(params, omega_h=None, steps_per_mesh=None) -> System:
 MODEL = Model(
     name=NAME, state_names=STATE_NAMES, params_class=LorenzParams, frequency=None,
     default_frequency=None, backlash=False, gear_geometry=False, rhs=rhs, jvp=jvp,
-    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent, trace=trace,
+    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent,
+    integrate_variational=integrate_variational, trace=trace,
     build=build, summary=generic_summary,
     description="Lorenz system (autonomous)")

@@ -11,7 +11,7 @@ from __future__ import annotations
 from numba import njit
 
 from ..integrate.rk4 import rk4_run, rk4_step
-from ..integrate.tangent import tangent_rhs, tangent_run
+from ..integrate.tangent import tangent_rhs, tangent_run, variational_run
 from ..params import MathieuParams
 from .contract import Model
 from .cosine_forcing import build_cosine_forced, first_state, generic_summary, observe_first_state
@@ -58,6 +58,13 @@ def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, hi
                        bound, 2, log_sums, history)
 
 
+@njit(cache=True)
+def integrate_variational(Y, tab, j0, n_steps, prm, dt, bound):
+    """Cached driver of the variational equations without re-orthonormalisation (monodromy
+    matrices, ``cfdyn.integrate.tangent.variational_run``)."""
+    return variational_run(tangent, first_state, False, Y, tab, j0, n_steps, prm, dt, bound)
+
+
 def trace(system, y, tau: float) -> float:
     """``tr J = -2 zeta``."""
     return -system.prm[0]
@@ -75,5 +82,6 @@ MODEL = Model(
     name=NAME, state_names=STATE_NAMES, params_class=MathieuParams, frequency="omega",
     default_frequency="omega", backlash=False, gear_geometry=False, rhs=rhs, jvp=jvp,
     observe=observe_first_state, integrate=integrate, integrate_tangent=integrate_tangent,
+    integrate_variational=integrate_variational,
     trace=trace, build=build, summary=generic_summary,
     description="damped Mathieu equation x'' + 2 zeta x' + (1 + eps cos(omega t)) x = 0")

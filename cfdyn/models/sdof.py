@@ -18,9 +18,9 @@ import numpy as np
 from numba import njit
 
 from ..integrate.rk4 import rk4_run, rk4_step
-from ..integrate.tangent import tangent_rhs, tangent_run
+from ..integrate.tangent import tangent_rhs, tangent_run, variational_run
 from ..params import SdofParams
-from .backlash import backlash, backlash_slope, static_delta
+from .backlash import backlash, static_delta, tangent_slope
 from .base import (
     DEFAULT_OMEGA_H,
     DIVERGENCE_FACTOR,
@@ -36,8 +36,8 @@ from .contract import Model
 
 NAME = "sdof"
 STATE_NAMES = ("delta", "vdelta")
-S_KBAR, S_E, S_E1, S_E2, S_FORCE = range(5)
-N_COEF = 5
+S_KBAR, S_E, S_E1, S_E2, S_FORCE, S_SIDE = range(6)
+N_COEF = 6  # the last column is the side hint of the variational equations (0)
 P_W, P_W2, P_Z2 = range(3)
 
 
@@ -66,7 +66,8 @@ rhs = njit(cache=True)(_rhs)
 def jvp(y, v, tab, row, stage, prm, out):
     """Jacobian-vector product: the trace is -2 zeta, so the exponents sum to -2 zeta."""
     out[0] = v[1]
-    out[1] = -(tab[row, stage, S_KBAR] * backlash_slope(y[0]) * v[0] + prm[P_Z2] * v[1])
+    out[1] = -(tab[row, stage, S_KBAR] * tangent_slope(y[0], tab[row, stage, S_SIDE]) * v[0]
+               + prm[P_Z2] * v[1])
 
 
 @njit(inline="always")
@@ -79,6 +80,13 @@ def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, hi
     """Cached driver of the variational equations (``cfdyn.integrate.tangent``)."""
     return tangent_run(tangent, mesh, True, Y, tab, j0, n_blocks, renorm, prm, dt, bound, 2,
                        log_sums, history)
+
+
+@njit(cache=True)
+def integrate_variational(Y, tab, j0, n_steps, prm, dt, bound):
+    """Cached driver of the variational equations without re-orthonormalisation (monodromy
+    matrices, ``cfdyn.integrate.tangent.variational_run``)."""
+    return variational_run(tangent, mesh, True, Y, tab, j0, n_steps, prm, dt, bound)
 
 
 @njit(cache=True)
@@ -98,7 +106,7 @@ def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_i
 def coefficients(theta, params) -> np.ndarray:
     """Columns ``kbar, e, de/dtheta, d2e/dtheta2, F_m + F_a cos theta`` at mesh phases theta."""
     theta = np.asarray(theta, dtype=float)
-    out = np.empty((*theta.shape, N_COEF))
+    out = np.zeros((*theta.shape, N_COEF))
     kbar = np.ones_like(theta)
     for i, (amp, psi) in enumerate(zip(params.kappa, params.psi, strict=True), start=1):
         kbar = kbar + amp * np.cos(i * theta - psi)
@@ -169,6 +177,7 @@ def summary(params) -> dict:
 MODEL = Model(
     name=NAME, state_names=STATE_NAMES, params_class=SdofParams, frequency="omega_h",
     default_frequency=DEFAULT_OMEGA_H, backlash=True, gear_geometry=False, rhs=rhs, jvp=jvp,
-    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent, trace=trace,
+    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent,
+    integrate_variational=integrate_variational, trace=trace,
     build=build, summary=summary,
     description="classic dimensionless single-DOF gear pair with backlash")

@@ -18,13 +18,13 @@ import numpy as np
 from numba import njit
 
 from ..integrate.rk4 import rk4_run, rk4_step
-from ..integrate.tangent import tangent_rhs, tangent_run
+from ..integrate.tangent import tangent_rhs, tangent_run, variational_run
 from ..params import GearParams
-from .backlash import backlash, backlash_slope, static_delta
+from .backlash import backlash, static_delta, tangent_slope
 from .base import DEFAULT_OMEGA_H
 from .contract import Model
 from .gear_build import build_gear_system, gear_summary
-from .gear_coefficients import C_E, C_E1, C_FA, C_FB, C_KBAR, C_MINV
+from .gear_coefficients import C_E, C_E1, C_FA, C_FB, C_KBAR, C_MINV, C_SIDE
 from .gear_scalars import P_NU, P_NU2, P_ZM2
 
 NAME = "torsional"
@@ -59,7 +59,8 @@ rhs = njit(cache=True)(_rhs)
 def jvp(y, v, tab, row, stage, prm, out):
     """Jacobian-vector product ``J(y, tau) v`` of ``rhs``."""
     delta = y[0] - tab[row, stage, C_E]
-    d_force = tab[row, stage, C_KBAR] * backlash_slope(delta) * v[0] + prm[P_ZM2] * v[1]
+    slope = tangent_slope(delta, tab[row, stage, C_SIDE])
+    d_force = tab[row, stage, C_KBAR] * slope * v[0] + prm[P_ZM2] * v[1]
     out[0] = v[1]
     out[1] = -tab[row, stage, C_MINV] * d_force
 
@@ -74,6 +75,13 @@ def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, hi
     """Cached driver of the variational equations (``cfdyn.integrate.tangent``)."""
     return tangent_run(tangent, mesh, True, Y, tab, j0, n_blocks, renorm, prm, dt, bound, 2,
                        log_sums, history)
+
+
+@njit(cache=True)
+def integrate_variational(Y, tab, j0, n_steps, prm, dt, bound):
+    """Cached driver of the variational equations without re-orthonormalisation (monodromy
+    matrices, ``cfdyn.integrate.tangent.variational_run``)."""
+    return variational_run(tangent, mesh, True, Y, tab, j0, n_steps, prm, dt, bound)
 
 
 @njit(cache=True)
@@ -109,6 +117,7 @@ def build(params, omega_h, steps_per_mesh=None):
 MODEL = Model(
     name=NAME, state_names=STATE_NAMES, params_class=GearParams, frequency="omega_h",
     default_frequency=DEFAULT_OMEGA_H, backlash=True, gear_geometry=True, rhs=rhs, jvp=jvp,
-    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent, trace=trace,
+    observe=observe, integrate=integrate, integrate_tangent=integrate_tangent,
+    integrate_variational=integrate_variational, trace=trace,
     build=build, summary=gear_summary,
     description="torsional curve-face gear model (supports rigid)")

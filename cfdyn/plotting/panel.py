@@ -4,33 +4,44 @@ from __future__ import annotations
 
 import numpy as np
 
-from .response import parameter_caption, plot_phase_diagram, plot_time_history, plt
+from .response import (
+    GEAR_NAMES,
+    AxisNames,
+    axis_names,
+    parameter_caption,
+    plot_phase_diagram,
+    plot_time_history,
+    plt,
+)
 
 
-def plot_section(section, ax=None, color="C3", label=None, orbit=None):
+def plot_section(section, ax=None, color="C3", label=None, orbit=None,
+                 names: AxisNames = GEAR_NAMES):
     """Poincare points in the phase plane (d(delta/b)/dtau against delta/b); ``orbit`` =
     (delta, ddelta) of the recorded response is drawn faintly behind them for scale."""
     ax = ax or plt.gca()
-    ax.axvspan(-1.0, 1.0, color="0.88", zorder=0)
+    if names.band:
+        ax.axvspan(-1.0, 1.0, color="0.88", zorder=0)
     if orbit is not None:
         ax.plot(orbit[0], orbit[1], lw=0.4, color="0.6", zorder=1, label="orbit")
     ax.plot(section.delta, section.ddelta, ".", ms=4, color=color, zorder=2,
             label=label or f"{len(section)} section points")
-    ax.set_xlabel(r"$\delta/b$")
-    ax.set_ylabel(r"$d(\delta/b)/d\tau$")
+    ax.set_xlabel(names.value)
+    ax.set_ylabel(names.rate)
     ax.set_title(f"Poincare section: {section.kind}", fontsize=10)
     ax.legend(loc="best", fontsize=8)
     return ax
 
 
-def plot_spectrum(spec, ax=None, max_order: float = 6.0, peaks=None):
+def plot_spectrum(spec, ax=None, max_order: float = 6.0, peaks=None,
+                  names: AxisNames = GEAR_NAMES):
     """Amplitude of delta/b against frequency in mesh orders (log scale), peaks labelled."""
     ax = ax or plt.gca()
     sel = spec.orders <= max_order
     amp = np.maximum(spec.amplitude[sel], 1e-12)
     ax.semilogy(spec.orders[sel], amp, lw=0.8, color="C0")
-    ax.set_xlabel("frequency [mesh orders]  (1 = mesh frequency)")
-    ax.set_ylabel(r"amplitude of $\delta/b$")
+    ax.set_xlabel(names.frequency)
+    ax.set_ylabel(f"amplitude of {names.value}")
     ax.set_title(f"spectrum ({spec.window} window, whole forcing periods)", fontsize=10)
     ax.set_xlim(0, max_order)
     top = amp.max()
@@ -57,14 +68,17 @@ def plot_spectrum(spec, ax=None, max_order: float = 6.0, peaks=None):
 def plot_panel(record, section, spec, path=None, classification=None, peaks=None):
     """2 x 2 figure: the paper's two charts, the section and the spectrum."""
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), constrained_layout=True)
-    plot_time_history(record.tau, record.delta, ax=axes[0, 0], color="C0")
-    axes[0, 0].legend(loc="lower right", fontsize=8)
-    plot_phase_diagram(record.delta, record.ddelta, ax=axes[0, 1], color="C0", label="orbit")
+    names = axis_names(record.system)
+    plot_time_history(record.tau, record.delta, ax=axes[0, 0], color="C0", names=names)
+    if names.band:
+        axes[0, 0].legend(loc="lower right", fontsize=8)
+    plot_phase_diagram(record.delta, record.ddelta, ax=axes[0, 1], color="C0", label="orbit",
+                       names=names)
     axes[0, 1].plot(section.delta, section.ddelta, ".", ms=5, color="C3",
                     label="Poincare points")
     axes[0, 1].legend(loc="best", fontsize=8)
-    plot_section(section, ax=axes[1, 0], orbit=(record.delta, record.ddelta))
-    plot_spectrum(spec, ax=axes[1, 1], peaks=peaks)
+    plot_section(section, ax=axes[1, 0], orbit=(record.delta, record.ddelta), names=names)
+    plot_spectrum(spec, ax=axes[1, 1], peaks=peaks, names=names)
     title = parameter_caption(record.system)
     if classification is not None:
         c = classification

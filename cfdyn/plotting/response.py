@@ -7,9 +7,38 @@ Functions take data and an optional Axes and return the Axes: no computation, no
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import matplotlib.pyplot as plt
 
 BAND_COLOR = "0.88"
+
+
+@dataclass(frozen=True)
+class AxisNames:
+    """What the axes of a response figure say: the paper's delta/b for the models with backlash
+    (with the backlash band), the first state for the textbook models (no band)."""
+
+    value: str = r"$\delta/b$"
+    value_long: str = r"dimensionless DTE $\delta/b$"
+    rate: str = r"$d(\delta/b)/d\tau$"
+    time: str = r"dimensionless time $\tau = \omega_n t$"
+    frequency: str = "frequency [mesh orders]  (1 = mesh frequency)"
+    band: bool = True
+
+
+GEAR_NAMES = AxisNames()
+
+
+def axis_names(system) -> AxisNames:
+    """The axis names of a bound system (asks the model, never its name)."""
+    if system.model.backlash:
+        return GEAR_NAMES
+    x = system.state_names[0]
+    freq = ("frequency [forcing orders]  (1 = forcing frequency)" if system.model.forced
+            else "frequency [cycles per time unit]")
+    return AxisNames(value=f"${x}$", value_long=f"${x}$", rate=f"$d{x}/dt$", time="time $t$",
+                     frequency=freq, band=False)
 
 
 def _band(ax, horizontal: bool):
@@ -30,13 +59,14 @@ def wrap_title(text: str, width: int = 120) -> str:
     return "\n".join(w for part in text.split("\n") for w in (textwrap.wrap(part, width) or [""]))
 
 
-def plot_time_history(tau, delta, ax=None, label=None, **kw):
-    """delta/b against tau, with the backlash band."""
+def plot_time_history(tau, delta, ax=None, label=None, names: AxisNames = GEAR_NAMES, **kw):
+    """delta/b against tau, with the backlash band (``names``: the axes of another model)."""
     ax = ax or plt.gca()
-    _band(ax, horizontal=True)
+    if names.band:
+        _band(ax, horizontal=True)
     ax.plot(tau, delta, lw=0.9, label=label, **kw)
-    ax.set_xlabel(r"dimensionless time $\tau = \omega_n t$")
-    ax.set_ylabel(r"dimensionless DTE $\delta/b$")
+    ax.set_xlabel(names.time)
+    ax.set_ylabel(names.value_long)
     ax.set_title("time history chart", fontsize=10)
     ax.set_xlim(tau[0], tau[-1])
     from matplotlib.ticker import MaxNLocator
@@ -45,13 +75,15 @@ def plot_time_history(tau, delta, ax=None, label=None, **kw):
     return ax
 
 
-def plot_phase_diagram(delta, ddelta, ax=None, label=None, **kw):
+def plot_phase_diagram(delta, ddelta, ax=None, label=None, names: AxisNames = GEAR_NAMES,
+                       **kw):
     """d(delta/b)/dtau against delta/b, with the backlash band."""
     ax = ax or plt.gca()
-    _band(ax, horizontal=False)
+    if names.band:
+        _band(ax, horizontal=False)
     ax.plot(delta, ddelta, lw=0.8, label=label, **kw)
-    ax.set_xlabel(r"$\delta/b$")
-    ax.set_ylabel(r"$d(\delta/b)/d\tau$")
+    ax.set_xlabel(names.value)
+    ax.set_ylabel(names.rate)
     ax.set_title("phase diagram", fontsize=10)
     return ax
 
@@ -87,9 +119,11 @@ def gear_values(p) -> str:
 def plot_response(record, path=None, title: str | None = None):
     """The paper's panel pair for one record: time history beside phase diagram."""
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True)
-    plot_time_history(record.tau, record.delta, ax=ax1, color="C0")
-    plot_phase_diagram(record.delta, record.ddelta, ax=ax2, color="C0")
-    ax1.legend(loc="lower right", fontsize=8, framealpha=0.9)
+    names = axis_names(record.system)
+    plot_time_history(record.tau, record.delta, ax=ax1, color="C0", names=names)
+    plot_phase_diagram(record.delta, record.ddelta, ax=ax2, color="C0", names=names)
+    if names.band:
+        ax1.legend(loc="lower right", fontsize=8, framealpha=0.9)
     fig.suptitle(title or parameter_caption(record.system), fontsize=9)
     if path is not None:
         fig.savefig(path, dpi=150)

@@ -1,0 +1,175 @@
+"""Periodic orbits by shooting: Newton on the stroboscopic map over ``n`` forcing periods.
+
+A period-n orbit is a fixed point of ``P^n``, the map that takes the state at ``tau = 0`` to the
+state ``n`` forcing periods later (the coefficient tables are periodic, so the phase returns).
+Newton solves ``r(y) = P^n(y) - y = 0`` with the Jacobian ``M - I``, where ``M = dP^n/dy`` is the
+monodromy matrix, integrated alongside the state by the variational equations
+(``model.integrate_variational``: the same RK4 steps and kink splits as the state, so ``M`` is
+the exact derivative of the discrete map that the orbit is a fixed point of).  The backlash
+force is continuous, so no saltation matrix enters (COCO's hspo toolbox would need one for an
+impact law with a jump).  The Floquet multipliers are the eigenvalues of ``M`` at the solution:
+the orbit is stable when all lie inside the unit circle (a forced system has no trivial
+multiplier).
+
+Each Newton iteration costs ``n`` forcing periods of the extended system (``N + 1`` copies of
+the state); the start (a brute-force settled state by default) costs the transient once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import validate
+from ..analysis.contact import contact_regime
+from ..errors import ParameterError, RunFailed
+from ..integrate.rk4 import STATUS_OK, STATUS_TEXT
+from ..models import System, require
+from ..response import advance, simulate, stride_for
+
+DEFAULT_TOL = 1e-10
+DEFAULT_SETTLE = 200
+
+
+def transition_matrix(system: System, y0, j0: int, n_steps: int):
+    """``(y, Phi, status)``: the state ``n_steps`` RK4 steps after ``y0`` (at step ``j0``) and
+    the state transition matrix ``Phi[i, j] = d y_i / d y0_j`` over those steps."""
+    n = system.n_states
+    Y = np.zeros(n * (n + 1))
+    Y[:n] = y0
+    for k in range(n):
+        Y[n * (k + 1) + k] = 1.0
+    status, _ = system.model.integrate_variational(
+        Y, system.table, np.int64(j0), np.int64(n_steps), system.prm, float(system.dt),
+        float(system.bound))
+    return Y[:n].copy(), Y[n:].reshape(n, n).T.copy(), int(status)
+
+
+def monodromy(system: System, y0, periods: int = 1):
+    """``(P^n(y0), M, status)``: the state after ``periods`` forcing periods from ``y0`` at
+    ``tau = 0`` and the monodromy matrix ``M[i, j] = d y_i(nT) / d y0_j``."""
+    return transition_matrix(system, y0, 0, periods * system.steps_per_period)
+
+
+@dataclass
+class Orbit:
+    """A periodic orbit: a state on it at ``tau = 0``, its period in forcing periods, how well
+    it closes, and its stability."""
+
+    system: System
+    period: int
+    state: np.ndarray
+    residual: float  # max |P^n(y) - y| over the states, in the problem's length unit
+    iterations: int
+    multipliers: np.ndarray  # Floquet multipliers, by decreasing modulus
+    min_delta: float
+    max_delta: float
+    regime: str | None  # contact regime (None for a model without backlash)
+    forcing_periods: int  # forcing periods integrated, the tangent ones included
+    history: list[float] = field(default_factory=list)  # residual at each iteration
+
+    @property
+    def stable(self) -> bool:
+        return bool(np.max(np.abs(self.multipliers)) < 1.0)
+
+    @property
+    def spectral_radius(self) -> float:
+        return float(np.max(np.abs(self.multipliers)))
+
+    def as_dict(self) -> dict:
+        s = self.system
+        return {
+            "model": s.name, "omega_h": s.omega_h, "rpm": s.rpm, "period": self.period,
+            "state": self.state.tolist(), "state_names": list(s.state_names),
+            "residual": self.residual, "newton_iterations": self.iterations,
+            "residual_history": self.history,
+            "multipliers": [{"re": float(m.real), "im": float(m.imag), "abs": float(abs(m))}
+                            for m in self.multipliers],
+            "spectral_radius": self.spectral_radius, "stable": self.stable,
+            "min_delta_over_b": self.min_delta, "max_delta_over_b": self.max_delta,
+            "contact_regime": self.regime, "forcing_periods_integrated": self.forcing_periods,
+        }
+
+
+def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAULT_TOL,
+                   max_iter: int = 40, settle: int = DEFAULT_SETTLE) -> Orbit:
+    """The period-``period`` orbit of ``system`` near ``y0`` (a state at ``tau = 0``; default:
+    the state after ``settle`` forcing periods from rest), by damped Newton on
+    ``P^n(y) - y = 0`` to ``tol`` times the problem's scale.
+
+    Raises ``RunFailed`` (with where and why) when Newton does not converge in ``max_iter``
+    iterations, when ``M - I`` is singular (a multiplier at +1: a fold), or when the orbit
+    diverges."""
+    require(system.model, "forced", "a periodic orbit (it needs a forcing period)")
+    period = validate.integer("--period", period, 1, 1000, "forcing periods")
+    tol = validate.number("--tol", tol, 1e-14, 1e-2)
+    max_iter = validate.integer("max_iter", max_iter, 1, 1000)
+    cost = 0
+    if y0 is None:
+        rec = simulate(system, transient=validate.integer("settle", settle, 0, 100_000),
+                       periods=1, stride=system.steps_per_period)
+        y = rec.final_state.copy()
+        cost += settle + 1
+    else:
+        y = np.ascontiguousarray(np.asarray(y0, dtype=float)).copy()
+        if y.shape != (system.n_states,) or not np.all(np.isfinite(y)):
+            raise ParameterError(f"option 'y0' must be {system.n_states} finite numbers "
+                                 f"({', '.join(system.state_names)})")
+    scale = system.scale
+    history = []
+    eye = np.eye(system.n_states)
+    where = f"omega_h = {system.omega_h:g}, period {period}"
+    for it in range(max_iter + 1):
+        yT, M, status = monodromy(system, y, period)
+        cost += period
+        if status != STATUS_OK:
+            raise RunFailed(f"periodic orbit at {where}: the response {STATUS_TEXT[status]} "
+                            f"after {it} Newton iterations")
+        r = yT - y
+        res = float(np.max(np.abs(r)))
+        history.append(res)
+        if res <= tol * scale:
+            break
+        if it == max_iter:
+            raise RunFailed(f"periodic orbit at {where}: Newton did not converge in {max_iter} "
+                            f"iterations (residual {res:.3g}; the motion may not be period-"
+                            f"{period}: try another --period or start)")
+        try:
+            dy = np.linalg.solve(M - eye, -r)
+        except np.linalg.LinAlgError:
+            raise RunFailed(f"periodic orbit at {where}: M - I is singular (a Floquet "
+                            "multiplier at +1: a fold)") from None
+        # damped Newton: halve the step until the residual falls (at most 10 times)
+        lam = 1.0
+        for _ in range(10):
+            trial = y + lam * dy
+            yt, _, st = _map(system, trial, period)
+            cost += period
+            if st == STATUS_OK and np.max(np.abs(yt - trial)) < res:
+                break
+            lam *= 0.5
+        y = trial
+    multipliers = np.linalg.eigvals(M)
+    multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+    lo, hi, regime = _extent(system, y, period)
+    cost += period
+    return Orbit(system, period, y, res, it, multipliers, lo, hi, regime, cost, history)
+
+
+def _map(system: System, y, periods: int):
+    """``P^n(y)`` without the tangent (a line-search trial)."""
+    z = np.ascontiguousarray(y, dtype=float).copy()
+    seg = advance(system, z, 0, periods * system.steps_per_period, record=False)
+    return z, None, seg.status
+
+
+def _extent(system: System, y, periods: int):
+    """min and max of delta/b over the orbit (every step's end) and its contact regime."""
+    z = np.ascontiguousarray(y, dtype=float).copy()
+    stride = stride_for(system, 32)
+    seg = advance(system, z, 0, periods * system.steps_per_period, stride)
+    lo, hi = seg.delta_range
+    regime = contact_regime(seg.obs[:, 0], seg.delta_range).regime if system.has_backlash \
+        else None
+    return lo, hi, regime

@@ -1,0 +1,131 @@
+"""Periodic orbits by shooting (cfdyn/orbits/shooting.py), checked against closed forms,
+Liouville's formula and an independent scipy DOP853 flow map."""
+
+import itertools
+
+import numpy as np
+import pytest
+from scipy.integrate import simpson
+
+import cfdyn
+from cfdyn.integrate.reference import solve_reference_piecewise
+from cfdyn.models import REGISTRY
+from cfdyn.orbits.shooting import periodic_orbit, transition_matrix
+
+
+@pytest.mark.parametrize("name,values", [
+    ("sdof", {"F_m": 5.0, "F_a": 0.5, "e_r": 0.0, "kappa": "", "psi": "", "zeta": 0.05}),
+    ("mathieu", {"eps": 0.0, "zeta": 0.05}),
+])
+def test_linear_damped_oscillator_multipliers_closed_form(name, values):
+    """In permanent contact with constant stiffness (sdof: delta stays near 6 > 1) and for the
+    Mathieu equation with eps = 0, the system is x'' + 2 zeta x' + x = forcing, so the Floquet
+    multipliers are exp((-zeta +- i sqrt(1 - zeta^2)) T) exactly.  RK4 at 1024 steps a period
+    (h = 0.0077) is within 1e-8 (its amplification error is about (h omega)^5 / 120 a step)."""
+    w = 0.8
+    s = cfdyn.model(name, **values).at(w, steps_per_mesh=1024)
+    orbit = periodic_orbit(s)
+    zeta, T = 0.05, 2 * np.pi / w
+    lam = -zeta + 1j * np.sqrt(1 - zeta**2)
+    expected = np.array([np.exp(lam * T), np.exp(np.conj(lam) * T)])
+    got = np.sort_complex(orbit.multipliers)
+    np.testing.assert_allclose(got, np.sort_complex(expected), atol=1e-8)
+    assert orbit.stable and orbit.residual <= 1e-10 * s.scale
+    if name == "sdof":
+        assert orbit.min_delta > 1.0 and orbit.regime == "no impact"
+
+
+def _log_det_and_trace_integral(s, y0, pieces):
+    """sum of log|det Phi| over ``pieces`` equal parts of one forcing period (a 10 x 10
+    monodromy of a strongly damped gear has det ~ 1e-128: one determinant would be rounding),
+    and the integral of the closed-form trace over the period (Simpson, 20001 points)."""
+    steps = s.steps_per_period // pieces
+    y = np.asarray(y0, float)
+    log_det = 0.0
+    for k in range(pieces):
+        y, phi, status = transition_matrix(s, y, k * steps, steps)
+        assert status == 0
+        log_det += np.linalg.slogdet(phi)[1]
+    taus = np.linspace(0.0, s.forcing_period, 20001)
+    tr = np.array([s.model.trace(s, None, t) for t in taus])
+    return log_det, simpson(tr, x=taus)
+
+
+@pytest.mark.parametrize("name", list(REGISTRY))
+def test_liouville_determinant_of_the_transition_matrix(name):
+    """Liouville: det Phi(T) = exp(integral of tr J) for the state transition matrix of every
+    model over one forcing period, from a start that crosses the contact regimes.  The RK4
+    error of log det falls as h^4 (measured ratio 14-18 for a halved step: order 4), and at
+    16 times the default steps it is below 1e-9 (relative to the integral, at least 1)."""
+    m = REGISTRY[name]
+    base = cfdyn.model(name).at(None)
+    pieces = base.mesh_per_period if m.gear_geometry else 1
+    errors = []
+    for factor in (4, 8, 16):
+        s = cfdyn.model(name).at(None, steps_per_mesh=factor * base.steps_per_mesh)
+        log_det, integral = _log_det_and_trace_integral(s, s.static_state + 0.3, pieces)
+        errors.append(abs(log_det - integral) / max(1.0, abs(integral)))
+    assert errors[-1] < 1e-9, errors
+    assert (errors[0] / errors[1] > 10 and errors[1] / errors[2] > 10) or errors[-1] < 1e-13, \
+        errors
+
+
+def _dop853_flow_jacobian(s, y, h):
+    """Central differences of the DOP853 flow map over one forcing period (rtol 1e-12,
+    restarted at every kink): a monodromy matrix independent of RK4 and of the jvp."""
+    n = s.n_states
+    T = s.forcing_period
+    M = np.empty((n, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = h
+        _, yp = solve_reference_piecewise(s, y + e, T, [T])
+        _, ym = solve_reference_piecewise(s, y - e, T, [T])
+        M[:, j] = (yp[:, -1] - ym[:, -1]) / (2 * h)
+    return M
+
+
+def test_multipliers_agree_with_a_dop853_flow_map_through_impacts():
+    """The sdof gear pair at omega_h = 0.8 (impacts every period): the multipliers of the
+    shooting monodromy equal those of central differences (h = 1e-5) of the DOP853 flow map
+    to 1e-6 (the FD error is O(h^2) between kinks and the kink restarts add about 1e-9)."""
+    s = cfdyn.model("sdof", zeta=0.05).at(0.8, steps_per_mesh=512)
+    orbit = periodic_orbit(s)
+    assert orbit.regime != "no impact"
+    ref = np.sort_complex(np.linalg.eigvals(_dop853_flow_jacobian(s, orbit.state, 1e-5)))
+    np.testing.assert_allclose(np.sort_complex(orbit.multipliers), ref, atol=1e-6)
+
+
+def test_default_gear_orbit_with_back_contact_agrees_with_dop853():
+    """The paper's gear at omega_h = 0.45 (double-sided impact): the orbit closes to 1e-10,
+    its multipliers agree with those of a DOP853 flow map to 1e-6 (they are about 1e-4: the
+    gear is strongly damped over its 18-mesh-period forcing period), and it is stable."""
+    s = cfdyn.model("bending-torsion").at(0.45)
+    orbit = periodic_orbit(s)
+    assert orbit.regime == "double-sided impact" and orbit.min_delta < -1
+    assert orbit.residual <= 1e-10 * s.scale and orbit.stable
+    ref = np.linalg.eigvals(_dop853_flow_jacobian(s, orbit.state, 1e-6))
+    assert np.max(np.abs(ref)) == pytest.approx(orbit.spectral_radius, abs=1e-6)
+    np.testing.assert_allclose(np.sort(np.abs(orbit.multipliers))[-4:],
+                               np.sort(np.abs(ref))[-4:], atol=1e-6)
+
+
+def test_newton_converges_quadratically_from_a_perturbed_start():
+    """From the orbit's state perturbed by 0.05 in delta/b, damped Newton returns to the same
+    orbit; the residual falls at least quadratically once close (r_{k+1} <= 10 r_k^2)."""
+    s = cfdyn.model("sdof", zeta=0.05).at(0.8)
+    orbit = periodic_orbit(s)
+    start = orbit.state + np.array([0.05, -0.02])
+    again = periodic_orbit(s, y0=start)
+    np.testing.assert_allclose(again.state, orbit.state, atol=1e-9)
+    h = again.history
+    assert len(h) >= 3 and h[-1] <= 1e-10 * s.scale
+    for a, b in itertools.pairwise(h[1:]):
+        if a < 1e-3:
+            assert b <= 10 * a * a + 1e-13, h
+
+
+def test_autonomous_model_is_refused_in_one_line():
+    """Lorenz has no forcing period: a periodic orbit of its stroboscopic map is refused."""
+    with pytest.raises(cfdyn.ParameterError, match="autonomous"):
+        periodic_orbit(cfdyn.model("lorenz").at(None))
