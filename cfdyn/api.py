@@ -6,6 +6,7 @@
     c = cfdyn.classify(m, omega_h=0.45)                   # or cfdyn.classify(r)
     s = cfdyn.sweep(m, "omega_h", np.linspace(0.30, 0.50, 5), out="s.h5")
     lim = cfdyn.limit(m)
+    o = cfdyn.periodic_orbit(m, omega_h=0.45)             # shooting: multipliers, stability
 
 Every function takes a ``ModelInstance`` (from ``cfdyn.model``) or a bound ``System``; the
 single-point analyses also take a recorded response (``Record``) and then analyse it as it is.
@@ -221,6 +222,20 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float = 1
     require(inst.model, "forced", "a reverse-contact limit")
     return find_limits(inst.name, params=inst.params, omega_range=omega_range, tol=tol,
                        transient=transient, record=record, steps_per_mesh=steps_per_mesh)
+
+
+def periodic_orbit(target, omega_h: float | None = None, period: int = 1, y0=None,
+                   tol: float = 1e-10, settle: int = 200, steps_per_mesh: int | None = None):
+    """A period-``period`` orbit by shooting, with its Floquet multipliers (``cfdyn orbit``).
+    ``y0``: a start state at tau = 0, or a previous ``Orbit`` (continuing from it); default
+    the state after ``settle`` forcing periods from rest."""
+    from .orbits.shooting import Orbit
+    from .orbits.shooting import periodic_orbit as run
+
+    if isinstance(y0, Orbit):
+        y0 = y0.state
+    return run(_system(target, omega_h, steps_per_mesh), period=period, y0=y0, tol=tol,
+               settle=settle)
 
 
 def open_campaign(path):

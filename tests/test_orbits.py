@@ -129,3 +129,40 @@ def test_autonomous_model_is_refused_in_one_line():
     """Lorenz has no forcing period: a periodic orbit of its stroboscopic map is refused."""
     with pytest.raises(cfdyn.ParameterError, match="autonomous"):
         periodic_orbit(cfdyn.model("lorenz").at(None))
+
+
+def test_orbit_command_json_plot_and_refusals(tmp_path, assert_png):
+    """`cfdyn orbit`: the JSON holds the multipliers, stability, extent and regime of the
+    default gear's orbit at omega_h = 0.45 (back contact) and the figure is written; a model
+    without a forcing period and --period 0 are refused in one line with exit 2."""
+    import json
+    import subprocess
+    import sys
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "cfdyn.cli", "orbit", *args],
+                              capture_output=True, text=True, timeout=600)
+
+    png = tmp_path / "o.png"
+    res = run("--omega-h", "0.45", "--json", "--plot", str(png))
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["stable"] is True and out["contact_regime"] == "double-sided impact"
+    assert len(out["multipliers"]) == 10 and out["residual"] < 1e-9
+    assert out["min_delta_over_b"] < -1 < 1 < out["max_delta_over_b"]
+    assert_png(png, min_bytes=50_000)
+    for args, word in ((("--model", "lorenz"), "autonomous"), (("--period", "0"), "--period")):
+        res = run(*args)
+        lines = res.stderr.strip().splitlines()
+        assert res.returncode == 2 and len(lines) == 1 and word in lines[0], res.stderr
+
+
+def test_an_orbit_from_its_neighbour_costs_a_few_forcing_periods():
+    """Started from the orbit at a neighbouring omega_h (the continuation use), shooting
+    converges in a few Newton iterations, each one forcing period with the tangent: far
+    fewer forcing periods than the 200+ of a brute-force point."""
+    m = cfdyn.model("sdof", zeta=0.05)
+    first = cfdyn.periodic_orbit(m, omega_h=0.80)
+    nxt = cfdyn.periodic_orbit(m, omega_h=0.81, y0=first)
+    assert nxt.residual <= 1e-10 * nxt.system.scale
+    assert nxt.iterations <= 5 and nxt.forcing_periods <= 15, nxt.history

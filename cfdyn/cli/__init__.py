@@ -8,7 +8,7 @@ imported inside the commands so that ``cfdyn --help`` starts quickly.
 
 from __future__ import annotations
 
-from . import campaigns, info, single, sweeps, tools  # noqa: F401  (they register the commands)
+from . import campaigns, info, orbits, single, sweeps, tools  # noqa: F401  (register commands)
 from .common import app
 
 
