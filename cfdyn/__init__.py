@@ -23,7 +23,7 @@ _PUBLIC = {
     "model": "api", "ModelInstance": "api", "simulate": "api", "classify": "api",
     "poincare": "api", "spectrum": "api", "lyapunov": "api", "sweep": "api",
     "regime_map": "api", "limit": "api", "open_campaign": "api", "resume": "api",
-    "periodic_orbit": "api",
+    "periodic_orbit": "api", "continuation": "api",
     "REGISTRY": "models", "System": "models", "Record": "simulate",
     "CfdynError": "errors", "ParameterError": "errors", "IntegrationError": "errors",
 }

@@ -238,6 +238,19 @@ def periodic_orbit(target, omega_h: float | None = None, period: int = 1, y0=Non
                settle=settle)
 
 
+def continuation(target, parameter: str, start: float, stop: float, omega_h=None,
+                 period: int = 1, **options):
+    """A branch of period-``period`` orbits continued in ``parameter`` from ``start`` to
+    ``stop`` (``cfdyn continue``): a ``Branch`` with per-point parameter, states, multipliers,
+    stability, extent of delta/b and contact regime, its folds, period doublings and
+    Neimark-Sacker points, and why it stopped.  ``options``: ``ds``, ``ds_min``, ``ds_max``,
+    ``max_points``, ``tol``, ``loc_tol``, ``settle``, ``steps_per_mesh``, ``y0``."""
+    from .orbits.continuation import continuation as run
+
+    return run(_instance(target), parameter, start, stop, omega_h=omega_h, period=period,
+               **options)
+
+
 def open_campaign(path):
     """Read a campaign's HDF5 file back (``Campaign``: labelled arrays, spec, provenance)."""
     from .campaign import open_campaign as _open

@@ -166,3 +166,72 @@ def test_an_orbit_from_its_neighbour_costs_a_few_forcing_periods():
     nxt = cfdyn.periodic_orbit(m, omega_h=0.81, y0=first)
     assert nxt.residual <= 1e-10 * nxt.system.scale
     assert nxt.iterations <= 5 and nxt.forcing_periods <= 15, nxt.history
+
+
+def test_light_damping_sdof_folds_match_the_jumps_of_up_and_down_sweeps(tmp_path):
+    """The sdof gear pair with light damping (zeta 0.02, F_m 0.1, e_r 0.1, constant
+    stiffness) has a hysteresis loop: the up sweep jumps at one fold, the down sweep at the
+    other.  Continuation over 0.40-0.80 goes around both folds (stable, unstable, stable) and
+    each located fold lies inside the grid interval where the brute-force sweep jumps; at a
+    located fold the largest multiplier is 1 to 1e-9."""
+    from cfdyn.orbits.continuation import FOLD, continuation
+
+    m = cfdyn.model("sdof", zeta=0.02, e_r=0.1, F_m=0.1, kappa="", psi="")
+    grid = np.round(np.arange(0.40, 0.8001, 0.01), 10)
+    sweep = cfdyn.sweep(m, "omega_h", grid, out=tmp_path / "s.h5", transient=300, record=20,
+                        workers=1)
+    jumps = {}
+    for b, br in enumerate(sweep.branches):
+        d = np.abs(np.diff(sweep["max_delta"][b]))
+        i = int(np.argmax(d))
+        assert d[i] > 0.1, br  # a real jump, not a slope
+        jumps[br["direction"]] = (grid[i], grid[i + 1])
+    branch = continuation(m, "omega_h", 0.40, 0.80)
+    folds = sorted(sp.parameter for sp in branch.special if sp.kind == FOLD)
+    assert len(folds) == 2, branch.special
+    lo, hi = folds
+    assert jumps["down"][0] < lo < jumps["down"][1]
+    assert jumps["up"][0] < hi < jumps["up"][1]
+    for sp in branch.special:
+        assert abs(abs(sp.multipliers[0]) - 1.0) < 1e-9
+    stable = branch.stable
+    assert stable[0] and stable[-1] and not stable.all()
+    assert branch.stop_reason.startswith("reached the end")
+
+
+def test_fold_location_is_converged_to_1e8():
+    """Locating the folds to 1e-11 instead of 1e-8 moves them by less than 1e-8."""
+    from cfdyn.orbits.continuation import continuation
+
+    m = cfdyn.model("sdof", zeta=0.02, e_r=0.1, F_m=0.1, kappa="", psi="")
+    a = continuation(m, "omega_h", 0.60, 0.80)
+    b = continuation(m, "omega_h", 0.60, 0.80, loc_tol=1e-11)
+    pa = [sp.parameter for sp in a.special]
+    pb = [sp.parameter for sp in b.special]
+    assert len(pa) == len(pb) >= 1
+    np.testing.assert_allclose(pa, pb, atol=1e-8)
+
+
+def test_continue_command_draws_and_reports_the_folds(tmp_path, assert_png):
+    """`cfdyn continue` on the light-damping sdof pair: exit 0, both folds in the JSON with
+    their multipliers, stable and unstable points, and the figure; an unknown parameter and
+    an empty range are refused with exit 2."""
+    import json
+    import subprocess
+    import sys
+
+    base = [sys.executable, "-m", "cfdyn.cli", "continue", "--model", "sdof", "--set",
+            "zeta=0.02", "--set", "kappa=", "--set", "psi="]
+    png = tmp_path / "b.png"
+    res = subprocess.run([*base, "--start", "0.4", "--stop", "0.8", "--json", "--plot",
+                          str(png)], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert [s["type"] for s in out["special_points"]] == ["fold", "fold"]
+    assert {p["stable"] for p in out["points"]} == {True, False}
+    assert_png(png, min_bytes=30_000)
+    for args, word in ((("--param", "zz"), "zz"), (("--start", "0.5", "--stop", "0.5"),
+                                                   "empty")):
+        res = subprocess.run([*base, *args], capture_output=True, text=True, timeout=600)
+        lines = res.stderr.strip().splitlines()
+        assert res.returncode == 2 and len(lines) == 1 and word in lines[0], res.stderr

@@ -8,7 +8,15 @@ imported inside the commands so that ``cfdyn --help`` starts quickly.
 
 from __future__ import annotations
 
-from . import campaigns, info, orbits, single, sweeps, tools  # noqa: F401  (register commands)
+from . import (  # noqa: F401  (the modules register the commands)
+    campaigns,
+    continuation,
+    info,
+    orbits,
+    single,
+    sweeps,
+    tools,
+)
 from .common import app
 
 

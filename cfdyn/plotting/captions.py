@@ -6,6 +6,26 @@ from __future__ import annotations
 import dataclasses
 
 
+def model_caption(instance, swept: str = "") -> str:
+    """The model and its defining values (gears: k, n1, z1/z2, T2, b, e_r; others: every
+    numeric value), without the swept one; assumed values starred."""
+    from ..params import assumed_names
+
+    p = instance.params
+    assumed = set(assumed_names(p))
+    if instance.model.gear_geometry:
+        units = {"T2": (1.0, " N m"), "b": (1e3, " mm"), "e_r": (1e6, " um")}
+        keys = [k for k in ("k", "n1", "z1", "z2", "T2", "b", "e_r") if k != swept]
+    else:
+        units = {}
+        keys = [f.name for f in dataclasses.fields(p)
+                if isinstance(getattr(p, f.name), (int, float)) and f.name != swept]
+    vals = ", ".join(
+        f"{k} = {getattr(p, k) * units.get(k, (1.0, ''))[0]:g}{units.get(k, (1, ''))[1]}"
+        f"{'*' if k in assumed and instance.model.gear_geometry else ''}" for k in keys)
+    return f"{instance.name} model, {vals}"
+
+
 def campaign_caption(spec) -> str:
     """Model, fixed values (assumed ones starred), and the integration settings of a spec."""
     from ..models import get_model
