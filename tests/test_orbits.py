@@ -230,8 +230,58 @@ def test_continue_command_draws_and_reports_the_folds(tmp_path, assert_png):
     assert [s["type"] for s in out["special_points"]] == ["fold", "fold"]
     assert {p["stable"] for p in out["points"]} == {True, False}
     assert_png(png, min_bytes=30_000)
+    camp = tmp_path / "c.h5"
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", "--model", "sdof",
+                          "--set", "zeta=0.02", "--set", "kappa=", "--set", "psi=",
+                          "--start", "0.6", "--stop", "0.8", "--points", "5", "--transient",
+                          "50", "--record", "5", "--out", str(camp), "-q"],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    over = tmp_path / "over.png"
+    res = subprocess.run([*base, "--start", "0.6", "--stop", "0.8", "--over", str(camp),
+                          "--plot", str(over)], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    assert_png(over, min_bytes=30_000)
     for args, word in ((("--param", "zz"), "zz"), (("--start", "0.5", "--stop", "0.5"),
-                                                   "empty")):
+                                                   "empty"),
+                       (("--param", "zeta", "--start", "0.02", "--stop", "0.05", "--over",
+                         str(camp), "--plot", str(over)), "--over")):
         res = subprocess.run([*base, *args], capture_output=True, text=True, timeout=600)
         lines = res.stderr.strip().splitlines()
         assert res.returncode == 2 and len(lines) == 1 and word in lines[0], res.stderr
+
+
+def test_mathieu_tongue_edges_are_period_doublings_located_against_dop853():
+    """The damped Mathieu oscillator (eps 0.3, zeta 0.02): the trivial orbit x = 0 loses
+    stability by period doubling at the two edges of the principal tongue near omega = 2.
+    The located points equal the roots of det(M + I) = 0 with M the fundamental matrix over
+    2 pi / omega integrated by scipy DOP853 at rtol 1e-12 in this test, to 1e-8 (RK4 at 1024
+    steps a period; measured agreement 2e-12)."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    from cfdyn.orbits.continuation import PERIOD_DOUBLING
+
+    eps, zeta = 0.3, 0.02
+    branch = cfdyn.continuation(cfdyn.model("mathieu", eps=eps, zeta=zeta), "omega_h", 1.6,
+                                2.4, y0=[0.0, 0.0], steps_per_mesh=1024)
+    found = sorted(sp.parameter for sp in branch.special if sp.kind == PERIOD_DOUBLING)
+
+    def det_m_plus_i(w):
+        def f(t, y):
+            k = 1.0 + eps * np.cos(w * t)
+            return [y[1], -2 * zeta * y[1] - k * y[0], y[3], -2 * zeta * y[3] - k * y[2]]
+
+        y = solve_ivp(f, (0.0, 2 * np.pi / w), [1, 0, 0, 1], method="DOP853", rtol=1e-12,
+                      atol=1e-14).y[:, -1]
+        return np.linalg.det(np.array([[y[0], y[2]], [y[1], y[3]]]) + np.eye(2))
+
+    ws = np.linspace(1.6, 2.4, 41)
+    vals = [det_m_plus_i(w) for w in ws]
+    roots = [brentq(det_m_plus_i, ws[i], ws[i + 1], xtol=1e-13) for i in range(40)
+             if vals[i] * vals[i + 1] < 0]
+    assert len(roots) == 2
+    np.testing.assert_allclose(found, roots, atol=1e-8)
+    inside = [not st for p, st in zip(branch.parameter, branch.stable, strict=True)
+              if roots[0] < p < roots[1]]
+    assert inside and all(inside)  # unstable inside the tongue

@@ -38,6 +38,9 @@ def continue_branch(
     max_points: Annotated[int, typer.Option(help="Most points on the branch.")] = 2000,
     steps_per_mesh: StepsOpt = None,
     plot: PlotOpt = None,
+    over: Annotated[str | None, typer.Option(
+        help="Draw the branch over this campaign's orbit diagram (an HDF5 file of cfdyn "
+             "bifurcation over the same parameter).")] = None,
     as_json: JsonOpt = False,
 ):
     """Pseudo-arclength continuation of a periodic orbit: stable and unstable orbits, around
@@ -49,6 +52,19 @@ def continue_branch(
 
     plot = plot_path(plot)
     validate.integer("--max-points", max_points, 2, 100_000)
+    camp = None
+    if over is not None:
+        from ..campaign import open_campaign
+        from ..errors import ParameterError
+
+        camp = open_campaign(over)
+        if camp.axis_name != param or camp.axis2 is not None:
+            raise ParameterError(f"option '--over' = {over} sweeps {camp.axis_name}"
+                                 f"{' over two axes' if camp.axis2 is not None else ''}: "
+                                 f"allowed is a one-axis campaign over {param}")
+        if plot is None:
+            raise ParameterError("option '--over' needs --plot: it draws the branch over the "
+                                 "campaign")
     inst = make_model(model, **gather_values(config, set_))
     branch = continuation(inst, param, start, stop, omega_h=omega_h, period=period,
                           max_points=max_points, steps_per_mesh=steps_per_mesh)
@@ -56,7 +72,7 @@ def continue_branch(
         from ..plotting.branches import plot_branch
         from ..plotting.captions import model_caption
 
-        plot_branch(branch, title=model_caption(inst, param), path=plot)
+        plot_branch(branch, title=model_caption(inst, param), path=plot, over=camp)
     out = branch.as_dict()
     failed = not branch.stop_reason.startswith("reached")
     if as_json:

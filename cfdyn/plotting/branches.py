@@ -22,11 +22,14 @@ def _runs(stable):
 
 
 def plot_branch(branch, ax=None, title: str = "", label: str | None = None, color="C0",
-                path=None):
-    """One branch on ``ax`` (a new figure when None); returns the Figure."""
+                path=None, over=None):
+    """One branch on ``ax`` (a new figure when None), drawn over the brute-force points of
+    the campaign ``over`` when given; returns the Figure."""
     fig = None
     if ax is None:
         fig, ax = plt.subplots(figsize=(8.5, 5), constrained_layout=True)
+    if over is not None:
+        plot_sweep_over(over, ax)
     p = np.asarray(branch.parameter)
     lo, hi = np.asarray(branch.min_delta), np.asarray(branch.max_delta)
     stable = branch.stable
@@ -58,3 +61,15 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, colo
         fig.savefig(path, dpi=150)
         plt.close(fig)
     return fig
+def plot_sweep_over(camp, ax, markers=("^", "v")):
+    """Brute-force orbit-diagram points of a campaign (max and min of delta/b of every point,
+    by sweep direction) on ``ax``, beneath a continued branch."""
+    colors = {"up": "C1", "down": "C2", "ic": "0.5"}
+    for b, br in enumerate(camp.branches):
+        d = br["direction"]
+        mk = markers[0] if d == "up" else markers[1]
+        ax.plot(camp.axis, camp["max_delta"][b], mk, ms=3.5, color=colors.get(d, "0.5"),
+                alpha=0.8, label=f"brute-force sweep {d} (max and min of $\\delta/b$)")
+        ax.plot(camp.axis, camp["min_delta"][b], mk, ms=3.5, color=colors.get(d, "0.5"),
+                alpha=0.8)
+    return ax

@@ -23,7 +23,9 @@ def model_caption(instance, swept: str = "") -> str:
     vals = ", ".join(
         f"{k} = {getattr(p, k) * units.get(k, (1.0, ''))[0]:g}{units.get(k, (1, ''))[1]}"
         f"{'*' if k in assumed and instance.model.gear_geometry else ''}" for k in keys)
-    return f"{instance.name} model, {vals}"
+    star = any(k in assumed for k in keys) and instance.model.gear_geometry
+    return f"{instance.name} model, {vals}" + (
+        "\n* assumed value (MODEL.md section 6)" if star else "")
 
 
 def campaign_caption(spec) -> str:
