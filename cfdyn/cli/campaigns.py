@@ -57,8 +57,9 @@ def run_and_report(path, data, workers, quiet, as_json, plot):
 def campaign_run(
     spec_path: Annotated[Path, typer.Argument(help="Campaign spec (TOML) or a folder of "
                                                    "specs (every *.toml, in name order).")],
-    results: Annotated[Path, typer.Option(help="Folder for figures and summaries; HDF5 data "
-                                               "goes to RESULTS/data/.")] = Path("results"),
+    # a str, not a Path: typer turns an empty Path into '.', which would hide --results ''
+    results: Annotated[str, typer.Option(help="Folder for figures and summaries; HDF5 data "
+                                              "goes to RESULTS/data/.")] = "results",
     workers: WorkersOpt = None,
     force: Annotated[bool, typer.Option(help="Recompute campaigns whose stored spec "
                                              "differs.")] = False,
