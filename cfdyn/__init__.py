@@ -24,7 +24,7 @@ _PUBLIC = {
     "poincare": "api", "spectrum": "api", "lyapunov": "api", "sweep": "api",
     "regime_map": "api", "limit": "api", "open_campaign": "api", "resume": "api",
     "periodic_orbit": "api", "continuation": "api",
-    "REGISTRY": "models", "System": "models", "Record": "simulate",
+    "REGISTRY": "models", "System": "models", "Record": "response",
     "CfdynError": "errors", "ParameterError": "errors", "IntegrationError": "errors",
 }
 __all__ = ["__version__", *_PUBLIC]

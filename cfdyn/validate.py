@@ -5,6 +5,7 @@ option, the value and what is allowed.  Used by the Python API, the campaign spe
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import tempfile
 from pathlib import Path
@@ -24,8 +25,8 @@ MAX_FORCING_PERIODS = 10_000_000
 def integer(name: str, value, lo: int, hi: int, unit: str = "") -> int:
     """``value`` as an int with ``lo <= value <= hi`` (a float with an integer value is taken;
     a bool, NaN, inf or a fraction is not)."""
-    ok = isinstance(value, int) or (isinstance(value, float) and math.isfinite(value)
-                                    and value == int(value))
+    ok = isinstance(value, numbers.Integral) or (
+        isinstance(value, numbers.Real) and math.isfinite(value) and value == int(value))
     unit = f" ({unit})" if unit else ""
     if isinstance(value, bool) or not ok or not lo <= int(value) <= hi:
         raise ParameterError(f"option '{name}' = {value!r} is out of range: allowed is an "

@@ -124,11 +124,47 @@ def test_no_module_switches_the_matplotlib_backend():
     assert out.stdout.strip().lower() == "svg"
 
 
+def test_numpy_scalars_are_accepted_where_numbers_are():
+    """A researcher's numbers are often numpy scalars: np.int64 periods and steps, and the
+    numpy values of an axis, are taken like Python ints and floats."""
+    m = cfdyn.model("sdof")
+    rec = cfdyn.simulate(m, omega_h=np.float64(0.8), transient=np.int64(2),
+                         periods=np.int64(1), steps_per_mesh=np.int64(64))
+    assert rec.delta.size == 64
+    from cfdyn.campaign import build_spec
+
+    spec = build_spec("sdof", [{"name": "omega_h", "values": list(np.arange(1, 3) / 2)}],
+                      transient=np.int64(5), record=np.int64(2))
+    assert spec.transient == 5 and spec.axes[0].values == (0.5, 1.0)
+
+
+def test_clear_cache_removes_cfdyns_kernels_only(tmp_path):
+    """`cfdyn clear-cache` deletes the compiled kernels cfdyn left in NUMBA_CACHE_DIR and
+    keeps another package's entry there."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    code = ("import cfdyn; cfdyn.simulate(cfdyn.model('sdof'), omega_h=0.8, transient=1, "
+            "periods=1)")
+    subprocess.run([sys.executable, "-c", code], env=env, check=True)
+    other = tmp_path / "otherpkg_0123" / "f.nbi"
+    other.parent.mkdir()
+    other.write_bytes(b"x")
+    before = list(tmp_path.rglob("*.nbi"))
+    assert len(before) > 1
+    out = subprocess.run([sys.executable, "-m", "cfdyn.cli", "clear-cache"], env=env,
+                         capture_output=True, text=True, check=True)
+    assert f"removed {int(out.stdout.split()[1])}" in out.stdout and int(out.stdout.split()[1])
+    assert list(tmp_path.rglob("*.nbi")) == [other]
+
+
 def test_public_surface_is_explicit():
     """``cfdyn.__all__`` lists the API's names and each resolves to a callable or a type."""
     for name in ("model", "simulate", "classify", "poincare", "spectrum", "lyapunov", "sweep",
-                 "regime_map", "limit", "open_campaign", "resume"):
+                 "regime_map", "limit", "open_campaign", "resume", "periodic_orbit",
+                 "continuation"):
         assert name in cfdyn.__all__
-        assert callable(getattr(cfdyn, name)), name
+    for name in cfdyn.__all__:
+        if name != "__version__":
+            assert callable(getattr(cfdyn, name)) or isinstance(getattr(cfdyn, name), dict), \
+                name
     with pytest.raises(AttributeError):
         cfdyn.does_not_exist  # noqa: B018

@@ -31,6 +31,7 @@ indicator agrees (K > 0.5 for chaos, K < 0.5 otherwise; no off-grid lines for pe
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -62,11 +63,12 @@ class Policy:
         from ..errors import ParameterError
 
         mp = self.max_period
-        if isinstance(mp, bool) or not isinstance(mp, int) or not 1 <= mp <= 10_000:
+        if isinstance(mp, bool) or not isinstance(mp, numbers.Integral) or \
+                not 1 <= mp <= 10_000:
             raise ParameterError(f"option 'max_period' = {mp!r} is out of range: allowed is an "
                                  "integer from 1 to 10000 (forcing periods)")
         t = self.tol
-        if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0.0 < t < 1.0:
+        if isinstance(t, bool) or not isinstance(t, numbers.Real) or not 0.0 < t < 1.0:
             raise ParameterError(f"option 'tol' = {t!r} is out of range: allowed is a number "
                                  "with 0 < tol < 1 (relative to the attractor size)")
 

@@ -80,13 +80,25 @@ class ProcessExecutor:
 
     def __init__(self, workers: int):
         # After a SIGKILL of the runner, multiprocessing's resource tracker (a process of its
-        # own, started with the pool) removes the pool's semaphores and then warns that it had
-        # to; the cleanup is what it is for, the warning is noise on the user's terminal.
-        os.environ.setdefault("PYTHONWARNINGS", "ignore:resource_tracker:UserWarning")
-        self.pool = cf.ProcessPoolExecutor(max_workers=workers,
-                                           mp_context=mp.get_context("spawn"),
-                                           initializer=_exit_with_parent,
-                                           initargs=(os.getpid(),))
+        # own, started with the pool's first semaphore) removes the semaphores and then warns
+        # that it had to; the cleanup is what it is for, the warning is noise.  The filter is
+        # given to the tracker alone: the environment is restored once the pool exists.
+        previous = os.environ.get("PYTHONWARNINGS")
+        os.environ["PYTHONWARNINGS"] = ",".join(
+            w for w in (previous, "ignore:resource_tracker:UserWarning") if w)
+        try:
+            self.pool = self._make_pool(workers)
+        finally:
+            if previous is None:
+                del os.environ["PYTHONWARNINGS"]
+            else:
+                os.environ["PYTHONWARNINGS"] = previous
+
+    @staticmethod
+    def _make_pool(workers: int):
+        return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
+                                      initializer=_exit_with_parent,
+                                      initargs=(os.getpid(),))
 
     def submit(self, fn, *args):
         return self.pool.submit(fn, *args)
@@ -223,19 +235,14 @@ def load_campaign(path: Path) -> CampaignState:
 
     def essentials(f):
         return (f["points/status"][()], f["points/final_state"].shape[2],
-                f["points/reason"].dtype.kind != "S", "spec_sha256" in f.attrs)
+                f["points/reason"].dtype.kind != "S")
 
     path = Path(path)
-    spec_text, spec, branches, attrs, (status, n_states, legacy, digest) = _read(
-        path, essentials)
+    spec_text, spec, branches, attrs, (status, n_states, legacy) = _read(path, essentials)
     state = CampaignState(spec_text, spec, branches, n_states, attrs)
     state.status[...] = status
     for r in read_journal(path):
         state.apply(r)
-    if not digest and not legacy and state.done < state.total:
-        raise DamagedCampaign(
-            f"campaign file '{path}' carries no checksum of its spec (written by an older "
-            "cfdyn): it can be read but not continued; run the campaign again")
     if legacy and state.done < state.total:
         raise ParameterError(
             f"campaign file '{path}' was written by an older cfdyn (variable-length strings) "

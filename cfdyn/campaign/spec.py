@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -129,7 +130,7 @@ def _toml_value(v):
 
 
 def _finite_number(what: str, v) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+    if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
         raise ParameterError(f"{what} = {v!r} is not allowed: allowed is a finite number")
     return float(v)
 
@@ -151,11 +152,11 @@ def axis_values(name: str, start=None, stop=None, points=None, values=None) -> t
         raise ParameterError(f"axis '{name}' needs start, stop and points (or values)")
     a = _finite_number(f"axis '{name}': start", start)
     b = _finite_number(f"axis '{name}': stop", stop)
-    if isinstance(points, bool) or not isinstance(points, int) or \
+    if isinstance(points, bool) or not isinstance(points, numbers.Integral) or \
             not 1 <= points <= MAX_CAMPAIGN_POINTS:
         raise ParameterError(f"axis '{name}': points = {points!r} is out of range: allowed is an "
                              f"integer from 1 to {MAX_CAMPAIGN_POINTS:,}")
-    return tuple(float(x) for x in np.linspace(a, b, points))
+    return tuple(float(x) for x in np.linspace(a, b, int(points)))
 
 
 def _check_axis_name(model: str, name: str) -> None:
@@ -210,6 +211,9 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None, **optio
     for key in ("tol", "omega_h", "limit_tol"):
         if options.get(key) is not None:
             options[key] = float(options[key])
+    for key, kind in OPTION_TYPES.items():
+        if kind is int and key in options:
+            options[key] = int(options[key])
     spec = CampaignSpec(model=model, axes=tuple(ax), params=params, **options)
     _validate_options(spec)
     # every point's parameter set must be valid: check the corners and the fixed values
@@ -248,13 +252,13 @@ def _check_type(key: str, value) -> None:
     names = {str: "a string", int: "an integer", bool: "true or false", float: "a number",
              "range": "[A, B], two numbers"}
     if kind is float:
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and \
+        ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and \
             math.isfinite(value)
     elif kind is int:
-        ok = isinstance(value, int) and not isinstance(value, bool)
+        ok = isinstance(value, numbers.Integral) and not isinstance(value, bool)
     elif kind == "range":
         ok = isinstance(value, (list, tuple)) and len(value) == 2 and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+            isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
             for x in value)
     else:
         ok = isinstance(value, kind)

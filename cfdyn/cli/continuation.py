@@ -74,7 +74,8 @@ def continue_branch(
 
         plot_branch(branch, title=model_caption(inst, param), path=plot, over=camp)
     out = branch.as_dict()
-    failed = not branch.stop_reason.startswith("reached")
+    failed = branch.stop_reason.startswith(("Newton failed", "the orbit diverged",
+                                            "no orbit", "no tangent"))
     if as_json:
         print_json(out)
     else:

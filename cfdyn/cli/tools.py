@@ -81,24 +81,10 @@ def bench(as_json: JsonOpt = False,
 
 
 @app.command("clear-cache")
+@reports_errors
 def clear_cache():
-    """Delete numba's compiled kernels of cfdyn (after editing kernels, or if stale)."""
-    import shutil
-    from pathlib import Path as _P
+    """Delete numba's compiled kernels of cfdyn (after editing kernels, or if stale); other
+    packages' entries in a shared NUMBA_CACHE_DIR are kept."""
+    from ..kernel_cache import clear
 
-    roots = []
-    import os
-
-    env = os.environ.get("NUMBA_CACHE_DIR")
-    if env:
-        roots.append(_P(env))
-    roots.append(_P(__file__).resolve().parent)
-    removed = 0
-    for root in roots:
-        for d in root.rglob("__pycache__"):
-            for f in list(d.glob("*.nbi")) + list(d.glob("*.nbc")):
-                f.unlink()
-                removed += 1
-        if env and root == _P(env) and root.exists():
-            shutil.rmtree(root, ignore_errors=True)
-    typer.echo(f"removed {removed} cached kernel files")
+    typer.echo(f"removed {clear()} cached kernel files")

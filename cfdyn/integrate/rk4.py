@@ -232,7 +232,9 @@ def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, 
                 if 1e-9 < theta < 1.0 - 1e-9:
                     # the last table column is the side hint of the variational equations
                     # (cfdyn.models.backlash.tangent_slope): each sub-step keeps its own side
-                    after = 1 if abs(side0 - side1) == 2 else side1
+                    # a step across the whole gap is split once only: its second sub-step
+                    # holds a kink, so its slope is left to the state (hint 0)
+                    after = -1 if abs(side0 - side1) == 2 else side1
                     interpolate_stages(tab, row, 0.0, theta, scratch)
                     for st in range(3):
                         scratch[0, st, hint] = side0 + 1.0

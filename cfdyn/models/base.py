@@ -9,6 +9,7 @@ lengths in units of the half backlash ``b``.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -81,7 +82,7 @@ def check_omega_h(omega_h: float) -> float:
 def check_steps_per_mesh(n) -> int | None:
     if n is None:
         return None
-    ok = isinstance(n, (int, float)) and not isinstance(n, bool) and math.isfinite(n)
+    ok = isinstance(n, numbers.Real) and not isinstance(n, bool) and math.isfinite(n)
     if not ok or int(n) != n or not 4 <= int(n) <= MAX_STEPS_PER_MESH:
         raise ParameterError(
             f"option 'steps_per_mesh' = {n!r} is out of range: allowed is an integer from 4 "

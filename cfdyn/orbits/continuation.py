@@ -81,7 +81,7 @@ class Branch:
 
     @property
     def stable(self) -> np.ndarray:
-        return np.array([np.max(np.abs(m)) < 1.0 for m in self.multipliers])
+        return np.array([np.max(np.abs(m)) < 1.0 for m in self.multipliers], dtype=bool)
 
     def __len__(self) -> int:
         return len(self.parameter)
@@ -122,17 +122,27 @@ class _Problem:
             raise RunFailed("the orbit diverged")
         return yT - y, M, s
 
+    def _map(self, y, q):
+        s = self.system(q)
+        yT, _, status = monodromy(s, y, self.period)  # tangent unused: keeps one driver
+        self.cost += self.period
+        if status != STATUS_OK:
+            raise RunFailed("the orbit diverged")
+        return yT - y
+
     def dG_dq(self, y, q):
+        """Central differences in q; one-sided where q sits on a bound of the parameter (a
+        value on the other side is refused by its range, e_r = 0 say)."""
         h = 1e-6 * max(1.0, abs(q))
-        out = []
-        for sign in (1.0, -1.0):
-            s = self.system(q + sign * h)
-            yT, _, status = monodromy(s, y, self.period)  # tangent unused: keeps one driver
-            self.cost += self.period
-            if status != STATUS_OK:
-                raise RunFailed("the orbit diverged")
-            out.append(yT - y)
-        return (out[0] - out[1]) / (2.0 * h)
+        try:
+            up = self._map(y, q + h)
+        except ParameterError:
+            return (self._map(y, q) - self._map(y, q - h)) / h
+        try:
+            down = self._map(y, q - h)
+        except ParameterError:
+            return (up - self._map(y, q)) / h
+        return (up - down) / (2.0 * h)
 
 
 def _tangent(A, previous):
@@ -153,13 +163,15 @@ def _correct(prob, u_pred, t, u_prev, ds, tol, max_iter=8):
             r, M, s = prob.residual(u[:n], u[n])
         except CfdynError:  # diverged, or a parameter outside its range: a failed step
             break
-        arc = float(np.dot(t, u - u_prev) - ds)
-        scale = s.scale
-        if np.max(np.abs(r)) <= tol * scale and abs(arc) <= tol:
+        if np.max(np.abs(r)) <= tol * s.scale and abs(float(np.dot(t, u - u_prev) - ds)) <= tol:
             return u, M, s, it
+        try:
+            Gq = prob.dG_dq(u[:n], u[n])
+        except CfdynError:
+            break
+        arc = float(np.dot(t, u - u_prev) - ds)
         if it == max_iter:
             break
-        Gq = prob.dG_dq(u[:n], u[n])
         J = np.zeros((n + 1, n + 1))
         J[:n, :n] = M - np.eye(n)
         J[:n, n] = Gq
@@ -201,11 +213,15 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     stop = validate.number("--stop", stop)
     if start == stop:
         raise ParameterError(f"option '--start' = {start:g} equals '--stop': the range is empty")
+    period = validate.integer("--period", period, 1, 1000, "forcing periods")
+    max_points = validate.integer("--max-points", max_points, 2, 100_000)
+    tol = validate.number("--tol", tol, 1e-14, 1e-2)
+    loc_tol = validate.number("loc_tol", loc_tol, 1e-14, 1e-2)
     if parameter != "omega_h":
         from ..params import specs
 
         sp = specs(model.params_class)
-        if parameter not in sp or sp[parameter].kind not in (int, float):
+        if parameter not in sp or sp[parameter].kind is not float:
             from ..params import unknown_name_error
 
             numeric = [k for k, v in sp.items() if v.kind is float]
@@ -243,7 +259,12 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
         branch.regime.append(regime)
 
     record(u, M, prob.system(q0))
-    Gq = prob.dG_dq(u[:n], u[n])
+    try:
+        Gq = prob.dG_dq(u[:n], u[n])
+    except CfdynError as exc:
+        branch.stop_reason = f"no tangent at the start: {exc}"
+        branch.forcing_periods = prob.cost
+        return branch
     t = _tangent(np.hstack([M - np.eye(n), Gq[:, None]]), None)
     if t[n] * direction < 0:
         t = -t
@@ -277,11 +298,17 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
         for kind in (FOLD, PERIOD_DOUBLING, NEIMARK_SACKER):
             if tests[kind] * tests_new[kind] < 0 and (kind != NEIMARK_SACKER or complex_pair):
                 sp = _locate(prob, kind, u, t, u_new, ds, tol, loc_tol, width)
-                if sp is not None:
+                lo_p, hi_p = sorted((start, stop))
+                if sp is not None and lo_p <= sp.parameter <= hi_p:
                     branch.special.append(sp)
         if (u_new[n] - q_stop) * direction > 0:
             _finish_at_stop(prob, branch, u, u_new, q_stop, tol, record)
             branch.stop_reason = f"reached the end of the range ({parameter} = {stop:g})"
+            break
+        if (u_new[n] - q0) * direction < 0 and (u[n] - q0) * direction >= 0:
+            record(u_new, M_new, s_new)
+            branch.stop_reason = (f"the branch turned back out of the range at its start "
+                                  f"({parameter} = {start:g}), after a fold")
             break
         record(u_new, M_new, s_new)
         u, t, tests = u_new, t_new, tests_new
@@ -313,7 +340,10 @@ def _locate(prob, kind, u0, t0, u1, ds1, tol, loc_tol, width):
         u, M, _, _ = _correct(prob, u0 + sigma * t0, t0, u0, sigma, tol)
         if u is None:
             return None, None, None
-        Gq = prob.dG_dq(u[:n], u[n])
+        try:
+            Gq = prob.dG_dq(u[:n], u[n])
+        except CfdynError:
+            return None, None, None
         tt = _tangent(np.hstack([M - np.eye(n), Gq[:, None]]), t0)
         tests, mu, _ = _test_functions(M, tt[n])
         return tests[kind], u, mu

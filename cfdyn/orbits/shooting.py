@@ -114,7 +114,8 @@ def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAUL
     else:
         y = np.ascontiguousarray(np.asarray(y0, dtype=float)).copy()
         if y.shape != (system.n_states,) or not np.all(np.isfinite(y)):
-            raise ParameterError(f"option 'y0' must be {system.n_states} finite numbers "
+            raise ParameterError(f"option '--init' (the start state y0) must be "
+                                 f"{system.n_states} finite numbers "
                                  f"({', '.join(system.state_names)})")
     scale = system.scale
     history = []
