@@ -284,6 +284,48 @@ def load_kernels(spec: CampaignSpec) -> None:
         lyapunov_spectrum(system, 1, transient=0, periods=1)
 
 
+def _default_executor(spec, workers, upcoming):
+    """A pool of worker processes when there are several workers and several active
+    branches (kernels compiled here first, so the workers load them from the cache), else
+    the serial executor."""
+    workers = workers or min(2, os.cpu_count() or 1)
+    active = sum(1 for i in upcoming if i is not None)
+    if workers > 1 and active > 1:
+        load_kernels(spec)
+        return ProcessExecutor(min(workers, active))
+    return SerialExecutor()
+
+
+def _drive(spec, data, path, executor, queues, upcoming, progress, checkpoint_seconds):
+    """Hand out points (one in flight per branch), journal each result, checkpoint."""
+    # a point needs the spec's settings, not the axes (its values travel in its task):
+    # without them every submission pickles a few bytes instead of the whole axis
+    point_spec = dataclasses.replace(spec, axes=())
+    last = time.monotonic()
+    in_flight: dict[cf.Future, int] = {}
+    while True:
+        busy = set(in_flight.values())
+        for b, i in enumerate(upcoming):
+            if i is not None and b not in busy:
+                upcoming[b] = next(queues[b], None)
+                in_flight[executor.submit(compute_point, point_spec,
+                                          _task(spec, data, path, b, i))] = b
+        if not in_flight:
+            break
+        finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
+        for fut in finished:
+            in_flight.pop(fut)
+            result = fut.result()
+            append_journal(path, result)
+            data.apply(result)
+            if progress:
+                progress(data.done, data.total)
+        if (time.monotonic() - last > checkpoint_seconds
+                or len(data.pending) >= CHECKPOINT_POINTS):
+            checkpoint(path, data)
+            last = time.monotonic()
+
+
 def run_campaign(path: str | Path, data: CampaignData, workers: int | None = None,
                  progress: Callable[[int, int], None] | None = None,
                  executor=None, checkpoint_seconds: float = CHECKPOINT_SECONDS) -> CampaignState:
@@ -302,51 +344,21 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
             create_campaign_file(path, data)
         queues = [_pending_points(data, b, n1) for b in range(len(data.branches))]
         upcoming = [next(q, None) for q in queues]
-        if executor is None:
-            workers = workers or min(2, os.cpu_count() or 1)
-            active = sum(1 for i in upcoming if i is not None)
-            if workers > 1 and active > 1:
-                load_kernels(spec)
-                executor = ProcessExecutor(min(workers, active))
-            else:
-                executor = SerialExecutor()
-        if progress:
-            progress(data.done, data.total)
-        # a point needs the spec's settings, not the axes (its values travel in its task):
-        # without them every submission pickles a few bytes instead of the whole axis
-        point_spec = dataclasses.replace(spec, axes=())
-        last = time.monotonic()
-        in_flight: dict[cf.Future, int] = {}
         interrupted = False
-        try:
-            while True:
-                busy = set(in_flight.values())
-                for b, i in enumerate(upcoming):
-                    if i is not None and b not in busy:
-                        upcoming[b] = next(queues[b], None)
-                        in_flight[executor.submit(compute_point, point_spec,
-                                                 _task(spec, data, path, b, i))] = b
-                if not in_flight:
-                    break
-                finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
-                for fut in finished:
-                    in_flight.pop(fut)
-                    result = fut.result()
-                    append_journal(path, result)
-                    data.apply(result)
-                    if progress:
-                        progress(data.done, data.total)
-                if (time.monotonic() - last > checkpoint_seconds
-                        or len(data.pending) >= CHECKPOINT_POINTS):
-                    checkpoint(path, data)
-                    last = time.monotonic()
+        try:  # from here on an interrupt saves what is done and names `campaign resume`
+            if executor is None:
+                executor = _default_executor(spec, workers, upcoming)
+            if progress:
+                progress(data.done, data.total)
+            _drive(spec, data, path, executor, queues, upcoming, progress, checkpoint_seconds)
         except KeyboardInterrupt:  # Ctrl-C, or SIGTERM turned into it by the CLI
             interrupted = True
         finally:
-            if interrupted and hasattr(executor, "terminate"):
-                executor.terminate()
-            else:
-                executor.shutdown()
+            if executor is not None:
+                if interrupted and hasattr(executor, "terminate"):
+                    executor.terminate()
+                else:
+                    executor.shutdown()
         if data.pending:
             checkpoint(path, data)
         if interrupted:
