@@ -1,7 +1,9 @@
 """The backlash nonlinearity shared by every model with a gap (MODEL.md Eq. 12, unit half gap).
 
 Jitted with ``inline="always"``: each model's cached driver inlines them, so there is one
-definition and no cached twin to go stale.
+definition.  numba invalidates a cached driver only when its own file changes, so an edit here
+leaves the drivers that inline it stale: run ``cfdyn clear-cache`` after editing this file (CI
+uses a fresh ``NUMBA_CACHE_DIR``; ``cfdyn.kernel_cache`` says where the entries are).
 """
 
 from __future__ import annotations
