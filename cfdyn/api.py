@@ -169,11 +169,9 @@ def _fixed_values(inst: ModelInstance) -> dict:
 
 def _run_new_campaign(spec, out, workers, progress=None):
     from .campaign import new_campaign, open_campaign, run_campaign
+    from .validate import not_existing
 
-    out = Path(out)
-    if out.exists():
-        raise ParameterError(f"option 'out' = {out} exists: remove it, choose another file, or "
-                             "continue it with cfdyn.resume(...)")
+    out = not_existing("out", out, resume="cfdyn.resume(...)")
     run_campaign(out, new_campaign(out, spec), workers=workers, progress=progress)
     return open_campaign(out)
 

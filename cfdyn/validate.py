@@ -80,14 +80,29 @@ def output_folder(name: str, path) -> Path:
     if not text.strip():
         raise ParameterError(f"option '{name}' = {text!r} is not a folder name")
     p = Path(text)
+    _writable_folder(name, text, p)
+    return p
+
+
+def _writable_folder(name: str, text: str, folder: Path) -> None:
+    """Make ``folder`` if needed and create (and remove) a file in it, or refuse ``name``."""
     try:
-        p.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".cfdyn-probe-", dir=p)
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".cfdyn-probe-", dir=folder)
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
         raise ParameterError(f"option '{name}' = {text} cannot be written: "
                              f"{exc.strerror or exc}") from None
+
+
+def not_existing(name: str, path, resume: str = "`cfdyn campaign resume`") -> Path:
+    """A campaign file that does not exist yet (an existing one is continued, not
+    overwritten)."""
+    p = Path(path)
+    if p.exists():
+        raise ParameterError(f"option '{name}' = {p} exists: remove it, choose another file, "
+                             f"or continue it with {resume}")
     return p
 
 
@@ -109,13 +124,5 @@ def output_path(name: str, path, suffixes: tuple[str, ...]) -> Path:
                              f"'{p.suffix}': allowed are {', '.join(suffixes)}")
     if p.exists() and p.is_dir():
         raise ParameterError(f"option '{name}' = {text} is a folder: give a file name")
-    parent = p.parent if str(p.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".cfdyn-probe-", dir=parent)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        raise ParameterError(f"option '{name}' = {text} cannot be written: "
-                             f"{exc.strerror or exc}") from None
+    _writable_folder(name, text, p.parent if str(p.parent) else Path("."))
     return p

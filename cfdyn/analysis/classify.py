@@ -220,7 +220,7 @@ def classify_record(record, policy: Policy = Policy(), lyapunov: bool = True,
                                 y0=record.final_state, seed=seed)
         lam = float(res.per_forcing_period[0])
         lam_unc = float(res.uncertainty[0] * system.forcing_period)
-    ev = motion_evidence(record.states, record.delta, per_period, problem_scale(system),
+    ev = motion_evidence(record.states, record.delta, per_period, system.scale,
                          policy, lam, lam_unc, seed)
     contact = contact_regime(record.delta).as_dict() if system.has_backlash else {}
     return Classification(
@@ -236,11 +236,6 @@ def classify_record(record, policy: Policy = Policy(), lyapunov: bool = True,
         omega_h=system.omega_h,
         rpm=system.rpm,
     )
-
-
-def problem_scale(system: System) -> float:
-    """The problem's natural size (``cfdyn.models.base.natural_scale``, >= 1)."""
-    return system.scale
 
 
 def classify(system: System, transient: int = 200, periods: int = 300,

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.classify import Policy, motion_evidence, problem_scale
+from ..analysis.classify import Policy, motion_evidence
 from ..analysis.contact import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED, contact_regime
 from ..analysis.poincare import observables_at
 from ..errors import CfdynError, IntegrationError
@@ -146,7 +146,7 @@ def compute_point(spec, task: PointTask) -> dict:
                                     seed=spec.seed)
             lam = float(res.per_forcing_period[0])
             unc = float(res.uncertainty[0] * system.forcing_period)
-        ev = motion_evidence(states, delta, per_period, problem_scale(system), policy, lam, unc,
+        ev = motion_evidence(states, delta, per_period, system.scale, policy, lam, unc,
                              seed=spec.seed)
         label, n, K = ev.label, ev.period, ev.zero_one_K
         contact = contact_regime(delta, seg.delta_range)

@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from .. import validate
 from ..plotting.captions import campaign_caption
 from .campaigns import run_and_report
 from .common import (
@@ -75,8 +76,6 @@ def bifurcation(
     m = get_model(model)
     if param == "omega_h":
         require(m, "forced", "an orbit diagram over omega_h")
-    from .. import validate
-
     workers = check_workers(workers)
     validate.integer("--ic", initial_conditions, 1, 10_000, "random starts per point")
     validate.integer("--points", points, 1, validate.MAX_CAMPAIGN_POINTS)
@@ -114,9 +113,8 @@ def bifurcation(
                     journal.unlink()
             if not as_json:
                 typer.echo(f"replacing {out}", err=True)
-    elif out.exists():
-        raise ParameterError(f"option '--out' = {out} exists: remove it, choose another file, "
-                             "or continue it with `cfdyn campaign resume`")
+    else:
+        validate.not_existing("--out", out)
     plot = plot or out.with_suffix(".png")
     run_and_report(out, new_campaign(out, spec), workers, quiet, as_json, plot)
 
@@ -177,7 +175,6 @@ def limit(
 ):
     """Reverse-contact limit frequency (lowest omega_h with double-sided impact), up and down,
     in omega_h and rpm, with the separation onset; or a limit chart with --over."""
-    from .. import validate
     from ..errors import ParameterError
     from ..models import require
 
@@ -203,10 +200,7 @@ def limit(
         spec = build_spec(model, axes, values, task="limit", direction="up",
                           transient=transient, record=record, limit_range=tuple(range_),
                           limit_tol=tol, name="reverse-contact limit chart")
-        out = out or Path("results") / "limit_chart.h5"
-        if out.exists():
-            raise ParameterError(f"option '--out' = {out} exists: remove it or continue it "
-                                 "with `cfdyn campaign resume`")
+        out = validate.not_existing("--out", out or Path("results") / "limit_chart.h5")
         run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
         camp = open_campaign(out)
         plot = plot or out.with_suffix(".png")
@@ -298,7 +292,6 @@ def regime_map(
     """Regime map: a two-axis campaign coloured by contact regime, motion types marked, with
     the reverse-contact limit curve."""
     from ..campaign import build_spec, new_campaign, open_campaign
-    from ..errors import ParameterError
     from ..models import require
     from ..plotting.limits import plot_regime_map
 
@@ -309,10 +302,7 @@ def regime_map(
     spec = build_spec(model, [parse_over(x), parse_over(y)], gather_values(config, set_),
                       direction=direction, transient=transient, record=record,
                       name="regime map")
-    out = out or Path("results") / "map.h5"
-    if out.exists():
-        raise ParameterError(f"option '--out' = {out} exists: remove it or continue it with "
-                             "`cfdyn campaign resume`")
+    out = validate.not_existing("--out", out or Path("results") / "map.h5")
     run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
     camp = open_campaign(out)
     plot = plot or out.with_suffix(".png")

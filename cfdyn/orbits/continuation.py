@@ -11,7 +11,7 @@ Georg, *Numerical Continuation Methods*, ch. 2)::
 
 by Newton with the Jacobian ``[[M - I, dG/dq], [t]]``: ``M`` the monodromy matrix from the
 variational equations, ``dG/dq`` by central differences of the map in the parameter (two
-integrations without the tangent).  The tangent is the null vector of ``[M - I, dG/dq]``,
+integrations of the state alone).  The tangent is the null vector of ``[M - I, dG/dq]``,
 oriented along the previous one, so the branch goes around folds.
 
 Step control: a step that converges in at most 3 iterations lengthens the next by 1.5 (up to
@@ -42,7 +42,7 @@ from ..errors import CfdynError, ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK
 from ..models import require
 from ..models.base import default_steps_per_mesh
-from .shooting import _extent, monodromy, periodic_orbit
+from .shooting import _extent, monodromy, periodic_orbit, stroboscopic_map
 
 FOLD, PERIOD_DOUBLING, NEIMARK_SACKER = "fold", "period-doubling", "neimark-sacker"
 
@@ -124,7 +124,7 @@ class _Problem:
 
     def _map(self, y, q):
         s = self.system(q)
-        yT, _, status = monodromy(s, y, self.period)  # tangent unused: keeps one driver
+        yT, status = stroboscopic_map(s, y, self.period)
         self.cost += self.period
         if status != STATUS_OK:
             raise RunFailed("the orbit diverged")
@@ -245,20 +245,19 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     prob.cost += orbit.forcing_periods
     n = orbit.state.size
     u = np.concatenate([orbit.state, [q0]])
-    M = monodromy(prob.system(q0), orbit.state, period)[1]
+    M = orbit.monodromy
 
-    def record(u, M, s):
+    def record(u, mu, s):
         lo, hi, regime = _extent(s, u[:n], period)
         prob.cost += period
         branch.parameter.append(float(u[n] * width))
         branch.states.append(u[:n].copy())
-        mu = np.linalg.eigvals(M)
         branch.multipliers.append(mu[np.argsort(-np.abs(mu))])
         branch.min_delta.append(lo)
         branch.max_delta.append(hi)
         branch.regime.append(regime)
 
-    record(u, M, prob.system(q0))
+    record(u, orbit.multipliers, orbit.system)
     try:
         Gq = prob.dG_dq(u[:n], u[n])
     except CfdynError as exc:
@@ -294,7 +293,7 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
             branch.stop_reason = f"the orbit diverged at {where}: {exc}"
             break
         t_new = _tangent(np.hstack([M_new - np.eye(n), Gq[:, None]]), t)
-        tests_new, _, complex_pair = _test_functions(M_new, t_new[n])
+        tests_new, mu_new, complex_pair = _test_functions(M_new, t_new[n])
         for kind in (FOLD, PERIOD_DOUBLING, NEIMARK_SACKER):
             if tests[kind] * tests_new[kind] < 0 and (kind != NEIMARK_SACKER or complex_pair):
                 sp = _locate(prob, kind, u, t, u_new, ds, tol, loc_tol, width)
@@ -306,11 +305,11 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
             branch.stop_reason = f"reached the end of the range ({parameter} = {stop:g})"
             break
         if (u_new[n] - q0) * direction < 0 and (u[n] - q0) * direction >= 0:
-            record(u_new, M_new, s_new)
+            record(u_new, mu_new, s_new)
             branch.stop_reason = (f"the branch turned back out of the range at its start "
                                   f"({parameter} = {start:g}), after a fold")
             break
-        record(u_new, M_new, s_new)
+        record(u_new, mu_new, s_new)
         u, t, tests = u_new, t_new, tests_new
         ds = min(ds_max, ds * 1.5) if iters <= 3 else (ds * 0.5 if iters > 6 else ds)
     branch.forcing_periods = prob.cost
@@ -328,8 +327,7 @@ def _finish_at_stop(prob, branch, u, u_new, q_stop, tol, record):
     except CfdynError:
         return
     prob.cost += orbit.forcing_periods
-    M = monodromy(s, orbit.state, prob.period)[1]
-    record(np.concatenate([orbit.state, [q_stop]]), M, s)
+    record(np.concatenate([orbit.state, [q_stop]]), orbit.multipliers, s)
 
 
 def _locate(prob, kind, u0, t0, u1, ds1, tol, loc_tol, width):

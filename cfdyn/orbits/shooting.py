@@ -68,6 +68,7 @@ class Orbit:
     regime: str | None  # contact regime (None for a model without backlash)
     forcing_periods: int  # forcing periods integrated, the tangent ones included
     history: list[float] = field(default_factory=list)  # residual at each iteration
+    monodromy: np.ndarray | None = None  # M at the state (continuation starts from it)
 
     @property
     def stable(self) -> bool:
@@ -145,7 +146,7 @@ def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAUL
         lam = 1.0
         for _ in range(10):
             trial = y + lam * dy
-            yt, _, st = _map(system, trial, period)
+            yt, st = stroboscopic_map(system, trial, period)
             cost += period
             if st == STATUS_OK and np.max(np.abs(yt - trial)) < res:
                 break
@@ -155,14 +156,15 @@ def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAUL
     multipliers = multipliers[np.argsort(-np.abs(multipliers))]
     lo, hi, regime = _extent(system, y, period)
     cost += period
-    return Orbit(system, period, y, res, it, multipliers, lo, hi, regime, cost, history)
+    return Orbit(system, period, y, res, it, multipliers, lo, hi, regime, cost, history, M)
 
 
-def _map(system: System, y, periods: int):
-    """``P^n(y)`` without the tangent (a line-search trial)."""
+def stroboscopic_map(system: System, y, periods: int):
+    """``(P^n(y), status)`` without the tangent: the state alone, a tenth of the cost of
+    ``monodromy`` for the 5-DOF gear (line-search trials, parameter derivatives)."""
     z = np.ascontiguousarray(y, dtype=float).copy()
     seg = advance(system, z, 0, periods * system.steps_per_period, record=False)
-    return z, None, seg.status
+    return z, seg.status
 
 
 def _extent(system: System, y, periods: int):

@@ -5,50 +5,48 @@ from __future__ import annotations
 
 import dataclasses
 
+ASSUMED_NOTE = "\n* assumed value (MODEL.md section 6)"
+GEAR_KEYS = ("k", "n1", "z1", "z2", "T2", "b", "e_r")
+GEAR_UNITS = {"T2": (1.0, " N m"), "b": (1e3, " mm"), "e_r": (1e6, " um")}
 
-def model_caption(instance, swept: str = "") -> str:
-    """The model and its defining values (gears: k, n1, z1/z2, T2, b, e_r; others: every
-    numeric value), without the swept one; assumed values starred."""
+
+def fixed_values(params, gear: bool, swept=(), star: bool = True) -> tuple[str, bool]:
+    """``"k = 0.1*, n1 = 1*, ..."`` and whether a starred value is in it: the gear's defining
+    values (SI, b in mm and e_r in um) or every numeric value of another model, without the
+    ``swept`` ones; assumed values starred when ``star``."""
     from ..params import assumed_names
 
-    p = instance.params
-    assumed = set(assumed_names(p))
-    if instance.model.gear_geometry:
-        units = {"T2": (1.0, " N m"), "b": (1e3, " mm"), "e_r": (1e6, " um")}
-        keys = [k for k in ("k", "n1", "z1", "z2", "T2", "b", "e_r") if k != swept]
+    assumed = set(assumed_names(params)) if star else set()
+    units = GEAR_UNITS if gear else {}
+    if gear:
+        keys = [k for k in GEAR_KEYS if k not in swept]
     else:
-        units = {}
-        keys = [f.name for f in dataclasses.fields(p)
-                if isinstance(getattr(p, f.name), (int, float)) and f.name != swept]
-    vals = ", ".join(
-        f"{k} = {getattr(p, k) * units.get(k, (1.0, ''))[0]:g}{units.get(k, (1, ''))[1]}"
-        f"{'*' if k in assumed and instance.model.gear_geometry else ''}" for k in keys)
-    star = any(k in assumed for k in keys) and instance.model.gear_geometry
-    return f"{instance.name} model, {vals}" + (
-        "\n* assumed value (MODEL.md section 6)" if star else "")
+        keys = [f.name for f in dataclasses.fields(params)
+                if isinstance(getattr(params, f.name), (int, float)) and f.name not in swept]
+    text = ", ".join(
+        f"{k} = {getattr(params, k) * units.get(k, (1.0, ''))[0]:g}{units.get(k, (1, ''))[1]}"
+        f"{'*' if k in assumed else ''}" for k in keys)
+    return text, bool(assumed & set(keys))
+
+
+def model_caption(instance, swept: str = "") -> str:
+    """The model and its defining values without the swept one; assumed gear values
+    starred."""
+    gear = instance.model.gear_geometry
+    vals, starred = fixed_values(instance.params, gear, (swept,), star=gear)
+    return f"{instance.name} model, {vals}" + (ASSUMED_NOTE if starred else "")
 
 
 def campaign_caption(spec) -> str:
     """Model, fixed values (assumed ones starred), and the integration settings of a spec."""
     from ..models import get_model
-    from ..params import assumed_names, make_params
+    from ..params import make_params
 
     params = make_params(spec.model, spec.params)
-    swept = {a.name for a in spec.axes}
-    assumed = set(assumed_names(params))
-    gear = get_model(spec.model).gear_geometry
-    units = {"T2": (1.0, " N m"), "b": (1e3, " mm"), "e_r": (1e6, " um")} if gear else {}
-    if gear:
-        keys = [k for k in ("k", "n1", "z1", "z2", "T2", "b", "e_r") if k not in swept]
-    else:
-        keys = [f.name for f in dataclasses.fields(params)
-                if isinstance(getattr(params, f.name), (int, float)) and f.name not in swept]
-    vals = ", ".join(
-        f"{k} = {getattr(params, k) * units.get(k, (1.0, ''))[0]:g}{units.get(k, (1, ''))[1]}"
-        f"{'*' if k in assumed else ''}" for k in keys)
+    vals, starred = fixed_values(params, get_model(spec.model).gear_geometry,
+                                 {a.name for a in spec.axes})
     fixed = f", omega_h = {spec.omega_h:g}" if spec.omega_h is not None else ""
     floor = (f" (at least {spec.min_mesh_periods} mesh periods)"
              if spec.task != "panels" and spec.min_mesh_periods else "")
     return (f"{spec.model} model{fixed}, {vals}; {spec.transient} forcing periods of transient"
-            f"{floor}, {spec.record} recorded per point"
-            + ("\n* assumed value (MODEL.md section 6)" if assumed & set(keys) else ""))
+            f"{floor}, {spec.record} recorded per point" + (ASSUMED_NOTE if starred else ""))
