@@ -291,14 +291,12 @@ def test_branch_points_carry_the_multipliers_of_their_own_orbit():
     """Every stored point of a branch: its state closes the orbit at its parameter, and its
     multipliers are the eigenvalues of the monodromy recomputed there (the bookkeeping of the
     continuation does not mix points up)."""
-    from cfdyn.models.base import default_steps_per_mesh
     from cfdyn.orbits.shooting import monodromy
 
     m = cfdyn.model("sdof", zeta=0.02, e_r=0.1, F_m=0.1, kappa="", psi="")
     branch = cfdyn.continuation(m, "omega_h", 0.60, 0.80)
-    steps = default_steps_per_mesh(0.60)
-    for p, y, mu in list(zip(branch.parameter, branch.states, branch.multipliers,
-                             strict=True))[::5]:
+    for p, y, mu, steps in list(zip(branch.parameter, branch.states, branch.multipliers,
+                                    branch.steps_per_mesh, strict=True))[::5]:
         yT, M, _ = monodromy(m.at(p, steps), y)
         assert np.max(np.abs(yT - y)) < 1e-8
         np.testing.assert_allclose(np.sort_complex(mu), np.sort_complex(np.linalg.eigvals(M)),

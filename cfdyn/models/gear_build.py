@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import numpy as np
 
 from ..derived import GearScales
@@ -40,17 +42,36 @@ def gear_summary(params) -> dict:
     return GearScales(params).summary()
 
 
-def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -> System:
-    """Tabulate the coefficients of a gear model over one forcing period (3 stages a step);
-    ``model`` is its registry record, ``rest_state(coef, prm)`` its state at rest."""
-    omega_h = check_omega_h(omega_h)
-    steps_per_mesh = check_steps_per_mesh(steps_per_mesh) or default_steps_per_mesh(omega_h)
-    warnings = params.check()
+_TABLES: OrderedDict = OrderedDict()
+CACHED_TABLES = 2
+CACHED_TABLE_BYTES = 64 * 2**20  # a larger table is rebuilt, not held
+
+
+def coefficient_table(params, steps_per_mesh: int) -> np.ndarray:
+    """The coefficients at the 3 stage points of every step of one forcing period, shape
+    ``(rows, 3, N_TABLE)``, side-hint column 0.
+
+    Speed enters only through the kernel scalars (``nu``, ``nu^2``), so the table depends on
+    the gear and the step count alone; it is cached (the last two), so that continuation in
+    omega_h and sweeps at a fixed step reuse it instead of re-evaluating 57 000 points per
+    value.  Shared between systems: nothing may write into it (the kernels write side hints
+    into their own scratch rows, not into the table)."""
+    key = (params, steps_per_mesh)
+    if key in _TABLES:
+        _TABLES.move_to_end(key)
+        return _TABLES[key]
+    table = _tabulate(params, steps_per_mesh)
+    if table.nbytes <= CACHED_TABLE_BYTES:
+        _TABLES[key] = table
+        while len(_TABLES) > CACHED_TABLES:
+            _TABLES.popitem(last=False)
+    return table
+
+
+def _tabulate(params, steps_per_mesh: int) -> np.ndarray:
     scales = GearScales(params)
     g = gc.constants_vector(scales.geometry, params, scales.omega_n, scales.me0)
-    P = scales.mesh_per_period
-    check_table_size(steps_per_mesh, P, omega_h)
-    phi1, frac, left = phase_grid(steps_per_mesh, P, params.z1)
+    phi1, frac, left = phase_grid(steps_per_mesh, scales.mesh_per_period, params.z1)
     if params.mesh_phase == "arc-length":
         frac, dth, ddth = mesh_phase(params, phi1)
     else:
@@ -61,6 +82,19 @@ def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -
                   np.ascontiguousarray(left).ravel(), g, tab)
     table = np.zeros((phi1.shape[0], 3, gc.N_TABLE))
     table[..., :gc.N_COEF] = tab.reshape(phi1.shape[0], 3, gc.N_COEF)
+    return table
+
+
+def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -> System:
+    """Tabulate the coefficients of a gear model over one forcing period (3 stages a step);
+    ``model`` is its registry record, ``rest_state(coef, prm)`` its state at rest."""
+    omega_h = check_omega_h(omega_h)
+    steps_per_mesh = check_steps_per_mesh(steps_per_mesh) or default_steps_per_mesh(omega_h)
+    warnings = params.check()
+    scales = GearScales(params)
+    g = gc.constants_vector(scales.geometry, params, scales.omega_n, scales.me0)
+    check_table_size(steps_per_mesh, scales.mesh_per_period, omega_h)
+    table = coefficient_table(params, steps_per_mesh)
 
     nu = omega_h / params.z1
 
@@ -82,7 +116,7 @@ def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -
         params=params,
         omega_h=omega_h,
         steps_per_mesh=steps_per_mesh,
-        mesh_per_period=P,
+        mesh_per_period=scales.mesh_per_period,
         table=table,
         prm=prm,
         static_state=rest,

@@ -1,212 +1,226 @@
 """Pseudo-arclength continuation of periodic orbits in a parameter, with stability from the
-Floquet multipliers and folds located on the branch.
+Floquet multipliers, folds, period doublings and Neimark-Sacker points located on the branch,
+and branch switching at period doublings.
 
 Unknowns ``u = (y, q)``: the state on the orbit at ``tau = 0`` and the parameter scaled by the
 width of the range, ``q = p / |stop - start|`` (so that a step mixes state and parameter in
-comparable units).  Each point solves (Keller's pseudo-arclength method; see also Allgower &
-Georg, *Numerical Continuation Methods*, ch. 2)::
+comparable units).  Each point solves (Keller's pseudo-arclength method; Allgower & Georg,
+*Numerical Continuation Methods*, ch. 2)::
 
     G(y, q) = P^n_q(y) - y = 0          the period-n orbit
     t . (u - u_prev) - ds = 0           a step ds along the tangent t
 
-by Newton with the Jacobian ``[[M - I, dG/dq], [t]]``: ``M`` the monodromy matrix from the
+The bordered Jacobian is ``J = [[M - I, dG/dq], [t]]``: ``M`` the monodromy matrix from the
 variational equations, ``dG/dq`` by central differences of the map in the parameter (two
 integrations of the state alone).  The tangent is the null vector of ``[M - I, dG/dq]``,
 oriented along the previous one, so the branch goes around folds.
 
-Step control: a step that converges in at most 3 iterations lengthens the next by 1.5 (up to
-``ds_max``); one that needs more than 6, fails or diverges is halved and retried, down to
-``ds_min``, where the branch stops with the reason.  The time step is fixed along the branch
-(the default for the smallest omega_h of the range when omega_h is the parameter): the discrete
-map must not change its grid between neighbouring points.
+The corrector is a chord (simplified) Newton method: it keeps the factorised ``J`` of the
+previous branch point and needs only the map ``P^n`` (the state alone, a seventh of the cost
+of the 5-DOF tangent run) per iteration; it refreshes ``J`` at the current iterate when the
+contraction is slower than ``CHORD_RATE``.  The monodromy is integrated once per accepted
+point, at the solution, for the multipliers and the next tangent.
 
-Special points, detected by a sign change between neighbouring points of a test function and
-located by the secant method on the branch (each trial a corrected point) to ``loc_tol`` in
-the parameter:
+Step control: a step that converges without a refresh in at most 5 iterations lengthens the
+next by 1.5 (up to ``ds_max``); one that needs a refresh keeps its length, one that fails is
+halved and retried, down to ``ds_min``, where the branch stops with the reason.
 
-* fold (saddle-node): a multiplier through +1: the parameter component of the tangent changes
-  sign (the branch turns back);
-* period doubling: a multiplier through -1: ``det(M + I)`` changes sign;
-* Neimark-Sacker: a complex pair through the unit circle: ``prod_{i<j} (mu_i mu_j - 1)``
-  changes sign while the pair nearest the circle is complex.
+Grid: between two neighbouring points the time grid is fixed (the discrete map must not change
+under the test functions).  When the parameter is the forcing frequency and no step is given,
+the grid follows the frequency in blocks: at an accepted point where the steps per mesh period
+fall below the default for that frequency (accuracy), or exceed it by ``REGRID_FACTOR``
+(waste), the point is re-solved on the default grid and the branch goes on from there.  Each
+point stores its grid (``steps_per_mesh``).
+
+Special points (``floquet``) are detected by a sign change between neighbouring points of a
+test function and located by the secant method along the arclength (each trial a corrected
+point) to ``loc_tol`` in the parameter.  At a period doubling, ``switch`` starts the branch of
+period-2n orbits from the critical (multiplier -1) eigenvector and continues it the same way,
+recursively, so a cascade can be followed.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lu_factor, lu_solve
 
 from .. import validate
 from ..errors import CfdynError, ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK
 from ..models import require
 from ..models.base import default_steps_per_mesh
+from . import floquet
+from .branch import Branch, SpecialPoint
+from .floquet import FOLD, NEIMARK_SACKER, PERIOD_DOUBLING
 from .shooting import _extent, monodromy, periodic_orbit, stroboscopic_map
 
-FOLD, PERIOD_DOUBLING, NEIMARK_SACKER = "fold", "period-doubling", "neimark-sacker"
-
-
-@dataclass
-class SpecialPoint:
-    kind: str
-    parameter: float
-    multipliers: np.ndarray
-    state: np.ndarray
-
-    def as_dict(self) -> dict:
-        return {"type": self.kind, "parameter": self.parameter,
-                "multipliers": [{"re": float(m.real), "im": float(m.imag)}
-                                for m in self.multipliers]}
-
-
-@dataclass
-class Branch:
-    """A continued branch of period-n orbits: per point the parameter, a state on the orbit,
-    the Floquet multipliers, stability, the extent of delta/b and the contact regime; the
-    special points located on it; and why it stopped."""
-
-    model: str
-    parameter_name: str
-    period: int
-    parameter: list[float] = field(default_factory=list)
-    states: list[np.ndarray] = field(default_factory=list)
-    multipliers: list[np.ndarray] = field(default_factory=list)
-    min_delta: list[float] = field(default_factory=list)
-    max_delta: list[float] = field(default_factory=list)
-    regime: list[str | None] = field(default_factory=list)
-    special: list[SpecialPoint] = field(default_factory=list)
-    stop_reason: str = ""
-    forcing_periods: int = 0
-
-    @property
-    def stable(self) -> np.ndarray:
-        return np.array([np.max(np.abs(m)) < 1.0 for m in self.multipliers], dtype=bool)
-
-    def __len__(self) -> int:
-        return len(self.parameter)
-
-    def as_dict(self) -> dict:
-        return {
-            "model": self.model, "parameter_name": self.parameter_name, "period": self.period,
-            "points": [{"parameter": p, "stable": bool(np.max(np.abs(mu)) < 1.0),
-                        "multipliers": [{"re": float(m.real), "im": float(m.imag)} for m in mu],
-                        "min_delta_over_b": lo, "max_delta_over_b": hi, "contact_regime": rg}
-                       for p, mu, lo, hi, rg in zip(self.parameter, self.multipliers,
-                                                    self.min_delta, self.max_delta,
-                                                    self.regime, strict=True)],
-            "special_points": [s.as_dict() for s in self.special],
-            "stop_reason": self.stop_reason, "forcing_periods_integrated": self.forcing_periods,
-        }
+CHORD_RATE = 0.3  # refresh the chord Jacobian when a step shrinks the residual less than this
+MAX_CHORD_ITERATIONS = 16
+MAX_REFRESHES = 3
+REGRID_FACTOR = 1.6
+MAX_SWITCH_PERIOD = 64  # forcing periods: the deepest level of a switched cascade
 
 
 class _Problem:
-    """The system at any parameter value (rebuilt per value; the step is fixed)."""
+    """The family of period-n maps over the parameter, on the current time grid."""
 
-    def __init__(self, instance, name, omega_h, steps_per_mesh, width, period):
+    def __init__(self, instance, name, omega_h, steps, width, period, frequency, regrid):
         self.instance, self.name, self.omega_h = instance, name, omega_h
-        self.steps, self.width, self.period = steps_per_mesh, width, period
+        self.steps, self.width, self.period = steps, width, period
+        self.frequency, self.regrid = frequency, regrid
         self.cost = 0
+        self._systems: dict = {}
+
+    def doubled(self):
+        p = _Problem(self.instance, self.name, self.omega_h, self.steps, self.width,
+                     2 * self.period, self.frequency, self.regrid)
+        p._systems = self._systems
+        return p
 
     def system(self, q):
-        p = q * self.width
-        if self.name == "omega_h":
-            return self.instance.at(p, self.steps)
-        return self.instance.with_values(**{self.name: p}).at(self.omega_h, self.steps)
+        key = (float(q), self.steps)
+        s = self._systems.get(key)
+        if s is None:
+            p = q * self.width
+            if self.frequency:
+                s = self.instance.at(p, self.steps)
+            else:
+                s = self.instance.with_values(**{self.name: p}).at(self.omega_h, self.steps)
+            if len(self._systems) >= 16:
+                self._systems.clear()
+            self._systems[key] = s
+        return s
 
-    def residual(self, y, q):
-        s = self.system(q)
-        yT, M, status = monodromy(s, y, self.period)
+    def with_monodromy(self, u):
+        """``(P^n(y) - y, M, system)`` at ``u = (y, q)``."""
+        s = self.system(u[-1])
+        yT, M, status = monodromy(s, u[:-1], self.period)
         self.cost += self.period
         if status != STATUS_OK:
             raise RunFailed("the orbit diverged")
-        return yT - y, M, s
+        return yT - u[:-1], M, s
 
-    def _map(self, y, q):
-        s = self.system(q)
-        yT, status = stroboscopic_map(s, y, self.period)
+    def residual(self, u):
+        """``(P^n(y) - y, system)`` at ``u = (y, q)``, the state alone."""
+        s = self.system(u[-1])
+        yT, status = stroboscopic_map(s, u[:-1], self.period)
         self.cost += self.period
         if status != STATUS_OK:
             raise RunFailed("the orbit diverged")
-        return yT - y
+        return yT - u[:-1], s
 
-    def dG_dq(self, y, q):
+    def dG_dq(self, u):
         """Central differences in q; one-sided where q sits on a bound of the parameter (a
         value on the other side is refused by its range, e_r = 0 say)."""
+        q = float(u[-1])
         h = 1e-6 * max(1.0, abs(q))
+
+        def at(x):
+            return self.residual(np.concatenate([u[:-1], [x]]))[0]
+
         try:
-            up = self._map(y, q + h)
+            up = at(q + h)
         except ParameterError:
-            return (self._map(y, q) - self._map(y, q - h)) / h
+            return (at(q) - at(q - h)) / h
         try:
-            down = self._map(y, q - h)
+            down = at(q - h)
         except ParameterError:
-            return (up - self._map(y, q)) / h
+            return (up - at(q)) / h
         return (up - down) / (2.0 * h)
 
 
-def _tangent(A, previous):
-    """Unit null vector of the N x (N+1) matrix A, oriented along ``previous``."""
-    _, _, vt = np.linalg.svd(A)
-    t = vt[-1]
+@dataclass
+class _Point:
+    """A converged branch point and what the next step needs from it."""
+
+    u: np.ndarray
+    M: np.ndarray
+    system: object
+    Gq: np.ndarray  # dG/dq
+    t: np.ndarray  # unit tangent
+    J: tuple  # LU factors of the bordered Jacobian [[M - I, dG/dq], [t]]
+    mu: np.ndarray
+    tests: dict
+
+
+def _bordered(M, Gq, t):
+    n = M.shape[0]
+    J = np.zeros((n + 1, n + 1))
+    J[:n, :n] = M - np.eye(n)
+    J[:n, n] = Gq
+    J[n] = t
+    return J
+
+
+def _tangent(M, Gq, previous):
+    """Unit null vector of ``[M - I, dG/dq]``, oriented along ``previous``."""
+    n = M.shape[0]
+    _, _, vt = np.linalg.svd(np.hstack([M - np.eye(n), Gq[:, None]]))
+    t = vt[-1] / np.linalg.norm(vt[-1])
     if previous is not None and np.dot(t, previous) < 0:
         t = -t
-    return t / np.linalg.norm(t)
+    return t
 
 
-def _correct(prob, u_pred, t, u_prev, ds, tol, max_iter=8):
-    """Newton on the orbit and the arclength condition from the predicted point."""
+def _point(prob, u, M, s, previous_t):
+    """The branch point at the solution ``u`` with monodromy ``M``: tangent, multipliers,
+    test functions and the factorised bordered Jacobian."""
+    Gq = prob.dG_dq(u)
+    t = _tangent(M, Gq, previous_t)
+    mu = floquet.multipliers(M)
+    J = lu_factor(_bordered(M, Gq, t))
+    return _Point(u, M, s, Gq, t, J, mu, floquet.indicators(mu, t[-1]))
+
+
+def _correct(prob, u_pred, t, u_prev, ds, tol, J):
+    """Chord Newton on the orbit and the arclength condition from the predicted point, with
+    the factorised Jacobian ``J`` (None: factorise at the predicted point).  Returns
+    ``(u, M, system, iterations, refreshes)`` or None when it fails."""
     u = u_pred.copy()
-    n = u.size - 1
-    for it in range(max_iter + 1):
-        try:
-            r, M, s = prob.residual(u[:n], u[n])
-        except CfdynError:  # diverged, or a parameter outside its range: a failed step
-            break
-        if np.max(np.abs(r)) <= tol * s.scale and abs(float(np.dot(t, u - u_prev) - ds)) <= tol:
-            return u, M, s, it
-        try:
-            Gq = prob.dG_dq(u[:n], u[n])
-        except CfdynError:
-            break
-        arc = float(np.dot(t, u - u_prev) - ds)
-        if it == max_iter:
-            break
-        J = np.zeros((n + 1, n + 1))
-        J[:n, :n] = M - np.eye(n)
-        J[:n, n] = Gq
-        J[n] = t
-        try:
-            du = np.linalg.solve(J, -np.concatenate([r, [arc]]))
-        except np.linalg.LinAlgError:
-            break
-        if not np.all(np.isfinite(du)) or np.max(np.abs(du)) > 10.0 * max(ds, 1e-3):
-            break  # Newton left the neighbourhood of the predicted point
-        u = u + du
-    return None, None, None, max_iter
-
-
-def _test_functions(M, t_q):
-    mu = np.linalg.eigvals(M)
-    n = mu.size
-    pd = float(np.real(np.prod(mu + 1.0)))
-    ns = 1.0
-    for i in range(n):
-        for j in range(i + 1, n):
-            ns *= float(np.real(mu[i] * mu[j] - 1.0))
-    near = mu[np.argmin(np.abs(np.abs(mu) - 1.0))]
-    return {FOLD: t_q, PERIOD_DOUBLING: pd, NEIMARK_SACKER: ns}, mu, abs(near.imag) > 1e-9
+    last = np.inf
+    refreshes = 0
+    try:
+        for it in range(MAX_CHORD_ITERATIONS + 1):
+            if J is None:
+                r, M, s = prob.with_monodromy(u)
+            else:
+                r, s = prob.residual(u)
+            arc = float(np.dot(t, u - u_prev) - ds)
+            size = max(float(np.max(np.abs(r))) / s.scale, abs(arc))
+            if size <= tol:
+                _, M, s = prob.with_monodromy(u)
+                return u, M, s, it, refreshes
+            if it == MAX_CHORD_ITERATIONS or not np.isfinite(size):
+                return None
+            if J is None or size > CHORD_RATE * last:
+                if refreshes == MAX_REFRESHES:
+                    return None
+                if J is not None:
+                    _, M, s = prob.with_monodromy(u)
+                J = lu_factor(_bordered(M, prob.dG_dq(u), t))
+                refreshes += 1
+            last = size
+            du = lu_solve(J, -np.concatenate([r, [arc]]))
+            if not np.all(np.isfinite(du)) or np.max(np.abs(du)) > 10.0 * max(ds, 1e-3):
+                return None  # Newton left the neighbourhood of the predicted point
+            u = u + du
+    except CfdynError:  # diverged, or a parameter outside its range: a failed step
+        return None
+    return None
 
 
 def continuation(instance, parameter: str, start: float, stop: float, omega_h=None,
                  period: int = 1, y0=None, ds: float | None = None, ds_min: float = 1e-5,
                  ds_max: float | None = None, max_points: int = 2000, tol: float = 1e-10,
-                 loc_tol: float = 1e-8, settle: int = 200, steps_per_mesh: int | None = None
-                 ) -> Branch:
+                 loc_tol: float = 1e-8, settle: int = 200, steps_per_mesh: int | None = None,
+                 switch: bool = False) -> Branch:
     """Continue the period-``period`` orbit from ``parameter = start`` towards ``stop``
     (either direction), around folds, labelling each point stable or unstable and locating
-    folds, period doublings and Neimark-Sacker points.  Always returns the branch computed so
-    far, with ``stop_reason``."""
+    folds, period doublings and Neimark-Sacker points; with ``switch``, also the period-2n
+    branch from each period doubling, recursively (in ``Branch.switched``).  Always returns
+    what was computed, with ``stop_reason``; an interrupt ends the branch as a failure."""
     model = instance.model
     require(model, "forced", "continuation of periodic orbits")
     start = validate.number("--start", start)
@@ -217,157 +231,288 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     max_points = validate.integer("--max-points", max_points, 2, 100_000)
     tol = validate.number("--tol", tol, 1e-14, 1e-2)
     loc_tol = validate.number("loc_tol", loc_tol, 1e-14, 1e-2)
-    if parameter != "omega_h":
-        from ..params import specs
+    frequency = parameter in ("omega_h", model.frequency)
+    if not frequency:
+        from ..params import specs, unknown_name_error
 
         sp = specs(model.params_class)
         if parameter not in sp or sp[parameter].kind is not float:
-            from ..params import unknown_name_error
-
             numeric = [k for k, v in sp.items() if v.kind is float]
             raise unknown_name_error(parameter, ["omega_h", *numeric], what="parameter")
+        instance.with_values(**{parameter: start})  # the start value in its range
     width = abs(stop - start)
-    if parameter == "omega_h":
-        steps = steps_per_mesh or default_steps_per_mesh(min(start, stop))
-    else:
-        steps = steps_per_mesh
-    prob = _Problem(instance, parameter, omega_h, steps, width, period)
     direction = 1.0 if stop > start else -1.0
-    q0, q_stop = start / width, stop / width
-    ds_max = ds_max or 0.05
-    ds = ds or 0.01
+    if steps_per_mesh is not None:
+        steps = validate.integer("--steps-per-mesh", steps_per_mesh, 1, 10**7)
+    elif frequency:
+        steps = _grid_for(start, direction)
+    else:
+        steps = instance.at(omega_h).steps_per_mesh
+    prob = _Problem(instance, parameter, omega_h, steps, width, period, frequency,
+                    regrid=frequency and steps_per_mesh is None)
+    settings = _Settings(start / width, stop / width, direction, ds or 0.01, ds_min,
+                         ds_max or 0.05, max_points, tol, loc_tol, switch)
     branch = Branch(model.name, parameter, period)
     try:
-        orbit = periodic_orbit(prob.system(q0), period=period, y0=y0, tol=tol, settle=settle)
+        orbit = periodic_orbit(prob.system(start / width), period=period, y0=y0, tol=tol,
+                               settle=settle)
     except CfdynError as exc:
         branch.stop_reason = f"no orbit at the start: {exc}"
+        branch.failed = True
         return branch
     prob.cost += orbit.forcing_periods
-    n = orbit.state.size
-    u = np.concatenate([orbit.state, [q0]])
-    M = orbit.monodromy
-
-    def record(u, mu, s):
-        lo, hi, regime = _extent(s, u[:n], period)
-        prob.cost += period
-        branch.parameter.append(float(u[n] * width))
-        branch.states.append(u[:n].copy())
-        branch.multipliers.append(mu[np.argsort(-np.abs(mu))])
-        branch.min_delta.append(lo)
-        branch.max_delta.append(hi)
-        branch.regime.append(regime)
-
-    record(u, orbit.multipliers, orbit.system)
+    u = np.concatenate([orbit.state, [start / width]])
     try:
-        Gq = prob.dG_dq(u[:n], u[n])
+        first = _point(prob, u, orbit.monodromy, orbit.system, None)
     except CfdynError as exc:
         branch.stop_reason = f"no tangent at the start: {exc}"
-        branch.forcing_periods = prob.cost
+        branch.failed = True
         return branch
-    t = _tangent(np.hstack([M - np.eye(n), Gq[:, None]]), None)
-    if t[n] * direction < 0:
-        t = -t
-    tests, _, _ = _test_functions(M, t[n])
-    while True:
-        if len(branch) >= max_points:
-            branch.stop_reason = f"reached {max_points} points"
-            break
-        u_new = None
-        while ds >= ds_min:
-            try:
-                u_new, M_new, s_new, iters = _correct(prob, u + ds * t, t, u, ds, tol)
-            except RunFailed:
-                u_new = None
-            if u_new is not None:
-                break
-            ds *= 0.5
-        if u_new is None:
-            p = u[n] * width
-            branch.stop_reason = (f"Newton failed below the minimum step ({ds_min:g}) at "
-                                  f"{parameter} = {p:.8g}")
-            break
-        try:
-            Gq = prob.dG_dq(u_new[:n], u_new[n])
-        except CfdynError as exc:
-            where = f"{parameter} = {u_new[n] * width:.8g}"
-            branch.stop_reason = f"the orbit diverged at {where}: {exc}"
-            break
-        t_new = _tangent(np.hstack([M_new - np.eye(n), Gq[:, None]]), t)
-        tests_new, mu_new, complex_pair = _test_functions(M_new, t_new[n])
-        for kind in (FOLD, PERIOD_DOUBLING, NEIMARK_SACKER):
-            if tests[kind] * tests_new[kind] < 0 and (kind != NEIMARK_SACKER or complex_pair):
-                sp = _locate(prob, kind, u, t, u_new, ds, tol, loc_tol, width)
-                lo_p, hi_p = sorted((start, stop))
-                if sp is not None and lo_p <= sp.parameter <= hi_p:
-                    branch.special.append(sp)
-        if (u_new[n] - q_stop) * direction > 0:
-            _finish_at_stop(prob, branch, u, u_new, q_stop, tol, record)
-            branch.stop_reason = f"reached the end of the range ({parameter} = {stop:g})"
-            break
-        if (u_new[n] - q0) * direction < 0 and (u[n] - q0) * direction >= 0:
-            record(u_new, mu_new, s_new)
-            branch.stop_reason = (f"the branch turned back out of the range at its start "
-                                  f"({parameter} = {start:g}), after a fold")
-            break
-        record(u_new, mu_new, s_new)
-        u, t, tests = u_new, t_new, tests_new
-        ds = min(ds_max, ds * 1.5) if iters <= 3 else (ds * 0.5 if iters > 6 else ds)
-    branch.forcing_periods = prob.cost
+    if first.t[-1] * direction < 0:
+        first = _reoriented(first)
+    _record(prob, branch, first)
+    _follow(prob, branch, first, settings)
     return branch
 
 
-def _finish_at_stop(prob, branch, u, u_new, q_stop, tol, record):
+@dataclass
+class _Settings:
+    q_start: float
+    q_stop: float
+    direction: float
+    ds: float
+    ds_min: float
+    ds_max: float
+    max_points: int
+    tol: float
+    loc_tol: float
+    switch: bool
+
+    @property
+    def q_range(self):
+        return min(self.q_start, self.q_stop), max(self.q_start, self.q_stop)
+
+
+def _grid_for(p, heading):
+    """Steps per mesh period for a block of the branch that starts at frequency ``p`` and
+    heads up (+1) or down (-1) in it: the default there, with headroom when heading down
+    (where the default grows)."""
+    return default_steps_per_mesh(p / 1.25 if heading < 0 else p)
+
+
+def _reoriented(pt: _Point) -> _Point:
+    """``pt`` with its tangent flipped (the bordered Jacobian's last row with it)."""
+    t = -pt.t
+    J = lu_factor(_bordered(pt.M, pt.Gq, t))
+    return _Point(pt.u, pt.M, pt.system, pt.Gq, t, J, pt.mu, floquet.indicators(pt.mu, t[-1]))
+
+
+def _record(prob, branch, pt: _Point):
+    n = pt.u.size - 1
+    lo, hi, regime = _extent(pt.system, pt.u[:n], prob.period)
+    prob.cost += prob.period
+    branch.parameter.append(float(pt.u[n] * prob.width))
+    branch.states.append(pt.u[:n].copy())
+    branch.multipliers.append(pt.mu)
+    branch.min_delta.append(lo)
+    branch.max_delta.append(hi)
+    branch.regime.append(regime)
+    branch.steps_per_mesh.append(prob.steps)
+
+
+def _follow(prob, branch, pt: _Point, cfg: _Settings):
+    """Step along the branch from ``pt`` until it leaves the range, fails or is full; then
+    switch at its period doublings when asked."""
+    name = branch.parameter_name
+    lo_q, hi_q = cfg.q_range
+    ds = cfg.ds
+    try:
+        while True:
+            if len(branch) >= cfg.max_points:
+                branch.stop_reason = f"reached {cfg.max_points} points"
+                break
+            step = None
+            while ds >= cfg.ds_min:
+                step = _correct(prob, pt.u + ds * pt.t, pt.t, pt.u, ds, cfg.tol, pt.J)
+                if step is not None:
+                    break
+                ds *= 0.5
+            if step is None:
+                branch.stop_reason = (f"Newton failed below the minimum step ({cfg.ds_min:g}) "
+                                      f"at {name} = {pt.u[-1] * prob.width:.8g}")
+                branch.failed = True
+                break
+            u_new, M_new, s_new, iters, refreshes = step
+            try:
+                new = _point(prob, u_new, M_new, s_new, pt.t)
+            except CfdynError as exc:
+                branch.stop_reason = (f"the orbit diverged at {name} = "
+                                      f"{u_new[-1] * prob.width:.8g}: {exc}")
+                branch.failed = True
+                break
+            for kind in floquet.crossings(pt.tests, new.tests, pt.mu, new.mu):
+                sp = _locate(prob, kind, pt, new.u, ds, cfg)
+                if sp is not None and lo_q * prob.width <= sp.parameter <= hi_q * prob.width:
+                    branch.special.append(sp)
+            q_new = u_new[-1]
+            if q_new > hi_q or q_new < lo_q:
+                end = hi_q if q_new > hi_q else lo_q
+                _finish_at(prob, branch, pt, new, end, cfg.tol)
+                where = f"({name} = {end * prob.width:g})"
+                if end == (hi_q if cfg.direction > 0 else lo_q):
+                    branch.stop_reason = f"reached the end of the range {where}"
+                else:
+                    branch.stop_reason = (f"turned back after a fold and left the range at "
+                                          f"its other end {where}")
+                break
+            _record(prob, branch, new)
+            pt = new
+            if refreshes == 0 and iters <= 5:
+                ds = min(cfg.ds_max, 1.5 * ds)
+            if prob.regrid:
+                pt = _regridded(prob, pt, cfg.tol)
+    except KeyboardInterrupt:
+        branch.stop_reason = (f"interrupted at {name} = {pt.u[-1] * prob.width:.8g} "
+                              f"(the {len(branch)} points before are kept)")
+        branch.failed = True
+        branch.forcing_periods = prob.cost
+        return
+    branch.forcing_periods = prob.cost
+    if cfg.switch:
+        for sp in list(branch.special):
+            if sp.kind == PERIOD_DOUBLING and 2 * prob.period <= MAX_SWITCH_PERIOD:
+                child = _switch(prob, branch, sp, cfg)
+                branch.switched.append(child)
+                if child.stop_reason.startswith("interrupted"):
+                    break
+
+
+def _regridded(prob, pt: _Point, tol) -> _Point:
+    """``pt`` re-solved on the default grid of its frequency when the current one is too
+    coarse or wasteful there (see the module docstring); ``pt`` unchanged otherwise."""
+    p = float(pt.u[-1] * prob.width)
+    need = default_steps_per_mesh(p)
+    if need <= prob.steps <= REGRID_FACTOR * need:
+        return pt
+    old = prob.steps
+    prob.steps = _grid_for(p, np.sign(pt.t[-1]))
+    try:
+        orbit = periodic_orbit(prob.system(pt.u[-1]), period=prob.period, y0=pt.u[:-1],
+                               tol=tol)
+        prob.cost += orbit.forcing_periods
+        u = np.concatenate([orbit.state, [pt.u[-1]]])
+        return _point(prob, u, orbit.monodromy, orbit.system, pt.t)
+    except CfdynError:
+        prob.steps = old  # keep the grid that works
+        return pt
+
+
+def _finish_at(prob, branch, pt: _Point, new: _Point, q_end, tol):
     """The last point exactly at the end of the range (Newton at fixed parameter)."""
-    n = u.size - 1
-    w = (q_stop - u[n]) / (u_new[n] - u[n])
-    y = u[:n] + w * (u_new[:n] - u[:n])
-    s = prob.system(q_stop)
+    n = pt.u.size - 1
+    w = (q_end - pt.u[n]) / (new.u[n] - pt.u[n])
+    y = pt.u[:n] + w * (new.u[:n] - pt.u[:n])
+    s = prob.system(q_end)
     try:
         orbit = periodic_orbit(s, period=prob.period, y0=y, tol=tol)
     except CfdynError:
         return
     prob.cost += orbit.forcing_periods
-    record(np.concatenate([orbit.state, [q_stop]]), orbit.multipliers, s)
+    u = np.concatenate([orbit.state, [q_end]])
+    mu = floquet.multipliers(orbit.monodromy)
+    _record(prob, branch, _Point(u, orbit.monodromy, s, pt.Gq, pt.t, pt.J, mu, {}))
 
 
-def _locate(prob, kind, u0, t0, u1, ds1, tol, loc_tol, width):
-    """Secant on the arclength between two points whose test functions differ in sign."""
-    n = u0.size - 1
-
+def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
+    """Secant (regula falsi with bisection fallback) on the arclength between ``pt`` and
+    the next point ``u1`` where the test function of ``kind`` changes sign."""
     def value(sigma):
-        u, M, _, _ = _correct(prob, u0 + sigma * t0, t0, u0, sigma, tol)
-        if u is None:
-            return None, None, None
+        step = _correct(prob, pt.u + sigma * pt.t, pt.t, pt.u, sigma, cfg.tol, pt.J)
+        if step is None:
+            return None, None
+        u, M, s, _, _ = step
         try:
-            Gq = prob.dG_dq(u[:n], u[n])
+            p = _point(prob, u, M, s, pt.t)
         except CfdynError:
-            return None, None, None
-        tt = _tangent(np.hstack([M - np.eye(n), Gq[:, None]]), t0)
-        tests, mu, _ = _test_functions(M, tt[n])
-        return tests[kind], u, mu
+            return None, None
+        return p.tests[kind], p
 
-    a, b = 0.0, ds1
-    fa, _, _ = value(a)
-    fb, ub, mub = value(b)
-    if fa is None or fb is None:
+    a, fa = 0.0, pt.tests[kind]
+    b = float(np.dot(pt.t, u1 - pt.u)) or ds1
+    fb, at = value(b)
+    if fb is None:
         return None
-    u, mu = ub, mub
     for _ in range(60):
         c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
         if not min(a, b) < c < max(a, b):
             c = 0.5 * (a + b)
-        fc, uc, muc = value(c)
+        fc, pc = value(c)
         if fc is None:
             return None
-        u, mu = uc, muc
+        at = pc
         if fc * fa < 0:
             b, fb = c, fc
         else:
             a, fa = c, fc
-        if abs(b - a) * width * abs(t0[n]) < loc_tol or fc == 0.0 or \
-                abs(b - a) < 1e-14:
+        if abs(b - a) * prob.width * max(abs(pt.t[-1]), 1e-3) < cfg.loc_tol or fc == 0.0 \
+                or abs(b - a) < 1e-14:
             break
-    return SpecialPoint(kind, float(u[n] * width), mu[np.argsort(-np.abs(mu))], u[:n].copy())
+    n = pt.u.size - 1
+    lo, hi, _ = _extent(at.system, at.u[:n], prob.period)
+    prob.cost += prob.period
+    return SpecialPoint(kind, float(at.u[n] * prob.width), at.mu, at.u[:n].copy(), lo, hi,
+                        prob.steps)
+
+
+def _switch(parent_prob, parent: Branch, sp: SpecialPoint, cfg: _Settings) -> Branch:
+    """The period-2n branch born at the period doubling ``sp``: started from the orbit there
+    displaced along the critical eigenvector, then continued like any branch."""
+    prob = parent_prob.doubled()
+    prob.steps = sp.steps_per_mesh or prob.steps
+    prob.cost = 0
+    child = Branch(parent.model, parent.parameter_name, prob.period, origin=sp)
+    q = sp.parameter / prob.width
+    u_star = np.concatenate([sp.state, [q]])
+    where = f"{parent.parameter_name} = {sp.parameter:.8g}"
+    try:
+        _, M1, status = monodromy(prob.system(q), sp.state, parent_prob.period)
+        if status != STATUS_OK:
+            raise RunFailed("the orbit diverged")
+        v = floquet.flip_vector(M1)
+    except CfdynError as exc:
+        child.stop_reason = f"no switch at the period doubling at {where}: {exc}"
+        child.failed = True
+        return child
+    t = np.concatenate([v, [0.0]])
+    scale = prob.system(q).scale
+    first = None
+    for ds in (1e-2 * scale, 3e-3 * scale, 1e-3 * scale):
+        step = _correct(prob, u_star + ds * t, t, u_star, ds, cfg.tol, None)
+        if step is None:
+            continue
+        u, M, s, _, _ = step
+        # converged back onto the period-n orbit: not the new branch
+        half, _ = stroboscopic_map(s, u[:-1], parent_prob.period)
+        if np.max(np.abs(half - u[:-1])) > 1e3 * cfg.tol * s.scale:
+            try:
+                first = _point(prob, u, M, s, t)
+            except CfdynError:
+                continue
+            break
+    if first is None:
+        child.stop_reason = (f"no period-{prob.period} orbit found next to the period "
+                             f"doubling at {where}")
+        child.failed = True
+        return child
+    # continue away from the period-n orbit: the parameter goes where the new branch goes
+    heading = 1.0 if first.u[-1] >= q else -1.0
+    if first.t[-1] * heading < 0:
+        first = _reoriented(first)
+    _record(prob, child, first)
+    sub = _Settings(cfg.q_start, cfg.q_stop, heading, cfg.ds, cfg.ds_min, cfg.ds_max,
+                    cfg.max_points, cfg.tol, cfg.loc_tol, cfg.switch)
+    _follow(prob, child, first, sub)
+    return child
 
 
 __all__ = ["FOLD", "NEIMARK_SACKER", "PERIOD_DOUBLING", "Branch", "SpecialPoint",
