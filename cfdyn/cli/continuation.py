@@ -41,16 +41,24 @@ def continue_branch(
     over: Annotated[str | None, typer.Option(
         help="Draw the branch over this campaign's orbit diagram (an HDF5 file of cfdyn "
              "bifurcation over the same parameter).")] = None,
+    switch: Annotated[bool, typer.Option(
+        "--switch", help="At each period doubling, start the period-2n branch from the "
+                         "critical eigenvector and continue it too (a cascade, up to period "
+                         "64).")] = False,
+    out: Annotated[str | None, typer.Option(
+        help="Store every branch (points, multipliers, special points) in this HDF5 file, "
+             "with provenance.")] = None,
     as_json: JsonOpt = False,
 ):
     """Pseudo-arclength continuation of a periodic orbit: stable and unstable orbits, around
     folds, with folds, period doublings and Neimark-Sacker points located on the branch."""
     from .. import validate
     from ..api import model as make_model
-    from ..errors import RunFailed
+    from ..errors import Interrupted, RunFailed
     from ..orbits.continuation import continuation
 
     plot = plot_path(plot)
+    out_path = validate.output_path("--out", out, (".h5", ".hdf5")) if out is not None else None
     validate.integer("--max-points", max_points, 2, 100_000)
     camp = None
     if over is not None:
@@ -67,26 +75,50 @@ def continue_branch(
                                  "campaign")
     inst = make_model(model, **gather_values(config, set_))
     branch = continuation(inst, param, start, stop, omega_h=omega_h, period=period,
-                          max_points=max_points, steps_per_mesh=steps_per_mesh)
-    if plot is not None and len(branch):
-        from ..plotting.branches import plot_branch
-        from ..plotting.captions import model_caption
+                          max_points=max_points, steps_per_mesh=steps_per_mesh, switch=switch)
+    tree = [b for _, b in branch.tree()]
+    if out_path is not None:
+        from ..orbits.branch import save_branches
+        from ..params import as_dict
 
-        plot_branch(branch, title=model_caption(inst, param), path=plot, over=camp)
-    out = branch.as_dict()
-    failed = branch.stop_reason.startswith(("Newton failed", "the orbit diverged",
-                                            "no orbit", "no tangent"))
+        save_branches(out_path, branch, as_dict(inst.params), omega_h)
+    if plot is not None and len(branch):
+        draw(inst, branch, param, plot, camp)
     if as_json:
-        print_json(out)
+        print_json(branch.as_dict())
     else:
-        st = branch.stable
-        typer.echo(f"{model}: {len(branch)} points of the period-{period} branch over {param} "
-                   f"({int(st.sum())} stable, {int((~st).sum())} unstable); "
-                   f"{branch.stop_reason}")
-        for sp in branch.special:
-            typer.echo(f"  {sp.kind} at {param} = {sp.parameter:.10g}")
+        for b in tree:
+            st = b.stable
+            where = "" if b.origin is None else (f" (switched at the period doubling at "
+                                                 f"{param} = {b.origin.parameter:.10g})")
+            typer.echo(f"{model}: {len(b)} points of the period-{b.period} branch over {param}"
+                       f"{where} ({int(st.sum())} stable, {int((~st).sum())} unstable); "
+                       f"{b.stop_reason}")
+            for sp in b.special:
+                typer.echo(f"  {sp.kind} at {param} = {sp.parameter:.10g}")
+        if out_path is not None:
+            typer.echo(f"branches written to {out_path}")
         if plot is not None and len(branch):
             typer.echo(f"figure written to {plot}")
+    failed = [b for b in tree if b.failed]
     if failed:
-        raise RunFailed(f"continue: the branch stopped early: {branch.stop_reason} (the "
-                        f"{len(branch)} points computed are in the output)")
+        kept = (f"the {sum(len(b) for b in tree)} points computed are in the output"
+                if (out_path or plot or as_json) else "give --out to keep the points")
+        first = failed[0]
+        what = f"the period-{first.period} branch stopped early: {first.stop_reason}"
+        if first.stop_reason.startswith("interrupted"):
+            raise Interrupted(f"continue: {what} ({kept})")
+        raise RunFailed(f"continue: {what} ({kept})")
+
+
+def draw(inst, branch, param, plot, camp=None):
+    """The continuation figure of ``branch`` (and its switched branches) at ``plot``."""
+    from ..params import specs
+    from ..plotting.branches import plot_branch
+    from ..plotting.captions import model_caption
+
+    model = inst.model
+    sp = specs(model.params_class).get(param)
+    value = r"$\delta/b$" if model.backlash else f"${model.state_names[0]}$"
+    plot_branch(branch, title=model_caption(inst, param), path=plot, over=camp, value=value,
+                backlash=model.backlash, unit=None if sp is None else sp.unit)

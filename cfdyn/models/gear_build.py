@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections import OrderedDict
+from functools import lru_cache
 
 import numpy as np
 
@@ -47,6 +48,12 @@ CACHED_TABLES = 2
 CACHED_TABLE_BYTES = 64 * 2**20  # a larger table is rebuilt, not held
 
 
+@lru_cache(maxsize=8)
+def gear_scales(params) -> GearScales:
+    """The scales of a gear (pure functions of its parameters, computed once per gear)."""
+    return GearScales(params)
+
+
 def coefficient_table(params, steps_per_mesh: int) -> np.ndarray:
     """The coefficients at the 3 stage points of every step of one forcing period, shape
     ``(rows, 3, N_TABLE)``, side-hint column 0.
@@ -69,7 +76,7 @@ def coefficient_table(params, steps_per_mesh: int) -> np.ndarray:
 
 
 def _tabulate(params, steps_per_mesh: int) -> np.ndarray:
-    scales = GearScales(params)
+    scales = gear_scales(params)
     g = gc.constants_vector(scales.geometry, params, scales.omega_n, scales.me0)
     phi1, frac, left = phase_grid(steps_per_mesh, scales.mesh_per_period, params.z1)
     if params.mesh_phase == "arc-length":
@@ -91,7 +98,7 @@ def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -
     omega_h = check_omega_h(omega_h)
     steps_per_mesh = check_steps_per_mesh(steps_per_mesh) or default_steps_per_mesh(omega_h)
     warnings = params.check()
-    scales = GearScales(params)
+    scales = gear_scales(params)
     g = gc.constants_vector(scales.geometry, params, scales.omega_n, scales.me0)
     check_table_size(steps_per_mesh, scales.mesh_per_period, omega_h)
     table = coefficient_table(params, steps_per_mesh)

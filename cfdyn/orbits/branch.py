@@ -17,7 +17,7 @@ HDF5 layout (``save_branches``)::
         parameter (n,)  state (n, N)  multipliers (n, N) complex  stable (n,)
         min_delta (n,)  max_delta (n,)  regime (n,) text  steps_per_mesh (n,)
         special/  kind (m,) text  parameter (m,)  multipliers (m, N)  state (m, N)
-                  min_delta (m,)  max_delta (m,)
+                  min_delta (m,)  max_delta (m,)  after (m,): the point it lies after
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ class SpecialPoint:
     min_delta: float = float("nan")
     max_delta: float = float("nan")
     steps_per_mesh: int = 0
+    after: int = -1  # index of the branch point it was located after (-1: unknown)
 
     def as_dict(self) -> dict:
         return {"type": self.kind, "parameter": self.parameter,
@@ -165,6 +166,7 @@ def _write_branch(g, b: Branch, parent: int) -> None:
     s["state"] = np.array([p.state for p in b.special], dtype=float).reshape(m, n_states)
     s["min_delta"] = np.array([p.min_delta for p in b.special], dtype=float)
     s["max_delta"] = np.array([p.max_delta for p in b.special], dtype=float)
+    s["after"] = np.array([p.after for p in b.special], dtype=np.int64)
 
 
 def load_branches(path) -> Branch:
@@ -202,7 +204,8 @@ def load_branches(path) -> Branch:
                 b.special.append(SpecialPoint(
                     kind.decode() if isinstance(kind, bytes) else str(kind),
                     float(s["parameter"][i]), s["multipliers"][i], s["state"][i],
-                    float(s["min_delta"][i]), float(s["max_delta"][i])))
+                    float(s["min_delta"][i]), float(s["max_delta"][i]),
+                    after=int(s["after"][i])))
             parent = int(g.attrs["parent"])
             if parent >= 0:
                 out[parent].switched.append(b)

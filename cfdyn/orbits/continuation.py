@@ -44,7 +44,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
 
 from .. import validate
 from ..errors import CfdynError, ParameterError, RunFailed
@@ -140,7 +139,7 @@ class _Point:
     system: object
     Gq: np.ndarray  # dG/dq
     t: np.ndarray  # unit tangent
-    J: tuple  # LU factors of the bordered Jacobian [[M - I, dG/dq], [t]]
+    J: np.ndarray  # the bordered Jacobian [[M - I, dG/dq], [t]]
     mu: np.ndarray
     tests: dict
 
@@ -170,44 +169,50 @@ def _point(prob, u, M, s, previous_t):
     Gq = prob.dG_dq(u)
     t = _tangent(M, Gq, previous_t)
     mu = floquet.multipliers(M)
-    J = lu_factor(_bordered(M, Gq, t))
+    J = _bordered(M, Gq, t)
     return _Point(u, M, s, Gq, t, J, mu, floquet.indicators(mu, t[-1]))
 
 
-def _correct(prob, u_pred, t, u_prev, ds, tol, J):
-    """Chord Newton on the orbit and the arclength condition from the predicted point, with
-    the factorised Jacobian ``J`` (None: factorise at the predicted point).  Returns
-    ``(u, M, system, iterations, refreshes)`` or None when it fails."""
+def _correct(prob, u_pred, t, u_prev, ds, tol, A):
+    """Newton on the orbit and the arclength condition from the predicted point, with the
+    bordered Jacobian ``A`` of the previous point (None: computed at the predicted point)
+    updated by Broyden's rank-one formula after each step, and recomputed where the
+    residual falls by less than ``CHORD_RATE``.  Returns ``(u, M, system, iterations,
+    refreshes)`` or None when it fails."""
     u = u_pred.copy()
     last = np.inf
     refreshes = 0
+    A = None if A is None else A.copy()
+    F_prev = du = None
     try:
         for it in range(MAX_CHORD_ITERATIONS + 1):
-            if J is None:
+            if A is None:
                 r, M, s = prob.with_monodromy(u)
             else:
                 r, s = prob.residual(u)
-            arc = float(np.dot(t, u - u_prev) - ds)
-            size = max(float(np.max(np.abs(r))) / s.scale, abs(arc))
+            F = np.concatenate([r, [float(np.dot(t, u - u_prev) - ds)]])
+            size = max(float(np.max(np.abs(r))) / s.scale, abs(F[-1]))
             if size <= tol:
                 _, M, s = prob.with_monodromy(u)
                 return u, M, s, it, refreshes
             if it == MAX_CHORD_ITERATIONS or not np.isfinite(size):
                 return None
-            if J is None or size > CHORD_RATE * last:
+            if A is None or size > CHORD_RATE * last:
                 if refreshes == MAX_REFRESHES:
                     return None
-                if J is not None:
+                if A is not None:
                     _, M, s = prob.with_monodromy(u)
-                J = lu_factor(_bordered(M, prob.dG_dq(u), t))
+                A = _bordered(M, prob.dG_dq(u), t)
                 refreshes += 1
-            last = size
-            du = lu_solve(J, -np.concatenate([r, [arc]]))
+            elif du is not None:  # Broyden: A du = F - F_prev along the last step
+                A += np.outer(F - F_prev - A @ du, du) / float(np.dot(du, du))
+            last, F_prev = size, F
+            du = np.linalg.solve(A, -F)
             if not np.all(np.isfinite(du)) or np.max(np.abs(du)) > 10.0 * max(ds, 1e-3):
                 return None  # Newton left the neighbourhood of the predicted point
             u = u + du
-    except CfdynError:  # diverged, or a parameter outside its range: a failed step
-        return None
+    except (CfdynError, np.linalg.LinAlgError):  # diverged, a parameter outside its range,
+        return None  # or a singular Jacobian: a failed step
     return None
 
 
@@ -303,7 +308,7 @@ def _grid_for(p, heading):
 def _reoriented(pt: _Point) -> _Point:
     """``pt`` with its tangent flipped (the bordered Jacobian's last row with it)."""
     t = -pt.t
-    J = lu_factor(_bordered(pt.M, pt.Gq, t))
+    J = _bordered(pt.M, pt.Gq, t)
     return _Point(pt.u, pt.M, pt.system, pt.Gq, t, J, pt.mu, floquet.indicators(pt.mu, t[-1]))
 
 
@@ -353,6 +358,7 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
             for kind in floquet.crossings(pt.tests, new.tests, pt.mu, new.mu):
                 sp = _locate(prob, kind, pt, new.u, ds, cfg)
                 if sp is not None and lo_q * prob.width <= sp.parameter <= hi_q * prob.width:
+                    sp.after = len(branch) - 1
                     branch.special.append(sp)
             q_new = u_new[-1]
             if q_new > hi_q or q_new < lo_q:

@@ -1,5 +1,7 @@
-"""Continuation curves: max and min of delta/b over the orbit against the parameter, stable
-solid and unstable dashed, special points marked and labelled.  Draws; computes nothing."""
+"""Continuation curves: max and min of delta/b (or of the first state for a model without
+backlash) over the orbit against the parameter, stable solid and unstable dashed, special
+points marked and labelled at their own orbit.  Branches switched at period doublings are drawn
+with the branch they come from, one colour per period.  Draws; computes nothing."""
 
 from __future__ import annotations
 
@@ -7,7 +9,9 @@ import numpy as np
 
 from .response import plt, wrap_title
 
-MARKERS = {"fold": ("o", "C3"), "period-doubling": ("s", "C2"), "neimark-sacker": ("D", "C4")}
+MARKERS = {"fold": ("o", "C3"), "period-doubling": ("s", "k"), "neimark-sacker": ("D", "C4")}
+SHORT = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS"}
+BRANCH_COLORS = ("C0", "C1", "C2", "C9", "C6", "C5", "C8")
 
 
 def _runs(stable):
@@ -21,38 +25,49 @@ def _runs(stable):
     return out
 
 
-def plot_branch(branch, ax=None, title: str = "", label: str | None = None, color="C0",
-                path=None, over=None):
-    """One branch on ``ax`` (a new figure when None), drawn over the brute-force points of
-    the campaign ``over`` when given; returns the Figure."""
+def parameter_label(name: str, unit: str | None = None) -> str:
+    """The x label of a parameter axis."""
+    if name == "omega_h":
+        return r"dimensionless mesh frequency $\omega_h$"
+    return f"{name} [{unit}]" if unit and unit != "1" else f"{name} (dimensionless)"
+
+
+def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path=None,
+                over=None, value: str = r"$\delta/b$", backlash: bool = True,
+                unit: str | None = None):
+    """A branch and every branch switched from it on ``ax`` (a new figure when None), drawn
+    over the brute-force points of the campaign ``over`` when given; returns the Figure.
+    ``value`` names the plotted state (delta/b for the gear models)."""
     fig = None
     if ax is None:
         fig, ax = plt.subplots(figsize=(8.5, 5), constrained_layout=True)
     if over is not None:
         plot_sweep_over(over, ax)
-    p = np.asarray(branch.parameter)
-    lo, hi = np.asarray(branch.min_delta), np.asarray(branch.max_delta)
-    stable = branch.stable
-    name = label or f"period-{branch.period} branch"
-    for k, (a, b, st) in enumerate(_runs(stable)):
-        ls = "-" if st else "--"
-        lab = None
-        if k < 2:
-            lab = f"{name}, {'stable' if st else 'unstable'} (max and min of $\\delta/b$)"
-        ax.plot(p[a:b], hi[a:b], ls, color=color, lw=1.4, label=lab)
-        ax.plot(p[a:b], lo[a:b], ls, color=color, lw=1.0)
-    for sp in branch.special:
-        marker, c = MARKERS.get(sp.kind, ("x", "k"))
-        i = int(np.argmin(np.abs(p - sp.parameter)))
-        ax.plot([sp.parameter], [hi[i]], marker, color=c, ms=7, zorder=5)
-        ax.annotate(f"{sp.kind}\n{branch.parameter_name} = {sp.parameter:.6g}",
-                    (sp.parameter, hi[i]), xytext=(6, 6), textcoords="offset points",
-                    fontsize=7)
-    for level in (1.0, -1.0):
-        ax.axhline(level, color="0.5", lw=0.8, ls=":")
-    ax.set_xlabel(r"dimensionless mesh frequency $\omega_h$" if branch.parameter_name ==
-                  "omega_h" else branch.parameter_name)
-    ax.set_ylabel(r"max and min of $\delta/b$ over the orbit")
+    periods = sorted({b.period for _, b in branch.tree()})
+    kinds, styles = set(), set()
+    span = np.ptp([p for _, b in branch.tree() for p in b.parameter] or [0.0]) or 1.0
+    labelled: list[float] = []  # parameters of the special points labelled so far
+    for _, b in branch.tree():
+        color = BRANCH_COLORS[periods.index(b.period) % len(BRANCH_COLORS)]
+        styles |= _draw_one(ax, b, color, 0.03 * span, labelled)
+        kinds |= {sp.kind for sp in b.special}
+    for period in periods:
+        name = label if (label and period == branch.period) else f"period-{period} branch"
+        ax.plot([], [], "-", lw=1.4, label=f"{name} (max and min of {value})",
+                color=BRANCH_COLORS[periods.index(period) % len(BRANCH_COLORS)])
+    for st in sorted(styles, reverse=True):
+        ax.plot([], [], "-" if st else "--", color="k", lw=1.0,
+                label="stable" if st else "unstable")
+    for kind in sorted(kinds):
+        marker, c = MARKERS.get(kind, ("x", "k"))
+        ax.plot([], [], marker, color=c, mfc="none", mew=1.4, ls="none",
+                label=f"{kind} ({SHORT.get(kind, kind)}), located")
+    if backlash:
+        for level in (1.0, -1.0):
+            ax.axhline(level, color="0.5", lw=0.8, ls=":")
+    ax.margins(y=0.12)  # room for the labels of the special points
+    ax.set_xlabel(parameter_label(branch.parameter_name, unit))
+    ax.set_ylabel(f"max and min of {value} over the orbit")
     ax.legend(loc="best", fontsize=7)
     if title:
         ax.set_title(wrap_title(title, 110), fontsize=8)
@@ -61,6 +76,46 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, colo
         fig.savefig(path, dpi=150)
         plt.close(fig)
     return fig
+
+
+def _with_special_points(b):
+    """The branch's parameter, min, max and stability with each located special point put in
+    between the two points it was found between, so that stability changes at the located
+    point, not at the next computed one."""
+    p, lo, hi = list(b.parameter), list(b.min_delta), list(b.max_delta)
+    st = [bool(x) for x in b.stable]
+    for sp in sorted((s for s in b.special if 0 <= s.after < len(p) - 1 and
+                      np.isfinite(s.max_delta)), key=lambda s: -s.after):
+        k = sp.after + 1
+        p.insert(k, sp.parameter)
+        lo.insert(k, sp.min_delta)
+        hi.insert(k, sp.max_delta)
+        st.insert(k, st[k])  # the located point starts the run after it
+    return np.array(p), np.array(lo), np.array(hi), np.array(st, dtype=bool)
+
+
+def _draw_one(ax, b, color, label_gap, labelled):
+    """One branch's curves and special points; returns the stabilities drawn."""
+    if not len(b):
+        return set()
+    p, lo, hi, stable = _with_special_points(b)
+    for a, c, st in _runs(stable):
+        ls = "-" if st else "--"
+        ax.plot(p[a:c], hi[a:c], ls, color=color, lw=1.4)
+        ax.plot(p[a:c], lo[a:c], ls, color=color, lw=1.0)
+    for sp in sorted(b.special, key=lambda s: s.parameter):
+        marker, c = MARKERS.get(sp.kind, ("x", "k"))
+        y = sp.max_delta if np.isfinite(sp.max_delta) else hi[int(np.argmin(np.abs(
+            p - sp.parameter)))]
+        ax.plot([sp.parameter], [y], marker, color=c, ms=6, zorder=5, mfc="none", mew=1.4)
+        if all(abs(sp.parameter - x) >= label_gap for x in labelled):  # not over another
+            ax.annotate(f"{SHORT.get(sp.kind, sp.kind)} {sp.parameter:.6g}",
+                        (sp.parameter, y), xytext=(4, 5), textcoords="offset points",
+                        fontsize=7, rotation=30)
+            labelled.append(sp.parameter)
+    return set(bool(x) for x in stable)
+
+
 def plot_sweep_over(camp, ax, markers=("^", "v")):
     """Brute-force orbit-diagram points of a campaign (max and min of delta/b of every point,
     by sweep direction) on ``ax``, beneath a continued branch."""
