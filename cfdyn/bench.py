@@ -166,6 +166,40 @@ def sweep_throughput(points: int = 200) -> dict:
     return out
 
 
+def continuation_speed(start: float = 0.1, stop: float = 1.5, points: int = 141) -> dict:
+    """The default gear's period-1 branch over omega_h ``start``-``stop`` by continuation,
+    against ``cfdyn bifurcation`` over the same range at its defaults (``points`` values up
+    and down, 40 + 30 forcing periods a point) on one worker: wall and CPU seconds, CPU per
+    point; and the forcing periods one orbit costs when shot from its neighbour's."""
+    from .api import continuation, model, periodic_orbit, sweep
+
+    m = model("bending-torsion")
+    continuation(m, "omega_h", start, start + 0.05)  # compile and warm the caches
+    w0, c0 = time.perf_counter(), time.process_time()
+    branch = continuation(m, "omega_h", start, stop)
+    out = {"continuation_seconds": time.perf_counter() - w0,
+           "continuation_cpu_seconds": time.process_time() - c0,
+           "continuation_points": len(branch),
+           "continuation_forcing_periods": branch.forcing_periods}
+    with tempfile.TemporaryDirectory() as d:
+        w0, c0 = time.perf_counter(), time.process_time()
+        sweep(m, "omega_h", np.linspace(start, stop, points), out=os.path.join(d, "b.h5"),
+              workers=1)
+        out["bifurcation_seconds"] = time.perf_counter() - w0
+        out["bifurcation_cpu_seconds"] = time.process_time() - c0
+    out["bifurcation_points"] = 2 * points
+    out["bifurcation_forcing_periods_per_point"] = 70
+    out["cpu_per_point_ratio"] = (out["bifurcation_cpu_seconds"] / out["bifurcation_points"]) / (
+        out["continuation_cpu_seconds"] / out["continuation_points"])
+    out["cpu_ratio_whole_range"] = out["bifurcation_cpu_seconds"] / out[
+        "continuation_cpu_seconds"]
+    first = periodic_orbit(m, omega_h=0.80)
+    nxt = periodic_orbit(m, omega_h=0.81, y0=first)
+    out["neighbour_orbit_forcing_periods"] = nxt.forcing_periods
+    out["neighbour_orbit_newton_iterations"] = nxt.iterations
+    return out
+
+
 # the peak is read from VmHWM: ru_maxrss of a child carries its parent's peak over exec on Linux
 _MEMORY_SCRIPT = """
 import sys, tempfile, os, time
@@ -236,9 +270,11 @@ def machine() -> dict:
 
 
 def run_all(startup: bool = True, sweeps: bool = True,
-            memory_points: tuple[int, ...] = (1000, 10000)) -> dict:
+            memory_points: tuple[int, ...] = (1000, 10000), orbits: bool = True) -> dict:
     res = {"machine": machine(), "rk4": kernel_step_times(), "dop853": dop853_comparison(),
            "dop853_equal_accuracy": dop853_equal_accuracy()}
+    if orbits:
+        res["continuation"] = continuation_speed()
     if sweeps:
         res["sweep"] = sweep_throughput()
         res["memory"] = campaign_peak_memory(memory_points)

@@ -20,6 +20,8 @@ def bench(as_json: JsonOpt = False,
           startup: Annotated[bool, typer.Option(help="Also time cold and warm start-up.")] = True,
           sweeps: Annotated[bool, typer.Option(help="Also time sweeps on 1 and 2 workers and "
                                                     "the peak memory of campaigns.")] = True,
+          orbits: Annotated[bool, typer.Option(help="Also time continuation against "
+                                                    "bifurcation.")] = True,
           memory_points: Annotated[str, typer.Option(
               help="Comma-separated campaign sizes for the peak-memory test (100000 takes "
                    "about 2 minutes).")] = "1000,10000"):
@@ -34,7 +36,7 @@ def bench(as_json: JsonOpt = False,
     except ValueError:
         raise ParameterError(f"option '--memory-points' = {memory_points!r} is not allowed: "
                              "allowed are comma-separated integers >= 1") from None
-    res = run_all(startup=startup, sweeps=sweeps, memory_points=sizes)
+    res = run_all(startup=startup, sweeps=sweeps, memory_points=sizes, orbits=orbits)
     if as_json:
         print_json(res)
         return
@@ -63,6 +65,20 @@ def bench(as_json: JsonOpt = False,
                    f"{e['dop853_seconds_per_evaluation'] * 1e6:.1f} us, RK4 "
                    f"{e['rk4_evaluations_per_mesh_period']} of "
                    f"{e['rk4_seconds_per_evaluation'] * 1e9:.1f} ns")
+    if "continuation" in res:
+        c = res["continuation"]
+        typer.echo(f"  continuation, default gear over omega_h 0.1-1.5: {c['continuation_points']} "
+                   f"orbits with multipliers in {c['continuation_seconds']:.1f} s "
+                   f"({c['continuation_cpu_seconds']:.1f} s CPU, "
+                   f"{c['continuation_forcing_periods']} forcing periods); cfdyn bifurcation "
+                   f"there ({c['bifurcation_points']} points x "
+                   f"{c['bifurcation_forcing_periods_per_point']} periods, 1 worker) "
+                   f"{c['bifurcation_cpu_seconds']:.1f} s CPU: {c['cpu_ratio_whole_range']:.1f}x "
+                   f"the branch, {c['cpu_per_point_ratio']:.1f}x per point")
+        typer.echo(f"  one orbit shot from its neighbour's: "
+                   f"{c['neighbour_orbit_forcing_periods']} forcing periods "
+                   f"({c['neighbour_orbit_newton_iterations']} Newton iterations, the tangent "
+                   f"included)")
     if "sweep" in res:
         sw = res["sweep"]
         typer.echo(f"  sweep of {sw['points']} points x {sw['forcing_periods_per_point']} "
