@@ -241,7 +241,8 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
     """A branch of period-``period`` orbits continued in ``parameter`` from ``start`` to
     ``stop`` (``cfdyn continue``): a ``Branch`` with per-point parameter, states, multipliers,
     stability, extent of delta/b and contact regime, its folds, period doublings and
-    Neimark-Sacker points, and why it stopped.  ``options``: ``ds``, ``ds_min``, ``ds_max``,
+    Neimark-Sacker points, and why it stopped; with ``switch=True`` also the period-doubled
+    branches (``Branch.switched``).  ``options``: ``switch``, ``ds``, ``ds_min``, ``ds_max``,
     ``max_points``, ``tol``, ``loc_tol``, ``settle``, ``steps_per_mesh``, ``y0``."""
     from .orbits.continuation import continuation as run
 

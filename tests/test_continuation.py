@@ -3,6 +3,7 @@ against brute-force classification and Feigenbaum's constant), the Neimark-Sacke
 period-doubling test functions on matrices with known multipliers, the HDF5 store, and a run
 that fails keeping what it computed."""
 
+import itertools
 import json
 import subprocess
 import sys
@@ -43,7 +44,7 @@ def test_duffing_period_doublings_bracket_the_brute_force_periods(duffing_cascad
     levels = _cascade(branch)
     assert [p for p, _ in levels][:4] == [1, 2, 4, 8], levels
     pd = [g for _, g in levels]
-    assert all(a < b for a, b in zip(pd, pd[1:], strict=False))
+    assert all(a < b for a, b in itertools.pairwise(pd))
     for _, b in branch.tree()[1:]:
         assert b.origin is not None and b.origin.kind == floquet.PERIOD_DOUBLING
         assert len(b) >= 2
@@ -58,7 +59,7 @@ def test_duffing_period_doublings_bracket_the_brute_force_periods(duffing_cascad
     for sp in (sp for _, b in branch.tree() for sp in b.special):
         assert abs(sp.multipliers[0] + 1.0) < 1e-7  # the critical multiplier is -1
     edges = [0.20, *pd[:4]]
-    for k, (lo, hi) in enumerate(zip(edges, edges[1:], strict=False)):
+    for k, (lo, hi) in enumerate(itertools.pairwise(edges)):
         label = cfdyn.classify(m.with_values(gamma=0.5 * (lo + hi)), transient=300,
                                periods=64).label
         assert label == f"period-{2 ** k}", (lo, hi, label)
