@@ -997,7 +997,7 @@ def test_large_finite_sdof_response_is_not_diverged(tmp_path):
 
 # ----------------------------------------------------------------------------- interrupts
 def _interrupted(tmp_path, sig, group: bool, workers="2"):
-    args = ["bifurcation", "--points", "40", "--transient", "200", "--workers", workers,
+    args = ["bifurcation", "--points", "40", "--transient", "800", "--workers", workers,
             "--out", "camp.h5", "-q"]
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.Popen([sys.executable, *_entry(), *args], cwd=tmp_path, env=env,
