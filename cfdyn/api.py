@@ -210,14 +210,26 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
     return _run_new_campaign(spec, out, workers, progress)
 
 
-def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float = 1e-3,
-          transient: int = 40, record: int = 20, steps_per_mesh: int | None = None):
-    """The reverse-contact limit and the separation onset, up and down (``cfdyn limit``)."""
+def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | None = None,
+          transient: int = 40, record: int = 20, steps_per_mesh: int | None = None,
+          method: str = "sweep"):
+    """The reverse-contact limit and the separation onset, up and down (``cfdyn limit``):
+    ``method="sweep"`` brackets them by bisection over brute-force sweeps (``tol`` 1e-3),
+    ``"grazing"`` locates them as grazing points of the continued orbit (``tol`` 1e-8)."""
     from .analysis.limit import find_limits
 
     inst = _instance(target)
     require(inst.model, "backlash", "a reverse-contact limit")
     require(inst.model, "forced", "a reverse-contact limit")
+    if method not in ("sweep", "grazing"):
+        raise ParameterError(f"option '--method' = {method!r} is not allowed: allowed is "
+                             "sweep or grazing")
+    if method == "grazing":
+        from .orbits.grazing import grazing_limits
+
+        return grazing_limits(inst, omega_range, loc_tol=1e-8 if tol is None else tol,
+                              steps_per_mesh=steps_per_mesh)
+    tol = 1e-3 if tol is None else tol
     return find_limits(inst.name, params=inst.params, omega_range=omega_range, tol=tol,
                        transient=transient, record=record, steps_per_mesh=steps_per_mesh)
 

@@ -57,6 +57,7 @@ class LimitResult:
     sweep_omega_h: list[float] = field(default_factory=list)  # coarse grid
     sweep_min_delta_up: list[float] = field(default_factory=list)
     sweep_min_delta_down: list[float] = field(default_factory=list)  # on the same grid
+    method: str = "sweep"  # or "grazing" (cfdyn.orbits.grazing.grazing_limits)
 
     def get(self, kind: str, direction: str) -> Boundary:
         for b in self.boundaries:

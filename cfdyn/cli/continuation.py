@@ -95,7 +95,9 @@ def continue_branch(
                        f"{where} ({int(st.sum())} stable, {int((~st).sum())} unstable); "
                        f"{b.stop_reason}")
             for sp in b.special:
-                typer.echo(f"  {sp.kind} at {param} = {sp.parameter:.10g}")
+                note = "" if sp.smooth else (" (non-smooth: the multiplier jumps across the "
+                                             "unit circle here)")
+                typer.echo(f"  {sp.kind} at {param} = {sp.parameter:.10g}{note}")
         if out_path is not None:
             typer.echo(f"branches written to {out_path}")
         if plot is not None and len(branch):

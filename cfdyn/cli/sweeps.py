@@ -158,8 +158,12 @@ def limit(
     config: ConfigOpt = None,
     range_: Annotated[tuple[float, float], typer.Option(
         "--range", help="omega_h interval searched.")] = (0.05, 1.5),
-    tol: Annotated[float, typer.Option(help="Width to which each boundary is refined.")]
-    = 1e-3,
+    tol: Annotated[float | None, typer.Option(
+        help="Width to which each boundary is refined (default 1e-3 for the sweep method, 1e-8 "
+             "for grazing).")] = None,
+    method: Annotated[str, typer.Option(
+        help="sweep: bisection over brute-force sweeps; grazing: grazing points of the "
+             "continued periodic orbit (one limit, not --over).")] = "sweep",
     over: Annotated[list[str] | None, typer.Option(
         help="Limit chart: name=a:b:n or name=v1,v2 (once or twice), stored as a campaign.")]
     = None,
@@ -188,6 +192,13 @@ def limit(
     if not lo < hi:
         raise ParameterError(f"option '--range' = {lo:g} {hi:g} is not allowed: allowed is "
                              "0 < A < B")
+    if method not in ("sweep", "grazing"):
+        raise ParameterError(f"option '--method' = {method!r} is not allowed: allowed is "
+                             "sweep or grazing")
+    if method == "grazing" and over:
+        raise ParameterError("option '--method' = grazing gives one limit: a chart (--over) "
+                             "uses --method sweep")
+    tol = (1e-3 if method == "sweep" else 1e-8) if tol is None else tol
     validate.number("--tol", tol, 0.0, hi - lo, lo_open=True)
     validate.integer("--transient", transient, 0, validate.MAX_FORCING_PERIODS, "forcing periods")
     validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS, "forcing periods")
@@ -235,10 +246,12 @@ def limit(
                            f"separation from {r['separation_up'] or float('nan'):.4f}")
         typer.echo(f"chart written to {plot}; data in {out}")
         return
-    from ..analysis.limit import DOUBLE, SEPARATION, find_limits
+    from ..analysis.limit import DOUBLE, SEPARATION
+    from ..api import limit as find_limit
+    from ..api import model as make_model
 
-    res = find_limits(model, values=values, omega_range=tuple(range_), tol=tol,
-                      transient=transient, record=record)
+    res = find_limit(make_model(model, **values), omega_range=tuple(range_), tol=tol,
+                     transient=transient, record=record, method=method)
     if plot is not None:
         from ..params import make_params
         from ..plotting.limits import plot_limit_search
@@ -248,7 +261,12 @@ def limit(
         params = make_params(model, values)
         title = f"{model} model, " + (gear_values(params) + "\n* assumed value (MODEL.md "
                                       "section 6)" if hasattr(params, "k") else "")
-        plot_limit_search(res, plot, title=title)
+        if res.method == "grazing":
+            from ..plotting.branches import plot_branch
+
+            plot_branch(res.branch, title=title, path=plot)
+        else:
+            plot_limit_search(res, plot, title=title)
     if as_json:
         print_json(res.as_dict())
         return
@@ -258,7 +276,8 @@ def limit(
             if b.omega_h is None:
                 continue
             rpm = "" if b.rpm is None else f" = {b.rpm:,.0f} rpm"
-            typer.echo(f"{kind} onset, sweep {d}: omega_h = {b.omega_h:.4f} +- "
+            digits = 10 if res.method == "grazing" else 4
+            typer.echo(f"{kind} onset, sweep {d}: omega_h = {b.omega_h:.{digits}f} +- "
                        f"{b.uncertainty:.1e}{rpm}; motion {b.motion_below} below, "
                        f"{b.motion_above} above")
     if res.hysteresis is not None:

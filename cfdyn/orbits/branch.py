@@ -18,6 +18,7 @@ HDF5 layout (``save_branches``)::
         min_delta (n,)  max_delta (n,)  regime (n,) text  steps_per_mesh (n,)
         special/  kind (m,) text  parameter (m,)  multipliers (m, N)  state (m, N)
                   min_delta (m,)  max_delta (m,)  after (m,): the point it lies after
+                  smooth (m,)  slope (m,): sign of d(min delta/b)/dp at a grazing
 """
 
 from __future__ import annotations
@@ -43,9 +44,16 @@ class SpecialPoint:
     max_delta: float = float("nan")
     steps_per_mesh: int = 0
     after: int = -1  # index of the branch point it was located after (-1: unknown)
+    smooth: bool = True  # False: the multiplier jumps across the circle (floquet)
+    slope: float = 0.0  # grazing: sign of d(min delta/b)/d(parameter) there
+
+    @property
+    def stable(self) -> bool:
+        return bool(np.max(np.abs(self.multipliers)) < 1.0)
 
     def as_dict(self) -> dict:
-        return {"type": self.kind, "parameter": self.parameter,
+        return {"type": self.kind, "parameter": self.parameter, "smooth": self.smooth,
+                "stable": self.stable, "slope": self.slope,
                 "multipliers": _complex_list(self.multipliers),
                 "min_delta_over_b": self.min_delta, "max_delta_over_b": self.max_delta}
 
@@ -167,6 +175,8 @@ def _write_branch(g, b: Branch, parent: int) -> None:
     s["min_delta"] = np.array([p.min_delta for p in b.special], dtype=float)
     s["max_delta"] = np.array([p.max_delta for p in b.special], dtype=float)
     s["after"] = np.array([p.after for p in b.special], dtype=np.int64)
+    s["smooth"] = np.array([p.smooth for p in b.special], dtype=bool)
+    s["slope"] = np.array([p.slope for p in b.special], dtype=float)
 
 
 def load_branches(path) -> Branch:
@@ -205,7 +215,8 @@ def load_branches(path) -> Branch:
                     kind.decode() if isinstance(kind, bytes) else str(kind),
                     float(s["parameter"][i]), s["multipliers"][i], s["state"][i],
                     float(s["min_delta"][i]), float(s["max_delta"][i]),
-                    after=int(s["after"][i])))
+                    after=int(s["after"][i]), smooth=bool(s["smooth"][i]),
+                    slope=float(s["slope"][i])))
             parent = int(g.attrs["parent"])
             if parent >= 0:
                 out[parent].switched.append(b)

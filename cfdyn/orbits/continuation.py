@@ -22,8 +22,12 @@ contraction is slower than ``CHORD_RATE``.  The monodromy is integrated once per
 point, at the solution, for the multipliers and the next tangent.
 
 Step control: a step that converges without a refresh in at most 5 iterations lengthens the
-next by 1.5 (up to ``ds_max``); one that needs a refresh keeps its length, one that fails is
-halved and retried, down to ``ds_min``, where the branch stops with the reason.
+next by 1.5 (up to ``ds_max``); one that needs a refresh keeps its length.  A step fails when
+the corrector does not converge, moves the predicted point by more than ``MAX_CORRECTION * ds``
+or turns the tangent by more than ``arccos(MIN_TANGENT_COS)`` (on a curved branch a long step
+can converge onto another part of the branch, even behind: the false "fold" that these guards
+removed); a failed step is halved and retried, down to ``ds_min``, where the branch stops with
+the reason.
 
 Grid: between two neighbouring points the time grid is fixed (the discrete map must not change
 under the test functions).  When the parameter is the forcing frequency and no step is given,
@@ -53,12 +57,16 @@ from ..models.base import default_steps_per_mesh
 from . import floquet
 from .branch import Branch, SpecialPoint
 from .floquet import FOLD, NEIMARK_SACKER, PERIOD_DOUBLING
-from .shooting import _extent, monodromy, periodic_orbit, stroboscopic_map
+from .grazing import LEVELS, grazing_values, orbit_extent
+from .shooting import monodromy, periodic_orbit, stroboscopic_map
 
 CHORD_RATE = 0.3  # refresh the chord Jacobian when a step shrinks the residual less than this
 MAX_CHORD_ITERATIONS = 16
 MAX_REFRESHES = 3
+MAX_CORRECTION = 0.5  # the corrector may move the predicted point by at most this times ds
+MIN_TANGENT_COS = 0.9  # and the tangent may turn by at most 26 degrees in one step
 REGRID_FACTOR = 1.6
+REJOIN = 1e-6  # a fold of a switched branch this close to a parent's period doubling: rejoined
 MAX_SWITCH_PERIOD = 64  # forcing periods: the deepest level of a switched cascade
 
 
@@ -142,6 +150,7 @@ class _Point:
     J: np.ndarray  # the bordered Jacobian [[M - I, dG/dq], [t]]
     mu: np.ndarray
     tests: dict
+    extent: tuple = (np.nan, np.nan, None)  # exact min and max of delta/b, contact regime
 
 
 def _bordered(M, Gq, t):
@@ -170,7 +179,17 @@ def _point(prob, u, M, s, previous_t):
     t = _tangent(M, Gq, previous_t)
     mu = floquet.multipliers(M)
     J = _bordered(M, Gq, t)
-    return _Point(u, M, s, Gq, t, J, mu, floquet.indicators(mu, t[-1]))
+    extent = orbit_extent(s, u[:-1], prob.period)
+    prob.cost += prob.period
+    return _Point(u, M, s, Gq, t, J, mu, _indicators(s, mu, t[-1], extent), extent)
+
+
+def _indicators(system, mu, tangent_q, extent):
+    """The bifurcation test functions, and for a model with backlash the grazing ones."""
+    tests = floquet.indicators(mu, tangent_q)
+    if system.has_backlash:
+        tests.update(grazing_values(extent[0]))
+    return tests
 
 
 def _correct(prob, u_pred, t, u_prev, ds, tol, A):
@@ -216,15 +235,37 @@ def _correct(prob, u_pred, t, u_prev, ds, tol, A):
     return None
 
 
+def _step(prob, pt: _Point, ds, tol):
+    """One step of length ``ds`` from ``pt``: the new point, or None where the corrector fails
+    or lands where the branch cannot be followed from ``pt`` (see ``MAX_CORRECTION`` and
+    ``MIN_TANGENT_COS``: a long step on a curved branch can otherwise converge onto another
+    part of it, even behind)."""
+    u_pred = pt.u + ds * pt.t
+    step = _correct(prob, u_pred, pt.t, pt.u, ds, tol, pt.J)
+    if step is None:
+        return None, 0, 0
+    u, M, s, iters, refreshes = step
+    if np.linalg.norm(u - u_pred) > MAX_CORRECTION * ds:
+        return None, 0, 0
+    try:
+        new = _point(prob, u, M, s, pt.t)
+    except CfdynError:
+        return None, 0, 0
+    if float(np.dot(new.t, pt.t)) < MIN_TANGENT_COS:
+        return None, 0, 0
+    return new, iters, refreshes
+
+
 def continuation(instance, parameter: str, start: float, stop: float, omega_h=None,
                  period: int = 1, y0=None, ds: float | None = None, ds_min: float = 1e-5,
                  ds_max: float | None = None, max_points: int = 2000, tol: float = 1e-10,
                  loc_tol: float = 1e-8, settle: int = 200, steps_per_mesh: int | None = None,
-                 switch: bool = False) -> Branch:
+                 switch: bool = False, max_period: int = MAX_SWITCH_PERIOD) -> Branch:
     """Continue the period-``period`` orbit from ``parameter = start`` towards ``stop``
     (either direction), around folds, labelling each point stable or unstable and locating
     folds, period doublings and Neimark-Sacker points; with ``switch``, also the period-2n
-    branch from each period doubling, recursively (in ``Branch.switched``).  Always returns
+    branch from each period doubling, recursively up to period ``max_period`` (in
+    ``Branch.switched``).  Always returns
     what was computed, with ``stop_reason``; an interrupt ends the branch as a failure."""
     model = instance.model
     require(model, "forced", "continuation of periodic orbits")
@@ -255,8 +296,9 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
         steps = instance.at(omega_h).steps_per_mesh
     prob = _Problem(instance, parameter, omega_h, steps, width, period, frequency,
                     regrid=frequency and steps_per_mesh is None)
+    max_period = validate.integer("max_period", max_period, period, 1024, "forcing periods")
     settings = _Settings(start / width, stop / width, direction, ds or 0.01, ds_min,
-                         ds_max or 0.05, max_points, tol, loc_tol, switch)
+                         ds_max or 0.05, max_points, tol, loc_tol, switch, (), max_period)
     branch = Branch(model.name, parameter, period)
     try:
         orbit = periodic_orbit(prob.system(start / width), period=period, y0=y0, tol=tol,
@@ -292,6 +334,8 @@ class _Settings:
     tol: float
     loc_tol: float
     switch: bool
+    rejoin: tuple = ()  # period doublings of the parent branch (a switched branch ends there)
+    max_period: int = MAX_SWITCH_PERIOD
 
     @property
     def q_range(self):
@@ -309,13 +353,16 @@ def _reoriented(pt: _Point) -> _Point:
     """``pt`` with its tangent flipped (the bordered Jacobian's last row with it)."""
     t = -pt.t
     J = _bordered(pt.M, pt.Gq, t)
-    return _Point(pt.u, pt.M, pt.system, pt.Gq, t, J, pt.mu, floquet.indicators(pt.mu, t[-1]))
+    return _Point(pt.u, pt.M, pt.system, pt.Gq, t, J, pt.mu,
+                  _indicators(pt.system, pt.mu, t[-1], pt.extent), pt.extent)
 
 
 def _record(prob, branch, pt: _Point):
     n = pt.u.size - 1
-    lo, hi, regime = _extent(pt.system, pt.u[:n], prob.period)
-    prob.cost += prob.period
+    lo, hi, regime = pt.extent
+    if not np.isfinite(lo):
+        lo, hi, regime = orbit_extent(pt.system, pt.u[:n], prob.period)
+        prob.cost += prob.period
     branch.parameter.append(float(pt.u[n] * prob.width))
     branch.states.append(pt.u[:n].copy())
     branch.multipliers.append(pt.mu)
@@ -336,30 +383,37 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
             if len(branch) >= cfg.max_points:
                 branch.stop_reason = f"reached {cfg.max_points} points"
                 break
-            step = None
+            new = None
             while ds >= cfg.ds_min:
-                step = _correct(prob, pt.u + ds * pt.t, pt.t, pt.u, ds, cfg.tol, pt.J)
-                if step is not None:
+                new, iters, refreshes = _step(prob, pt, ds, cfg.tol)
+                if new is not None:
                     break
                 ds *= 0.5
-            if step is None:
+            if new is None:
                 branch.stop_reason = (f"Newton failed below the minimum step ({cfg.ds_min:g}) "
                                       f"at {name} = {pt.u[-1] * prob.width:.8g}")
                 branch.failed = True
                 break
-            u_new, M_new, s_new, iters, refreshes = step
-            try:
-                new = _point(prob, u_new, M_new, s_new, pt.t)
-            except CfdynError as exc:
-                branch.stop_reason = (f"the orbit diverged at {name} = "
-                                      f"{u_new[-1] * prob.width:.8g}: {exc}")
-                branch.failed = True
-                break
-            for kind in floquet.crossings(pt.tests, new.tests, pt.mu, new.mu):
+            u_new = new.u
+            kinds = floquet.crossings(pt.tests, new.tests, pt.mu, new.mu) + [
+                k for k in LEVELS if k in pt.tests and pt.tests[k] * new.tests[k] < 0]
+            rejoined = None
+            for kind in kinds:
                 sp = _locate(prob, kind, pt, new.u, ds, cfg)
-                if sp is not None and lo_q * prob.width <= sp.parameter <= hi_q * prob.width:
-                    sp.after = len(branch) - 1
-                    branch.special.append(sp)
+                if sp is None or not lo_q * prob.width <= sp.parameter <= hi_q * prob.width:
+                    continue
+                if kind == FOLD and any(abs(sp.parameter - r) < REJOIN for r in cfg.rejoin):
+                    rejoined = sp.parameter  # the doubled orbit collapses onto its parent
+                    continue
+                sp.after = len(branch) - 1
+                if kind in LEVELS:
+                    dp = new.u[-1] - pt.u[-1]
+                    sp.slope = float(np.sign((new.extent[0] - pt.extent[0]) * dp))
+                branch.special.append(sp)
+            if rejoined is not None:
+                branch.stop_reason = (f"rejoined the period-{prob.period // 2} branch at its "
+                                      f"period doubling at {name} = {rejoined:.8g}")
+                break
             q_new = u_new[-1]
             if q_new > hi_q or q_new < lo_q:
                 end = hi_q if q_new > hi_q else lo_q
@@ -386,7 +440,7 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
     branch.forcing_periods = prob.cost
     if cfg.switch:
         for sp in list(branch.special):
-            if sp.kind == PERIOD_DOUBLING and 2 * prob.period <= MAX_SWITCH_PERIOD:
+            if sp.kind == PERIOD_DOUBLING and 2 * prob.period <= cfg.max_period:
                 child = _switch(prob, branch, sp, cfg)
                 branch.switched.append(child)
                 if child.stop_reason.startswith("interrupted"):
@@ -464,10 +518,12 @@ def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
                 or abs(b - a) < 1e-14:
             break
     n = pt.u.size - 1
-    lo, hi, _ = _extent(at.system, at.u[:n], prob.period)
-    prob.cost += prob.period
+    smooth = floquet.crossing_multiplier_at(kind, at.mu) if kind in floquet.KINDS else True
+    if kind == NEIMARK_SACKER and not smooth:
+        return None  # no complex pair on the circle: a neutral saddle, not a torus
+    lo, hi, _ = at.extent
     return SpecialPoint(kind, float(at.u[n] * prob.width), at.mu, at.u[:n].copy(), lo, hi,
-                        prob.steps)
+                        prob.steps, smooth=smooth)
 
 
 def _switch(parent_prob, parent: Branch, sp: SpecialPoint, cfg: _Settings) -> Branch:
@@ -515,8 +571,9 @@ def _switch(parent_prob, parent: Branch, sp: SpecialPoint, cfg: _Settings) -> Br
     if first.t[-1] * heading < 0:
         first = _reoriented(first)
     _record(prob, child, first)
+    pds = tuple(p.parameter for p in parent.special if p.kind == PERIOD_DOUBLING)
     sub = _Settings(cfg.q_start, cfg.q_stop, heading, cfg.ds, cfg.ds_min, cfg.ds_max,
-                    cfg.max_points, cfg.tol, cfg.loc_tol, cfg.switch)
+                    cfg.max_points, cfg.tol, cfg.loc_tol, cfg.switch, pds, cfg.max_period)
     _follow(prob, child, first, sub)
     return child
 

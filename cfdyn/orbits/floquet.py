@@ -23,6 +23,7 @@ import numpy as np
 FOLD, PERIOD_DOUBLING, NEIMARK_SACKER = "fold", "period-doubling", "neimark-sacker"
 KINDS = (FOLD, PERIOD_DOUBLING, NEIMARK_SACKER)
 COMPLEX = 1e-9  # |Im mu| above which a multiplier belongs to a complex pair
+ON_CIRCLE = 1e-3  # distance of the crossing multiplier from the circle at a located point
 
 
 def by_modulus(mu: np.ndarray) -> np.ndarray:
@@ -66,6 +67,20 @@ def crossings(before: dict, after: dict, mu_before, mu_after) -> list[str]:
     return out
 
 
+def crossing_multiplier_at(kind: str, mu: np.ndarray, tol: float = ON_CIRCLE) -> bool:
+    """Whether the multipliers of a located point have the crossing that ``kind`` names: one
+    at +1 (fold), at -1 (period doubling), or a complex pair on the unit circle
+    (Neimark-Sacker).  A test function can also change sign where a multiplier jumps across
+    the circle (the map of a gear with stiff contact changes steeply near a grazing): then the
+    located point has no multiplier on the circle, and the transition is non-smooth."""
+    if kind == FOLD:
+        return bool(np.min(np.abs(mu - 1.0)) < tol)
+    if kind == PERIOD_DOUBLING:
+        return bool(np.min(np.abs(mu + 1.0)) < tol)
+    pair = np.abs(mu.imag) > COMPLEX
+    return bool(np.any(pair & (np.abs(np.abs(mu) - 1.0) < tol)))
+
+
 def flip_vector(M: np.ndarray) -> np.ndarray:
     """The real unit eigenvector of ``M`` for the multiplier nearest -1 (the direction in
     which the period-doubled orbit leaves the period-n orbit at a period doubling)."""
@@ -76,5 +91,5 @@ def flip_vector(M: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["FOLD", "KINDS", "NEIMARK_SACKER", "PERIOD_DOUBLING", "by_modulus",
-           "complex_pair_nearest_circle", "crossings", "flip_vector", "indicators",
-           "multipliers"]
+           "complex_pair_nearest_circle", "crossing_multiplier_at", "crossings", "flip_vector",
+           "indicators", "multipliers"]

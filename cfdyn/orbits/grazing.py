@@ -25,6 +25,8 @@ special step.  ``g`` itself is smooth there.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from ..analysis.contact import contact_regime
@@ -67,3 +69,109 @@ def grazing_values(lo: float) -> dict[str, float]:
 
 __all__ = ["LEVELS", "REVERSE_GRAZING", "SEPARATION_GRAZING", "grazing_values",
            "orbit_extent"]
+
+
+BIFURCATIONS = ("fold", "period-doubling", "neimark-sacker")
+SWEEP_PERIOD_DEPTH = 4  # the limit follows switched branches up to period 4, then the sweep
+
+
+def _walk(branch, kind, direction):
+    """Follow ``branch`` as a slow sweep would (up: from its first point; down: from its last)
+    while its orbit is stable and the parameter moves the sweep's way, stepping onto the branch
+    switched at a period doubling (up); returns ``(special point, branch, None)`` at the first
+    grazing of ``kind`` that enters the regime (up) or leaves it (down), ``(None, None, why)``
+    where the sweep's attractor stops being this orbit first, or ``(None, None, None)``."""
+    b = branch
+    stable = b.stable
+    up = direction == "up"
+    sign = 1.0 if up else -1.0
+    order = list(range(len(b))) if up else list(range(len(b) - 1, -1, -1))
+    if not order:
+        return None, None, f"no period-{b.period} orbit was found"
+    if not stable[order[0]]:
+        return None, None, (f"the period-{b.period} orbit is unstable at omega_h = "
+                            f"{b.parameter[order[0]]:.8g}, where the sweep starts")
+    for previous, i in itertools.pairwise(order):
+        between = sorted((sp for sp in b.special if sp.after == min(previous, i)),
+                         key=lambda sp: sign * sp.parameter)
+        for sp in between:
+            if sp.kind == kind and sp.slope < 0:
+                if not sp.stable:
+                    return None, None, (f"the period-{b.period} orbit grazes at omega_h = "
+                                        f"{sp.parameter:.8g} but is unstable there")
+                return sp, b, None
+            if sp.kind not in BIFURCATIONS:
+                continue
+            child = next((c for c in b.switched if c.origin is sp), None)
+            if up and sp.kind == "period-doubling" and child is not None and len(child) > 1 \
+                    and child.stable[0] and child.parameter[1] > child.parameter[0]:
+                return _walk(child, kind, "up")
+            return None, None, (f"the period-{b.period} orbit loses stability at a {sp.kind} "
+                                f"at omega_h = {sp.parameter:.8g} before it grazes: the "
+                                "sweep's attractor beyond is another orbit")
+        if sign * (b.parameter[i] - b.parameter[previous]) < 0 or not stable[i]:
+            return None, None, (f"the period-{b.period} branch turns back or loses stability "
+                                f"near omega_h = {b.parameter[previous]:.8g} before it grazes")
+    return None, None, None
+
+
+def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
+                   fallback: bool = True, **options):
+    """The reverse-contact limit and the separation onset as grazing points of the continued
+    period-1 orbit (``cfdyn limit --method grazing``): a ``LimitResult`` like the sweep's, each
+    boundary located to ``loc_tol`` in omega_h.
+
+    Up: the sweep follows the branch from the low end while its orbit is stable; the onset is
+    the first grazing met that enters the regime (min delta/b falls through the level as omega_h
+    rises), also on a branch switched at a period doubling on the way.  Down: the same from the
+    high end, the regime lost where min delta/b rises through the level as omega_h falls.  Where
+    the orbit loses stability (or the branch folds) before it grazes, the grazing belongs to no
+    attractor the sweep would see: the boundary is then taken from the sweep method
+    (``fallback``) and the result says so."""
+    from .. import validate
+    from ..analysis.limit import DOUBLE, SEPARATION, Boundary, LimitResult, find_limits
+    from ..errors import ParameterError
+    from .continuation import continuation
+
+    a, b = (float(x) for x in omega_range)
+    if not 0 < a < b:
+        raise ParameterError(f"option '--range' = {a:g} {b:g} is not allowed: allowed is "
+                             "0 < A < B")
+    loc_tol = validate.number("--tol", loc_tol, 1e-12, 1e-3)
+    branch = continuation(instance, "omega_h", a, b, loc_tol=loc_tol, switch=True,
+                          max_period=SWEEP_PERIOD_DEPTH, **options)
+    first = instance.at(a)
+    rpm_per = None if first.scales is None else first.scales.rpm_per_omega_h
+    res = LimitResult(instance.name, (a, b), loc_tol, rpm_per_omega_h=rpm_per)
+    res.method = "grazing"
+    res.branch = branch
+    if branch.failed:
+        res.messages.append(f"continuation: {branch.stop_reason}")
+    sweep = None
+    for kind, gkind in ((SEPARATION, SEPARATION_GRAZING), (DOUBLE, REVERSE_GRAZING)):
+        for direction in ("up", "down"):
+            bnd = Boundary(kind, direction, None, None, None, None)
+            sp, on, why = _walk(branch, gkind, direction)
+            if sp is not None:
+                w = sp.parameter
+                bnd.omega_h, bnd.uncertainty, bnd.bracket = w, loc_tol, (w - loc_tol,
+                                                                         w + loc_tol)
+                bnd.rpm = None if rpm_per is None else w * rpm_per
+                bnd.motion_below = bnd.motion_above = f"period-{on.period} (stable orbit)"
+            elif why and fallback:
+                if sweep is None:
+                    sweep = find_limits(instance.name, params=instance.params,
+                                        omega_range=(a, b))
+                s = sweep.get(kind, direction)
+                bnd = s
+                res.messages.append(f"{kind}, sweep {direction}: {why}; the sweep's value is "
+                                    "reported")
+            elif why:
+                res.messages.append(f"{kind}, sweep {direction}: {why}")
+            res.boundaries.append(bnd)
+    if res.limit_up is None and res.limit_down is None:
+        lo0, lo1 = branch.min_delta[0], branch.min_delta[-1]
+        res.messages.append(f"no reverse contact (double-sided impact) for omega_h in "
+                            f"[{a:g}, {b:g}]: min delta/b = {lo0:.4g} at {a:g} and {lo1:.4g} "
+                            f"at {branch.parameter[-1]:.6g}")
+    return res

@@ -22,11 +22,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import validate
-from ..analysis.contact import contact_regime
 from ..errors import ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK, STATUS_TEXT
 from ..models import System, require
-from ..response import advance, simulate, stride_for
+from ..response import advance, simulate
 
 DEFAULT_TOL = 1e-10
 DEFAULT_SETTLE = 200
@@ -168,11 +167,8 @@ def stroboscopic_map(system: System, y, periods: int):
 
 
 def _extent(system: System, y, periods: int):
-    """min and max of delta/b over the orbit (every step's end) and its contact regime."""
-    z = np.ascontiguousarray(y, dtype=float).copy()
-    stride = stride_for(system, 32)
-    seg = advance(system, z, 0, periods * system.steps_per_period, stride)
-    lo, hi = seg.delta_range
-    regime = contact_regime(seg.obs[:, 0], seg.delta_range).regime if system.has_backlash \
-        else None
-    return lo, hi, regime
+    """min and max of delta/b over the orbit (located inside their steps) and its contact
+    regime (``cfdyn.orbits.grazing.orbit_extent``)."""
+    from .grazing import orbit_extent
+
+    return orbit_extent(system, y, periods)

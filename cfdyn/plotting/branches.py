@@ -9,8 +9,11 @@ import numpy as np
 
 from .response import plt, wrap_title
 
-MARKERS = {"fold": ("o", "C3"), "period-doubling": ("s", "k"), "neimark-sacker": ("D", "C4")}
-SHORT = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS"}
+MARKERS = {"fold": ("o", "C3"), "period-doubling": ("s", "k"), "neimark-sacker": ("D", "C4"),
+           "separation grazing": ("^", "C1"), "reverse-contact grazing": ("v", "C3")}
+SHORT = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS",
+         "separation grazing": "G+1", "reverse-contact grazing": "G-1"}
+AT_MINIMUM = ("separation grazing", "reverse-contact grazing")  # marked at min delta/b
 BRANCH_COLORS = ("C0", "C1", "C2", "C9", "C6", "C5", "C8")
 
 
@@ -105,8 +108,9 @@ def _draw_one(ax, b, color, label_gap, labelled):
         ax.plot(p[a:c], lo[a:c], ls, color=color, lw=1.0)
     for sp in sorted(b.special, key=lambda s: s.parameter):
         marker, c = MARKERS.get(sp.kind, ("x", "k"))
-        y = sp.max_delta if np.isfinite(sp.max_delta) else hi[int(np.argmin(np.abs(
-            p - sp.parameter)))]
+        y = sp.min_delta if sp.kind in AT_MINIMUM else sp.max_delta
+        if not np.isfinite(y):
+            y = hi[int(np.argmin(np.abs(p - sp.parameter)))]
         ax.plot([sp.parameter], [y], marker, color=c, ms=6, zorder=5, mfc="none", mew=1.4)
         if all(abs(sp.parameter - x) >= label_gap for x in labelled):  # not over another
             ax.annotate(f"{SHORT.get(sp.kind, sp.kind)} {sp.parameter:.6g}",

@@ -1,0 +1,130 @@
+"""Grazing: exact extrema of delta/b over an orbit, grazing points on a continued branch
+against the closed form of the linear response, and ``cfdyn limit --method grazing`` against
+the sweep method."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import cfdyn
+from cfdyn.orbits.grazing import REVERSE_GRAZING, SEPARATION_GRAZING
+
+
+def _roots(f, lo, hi, n=4000):
+    w = np.linspace(lo, hi, n)
+    v = np.array([f(x) for x in w])
+    return [brentq(f, w[i], w[i + 1], xtol=1e-14) for i in range(n - 1) if v[i] * v[i + 1] < 0]
+
+
+def _grazings(branch, kind):
+    return sorted(sp.parameter for sp in branch.special if sp.kind == kind)
+
+
+@pytest.mark.parametrize("case", ["force", "error"])
+def test_separation_grazing_of_the_linear_sdof_equals_the_closed_form(case):
+    """sdof gear pair, constant stiffness, in contact (delta/b > 1) the oscillator is linear:
+    delta/b = 1 + F_m + A cos(...), with A = F_a / D (harmonic force) or e_r w^2 / D
+    (transmission error), D = sqrt((1 - w^2)^2 + (2 zeta w)^2).  The teeth separate where
+    A = F_m: both roots of that closed form equal the located separation grazings to 1e-7
+    (2000 steps per mesh period; measured 1.4e-10), min delta/b falling through +1 at the
+    first and rising at the second."""
+    zeta, F_m = 0.05, 0.1
+    if case == "force":
+        F_a, e_r = 0.05, 0.0
+
+        def amplitude(w):
+            return F_a / np.hypot(1 - w * w, 2 * zeta * w)
+    else:
+        F_a, e_r = 0.0, 0.05
+
+        def amplitude(w):
+            return e_r * w * w / np.hypot(1 - w * w, 2 * zeta * w)
+    exact = _roots(lambda w: amplitude(w) - F_m, 0.3, 1.6)
+    assert len(exact) == 2
+    m = cfdyn.model("sdof", zeta=zeta, F_m=F_m, F_a=F_a, e_r=e_r, kappa="", psi="")
+    branch = cfdyn.continuation(m, "omega_h", 0.3, 1.6, steps_per_mesh=2000)
+    found = [sp for sp in branch.special if sp.kind == SEPARATION_GRAZING]
+    found.sort(key=lambda sp: sp.parameter)
+    np.testing.assert_allclose([sp.parameter for sp in found], exact, atol=1e-7, rtol=0)
+    assert [sp.slope for sp in found] == [-1.0, 1.0]
+    for sp in found:
+        assert abs(sp.min_delta - 1.0) < 1e-9 and sp.stable
+
+
+def test_exact_minimum_is_below_every_step_sample_and_converges():
+    """The minimum located inside its step is never above the smallest step-end sample, and it
+    converges with the step: on the default gear at omega_h = 0.45 it moves by less than 1e-7
+    from 1050 to 2100 steps per mesh period, where the sampled minimum moves by more."""
+    from cfdyn.orbits.grazing import orbit_extent
+
+    m = cfdyn.model("bending-torsion")
+    out = []
+    for steps in (1050, 2100):
+        o = cfdyn.periodic_orbit(m, omega_h=0.45, steps_per_mesh=steps)
+        lo, hi, _ = orbit_extent(o.system, o.state, 1)
+        from cfdyn.response import advance
+
+        seg = advance(o.system, o.state.copy(), 0, o.system.steps_per_period, record=False)
+        assert lo <= seg.delta_range[0] and hi >= seg.delta_range[1]
+        out.append((lo, seg.delta_range[0]))
+    assert abs(out[0][0] - out[1][0]) < 1e-7
+    assert abs(out[0][1] - out[1][1]) > abs(out[0][0] - out[1][0])
+
+
+@pytest.fixture(scope="module")
+def default_limits():
+    m = cfdyn.model("bending-torsion")
+    return cfdyn.limit(m, method="grazing"), cfdyn.limit(m, method="sweep")
+
+
+def test_default_gear_grazing_limit_lies_in_the_sweep_bracket(default_limits):
+    """The default gear: the reverse-contact limit and the separation onset by grazing each lie
+    inside the bracket that the sweep method refines to 1e-3, up and down; the orbit is stable
+    there (no hysteresis: up and down are the same point)."""
+    grazing, sweep = default_limits
+    for kind in ("double-sided impact", "separation"):
+        for d in ("up", "down"):
+            g, s = grazing.get(kind, d), sweep.get(kind, d)
+            lo, hi = s.bracket
+            assert lo <= g.omega_h <= hi, (kind, d, g.omega_h, s.bracket)
+            assert g.uncertainty <= 1e-8
+    assert grazing.limit_up == grazing.limit_down
+    sp = [p for p in grazing.branch.special if p.kind == REVERSE_GRAZING]
+    assert len(sp) == 1 and sp[0].stable and abs(sp[0].min_delta + 1.0) < 1e-9
+
+
+def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
+    """sdof, zeta 0.1, F_m 0.1, e_r 0.5, constant stiffness, over 0.3-1.0: the period-1 orbit
+    period-doubles, and the period-2 orbit folds, before reverse contact.  The grazing of
+    neither is reported as the limit; the result says why and gives the sweep's limit, the
+    same as --method sweep."""
+    m = cfdyn.model("sdof", zeta=0.1, F_m=0.1, e_r=0.5, kappa="", psi="")
+    grazing = cfdyn.limit(m, omega_range=(0.3, 1.0), method="grazing")
+    sweep = cfdyn.limit(m, omega_range=(0.3, 1.0), method="sweep")
+    unstable = [sp.parameter for _, b in grazing.branch.tree() for sp in b.special
+                if sp.kind == REVERSE_GRAZING]
+    assert unstable and grazing.limit_up not in unstable
+    assert grazing.limit_up == sweep.limit_up
+    assert any("before it grazes" in m and "double-sided" in m for m in grazing.messages)
+    assert grazing.get("separation", "up").omega_h == pytest.approx(
+        sweep.get("separation", "up").omega_h, abs=sweep.get("separation", "up").uncertainty)
+
+
+def test_limit_command_method_grazing(tmp_path, assert_png):
+    """`cfdyn limit --method grazing --plot`: exit 0, the limit to 10 digits with its rpm, the
+    branch drawn with the grazing points; --method nonsense and --method grazing --over are
+    refused in one line with exit 2."""
+    png = tmp_path / "g.png"
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--method", "grazing",
+                          "--plot", str(png)], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    assert "double-sided impact onset, sweep up: omega_h = 0.43753" in res.stdout
+    assert_png(png, min_bytes=30_000)
+    for extra in (["--method", "nonsense"], ["--method", "grazing", "--over", "k=0:0.2:3"]):
+        bad = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", *extra],
+                             capture_output=True, text=True, timeout=600)
+        assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
+        assert "--method" in bad.stderr
