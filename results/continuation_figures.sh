@@ -13,3 +13,9 @@ cfdyn bifurcation --param omega_h --out "$tmp/gear.h5" --plot "$tmp/gear_sweep.p
 cfdyn continue --over "$tmp/gear.h5" --plot results/continuation_gear.png
 cfdyn continue --model duffing --param gamma --start 0.25 --stop 0.2925 --switch \
     --plot results/continuation_duffing.png
+# a gear where stability changes: half the paper's damping, twice its error (results/README.md)
+pd=(--set c_m=1250 --set c_x1=1130 --set c_y1=1055 --set c_x2=8000 --set c_y2=7750 --set e_r=1e-5)
+cfdyn bifurcation "${pd[@]}" --start 1.22 --stop 1.25 --points 61 --out "$tmp/pd.h5" \
+    --plot "$tmp/pd_sweep.png" -q
+cfdyn continue "${pd[@]}" --start 1.22 --stop 1.25 --switch --over "$tmp/pd.h5" \
+    --plot results/continuation_gear_pd.png

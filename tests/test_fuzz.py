@@ -1000,9 +1000,12 @@ def _interrupted(tmp_path, sig, group: bool, workers="2"):
     args = ["bifurcation", "--points", "40", "--transient", "800", "--workers", workers,
             "--out", "camp.h5", "-q"]
     env = dict(os.environ, MPLBACKEND="Agg")
+    # SIGINT back to its default in the child: a suite started as a background job of a
+    # non-interactive shell inherits SIGINT ignored, and so would the command under test
     proc = subprocess.Popen([sys.executable, *_entry(), *args], cwd=tmp_path, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            stdin=subprocess.DEVNULL, start_new_session=True, text=True)
+                            stdin=subprocess.DEVNULL, start_new_session=True, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(3.0)
     assert proc.poll() is None, f"finished before the signal: {proc.communicate()}"
     (os.killpg if group else os.kill)(proc.pid, sig)

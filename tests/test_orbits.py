@@ -193,7 +193,10 @@ def test_light_damping_sdof_folds_match_the_jumps_of_up_and_down_sweeps(tmp_path
     assert jumps["down"][0] < lo < jumps["down"][1]
     assert jumps["up"][0] < hi < jumps["up"][1]
     for sp in branch.special:
-        assert abs(abs(sp.multipliers[0]) - 1.0) < 1e-9
+        if sp.kind == FOLD:
+            assert abs(abs(sp.multipliers[0]) - 1.0) < 1e-9
+    # the teeth separate on the way: each grazing of +1 on the branch is located too
+    assert {sp.kind for sp in branch.special} == {FOLD, "separation grazing"}
     stable = branch.stable
     assert stable[0] and stable[-1] and not stable.all()
     assert branch.stop_reason.startswith("reached the end")
@@ -227,7 +230,7 @@ def test_continue_command_draws_and_reports_the_folds(tmp_path, assert_png):
                           str(png)], capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
-    assert [s["type"] for s in out["special_points"]] == ["fold", "fold"]
+    assert [s["type"] for s in out["special_points"] if s["type"] == "fold"] == ["fold", "fold"]
     assert {p["stable"] for p in out["points"]} == {True, False}
     assert_png(png, min_bytes=30_000)
     camp = tmp_path / "c.h5"

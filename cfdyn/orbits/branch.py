@@ -78,6 +78,7 @@ class Branch:
     origin: SpecialPoint | None = None  # the period doubling this branch was switched from
     switched: list[Branch] = field(default_factory=list)
     failed: bool = False  # stopped by a failure (Newton, divergence, interrupt), not by design
+    rejoined_at: float | None = None  # a switched branch that collapsed onto its parent there
 
     @property
     def stable(self) -> np.ndarray:

@@ -66,7 +66,9 @@ MAX_REFRESHES = 3
 MAX_CORRECTION = 0.5  # the corrector may move the predicted point by at most this times ds
 MIN_TANGENT_COS = 0.9  # and the tangent may turn by at most 26 degrees in one step
 REGRID_FACTOR = 1.6
-REJOIN = 1e-6  # a fold of a switched branch this close to a parent's period doubling: rejoined
+REJOIN = 1e-6  # P^(n/2)(y) - y below this times the scale: a period-n orbit is period n/2
+REACHED = 1e-4  # a period doubling this close (times the range) to where a switched branch
+# turned back or rejoined is the other end of that branch's bubble: not switched at again
 MAX_SWITCH_PERIOD = 64  # forcing periods: the deepest level of a switched cascade
 
 
@@ -336,6 +338,7 @@ class _Settings:
     switch: bool
     rejoin: tuple = ()  # period doublings of the parent branch (a switched branch ends there)
     max_period: int = MAX_SWITCH_PERIOD
+    switched: bool = False  # a branch started by switching (it may collapse onto its parent)
 
     @property
     def q_range(self):
@@ -397,13 +400,12 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
             u_new = new.u
             kinds = floquet.crossings(pt.tests, new.tests, pt.mu, new.mu) + [
                 k for k in LEVELS if k in pt.tests and pt.tests[k] * new.tests[k] < 0]
-            rejoined = None
+            rejoined = _collapsed(prob, new, cfg)
             for kind in kinds:
+                if rejoined is not None:
+                    break  # the step crossed onto the parent orbit: nothing on it is this one's
                 sp = _locate(prob, kind, pt, new.u, ds, cfg)
                 if sp is None or not lo_q * prob.width <= sp.parameter <= hi_q * prob.width:
-                    continue
-                if kind == FOLD and any(abs(sp.parameter - r) < REJOIN for r in cfg.rejoin):
-                    rejoined = sp.parameter  # the doubled orbit collapses onto its parent
                     continue
                 sp.after = len(branch) - 1
                 if kind in LEVELS:
@@ -411,8 +413,9 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
                     sp.slope = float(np.sign((new.extent[0] - pt.extent[0]) * dp))
                 branch.special.append(sp)
             if rejoined is not None:
-                branch.stop_reason = (f"rejoined the period-{prob.period // 2} branch at its "
-                                      f"period doubling at {name} = {rejoined:.8g}")
+                branch.rejoined_at = rejoined[0]
+                branch.stop_reason = (f"rejoined the period-{prob.period // 2} branch"
+                                      f"{rejoined[1]}")
                 break
             q_new = u_new[-1]
             if q_new > hi_q or q_new < lo_q:
@@ -439,12 +442,37 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
         return
     branch.forcing_periods = prob.cost
     if cfg.switch:
+        reached: list[float] = []  # period doublings a switched branch already ran into
         for sp in list(branch.special):
-            if sp.kind == PERIOD_DOUBLING and 2 * prob.period <= cfg.max_period:
-                child = _switch(prob, branch, sp, cfg)
-                branch.switched.append(child)
-                if child.stop_reason.startswith("interrupted"):
-                    break
+            if sp.kind != PERIOD_DOUBLING or 2 * prob.period > cfg.max_period or any(
+                    abs(sp.parameter - r) < REACHED * prob.width for r in reached):
+                continue
+            child = _switch(prob, branch, sp, cfg)
+            branch.switched.append(child)
+            reached += [f.parameter for f in child.special if f.kind == FOLD]
+            if len(child):  # where it turned back at the ends of its range of parameters
+                reached += [min(child.parameter), max(child.parameter)]
+            if child.rejoined_at is not None:
+                reached.append(child.rejoined_at)
+            if child.stop_reason.startswith("interrupted"):
+                break
+
+
+def _collapsed(prob, pt: _Point, cfg: _Settings):
+    """On a switched branch: None while ``pt`` is an orbit of the full period; where it has
+    collapsed onto the half-period orbit it came from (the branch passed back through a
+    period doubling of its parent: the other end of a bubble), the words saying where."""
+    if not cfg.switched or prob.period % 2:
+        return None
+    half, status = stroboscopic_map(pt.system, pt.u[:-1], prob.period // 2)
+    prob.cost += prob.period // 2
+    if status != STATUS_OK or np.max(np.abs(half - pt.u[:-1])) > REJOIN * pt.system.scale:
+        return None
+    p = float(pt.u[-1] * prob.width)
+    if not cfg.rejoin:
+        return p, f" near {prob.name} = {p:.8g}"
+    where = min(cfg.rejoin, key=lambda r: abs(r - p))
+    return where, f" at its period doubling at {prob.name} = {where:.8g}"
 
 
 def _regridded(prob, pt: _Point, tol) -> _Point:
@@ -573,7 +601,8 @@ def _switch(parent_prob, parent: Branch, sp: SpecialPoint, cfg: _Settings) -> Br
     _record(prob, child, first)
     pds = tuple(p.parameter for p in parent.special if p.kind == PERIOD_DOUBLING)
     sub = _Settings(cfg.q_start, cfg.q_stop, heading, cfg.ds, cfg.ds_min, cfg.ds_max,
-                    cfg.max_points, cfg.tol, cfg.loc_tol, cfg.switch, pds, cfg.max_period)
+                    cfg.max_points, cfg.tol, cfg.loc_tol, cfg.switch, pds, cfg.max_period,
+                    switched=True)
     _follow(prob, child, first, sub)
     return child
 
