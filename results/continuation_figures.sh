@@ -19,3 +19,7 @@ cfdyn bifurcation "${pd[@]}" --start 1.22 --stop 1.25 --points 61 --out "$tmp/pd
     --plot "$tmp/pd_sweep.png" -q
 cfdyn continue "${pd[@]}" --start 1.22 --stop 1.25 --switch --over "$tmp/pd.h5" \
     --plot results/continuation_gear_pd.png
+# limit curves: the reverse-contact grazing followed in k (Fig. 9 as curves), in T2 and in e_r
+cfdyn limit --method grazing --over k=0:0.3:31 --over n1=1,2,3 --plot results/limit_curves_k_n1.png
+cfdyn limit --method grazing --over T2=100:1500:15 --plot results/limit_curve_T2.png
+cfdyn limit --method grazing --over e_r=1e-6:2e-5:20 --plot results/limit_curve_e_r.png

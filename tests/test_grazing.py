@@ -115,16 +115,39 @@ def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
 
 def test_limit_command_method_grazing(tmp_path, assert_png):
     """`cfdyn limit --method grazing --plot`: exit 0, the limit to 10 digits with its rpm, the
-    branch drawn with the grazing points; --method nonsense and --method grazing --over are
-    refused in one line with exit 2."""
+    branch drawn with the grazing points; --method nonsense and --method grazing --out (the
+    campaign file of the sweep method) are refused in one line with exit 2."""
     png = tmp_path / "g.png"
     res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--method", "grazing",
                           "--plot", str(png)], capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     assert "double-sided impact onset, sweep up: omega_h = 0.43753" in res.stdout
     assert_png(png, min_bytes=30_000)
-    for extra in (["--method", "nonsense"], ["--method", "grazing", "--over", "k=0:0.2:3"]):
+    for extra, word in ((["--method", "nonsense"], "--method"),
+                        (["--method", "grazing", "--out", str(tmp_path / "x.h5")], "--out")):
         bad = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", *extra],
                              capture_output=True, text=True, timeout=600)
         assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
-        assert "--method" in bad.stderr
+        assert word in bad.stderr
+
+
+def test_limit_curves_command_ends_at_the_geometry_edge(tmp_path, assert_png):
+    """`cfdyn limit --method grazing --over k=0.1:0.2:3 --over n1=2 --json`: the n1 = 2 curve
+    ends where its geometry turns invalid (the pressure angle leaves (0, 90) deg between
+    k = 0.15 and 0.2), at a located edge value, and names the invalid value; the curve falls
+    with k."""
+    import json
+
+    png = tmp_path / "c.png"
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--method", "grazing",
+                          "--over", "k=0.1:0.2:3", "--over", "n1=2", "--plot", str(png),
+                          "--json"], capture_output=True, text=True, timeout=900)
+    assert res.returncode == 0, res.stderr
+    curve = json.loads(res.stdout)["curves"][0]
+    ks = [p["k"] for p in curve["points"]]
+    assert np.allclose(ks[:2], [0.1, 0.15]) and 0.16 < ks[2] < 0.2, ks
+    assert np.allclose([g["k"] for g in curve["gaps"]], [0.2])
+    assert "geometry" in curve["gaps"][0]["why"]
+    w = [p["omega_h"] for p in curve["points"]]
+    assert w[0] > w[1] > w[2]
+    assert_png(png, min_bytes=20_000)

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 
 from .. import validate
@@ -195,14 +196,18 @@ def limit(
     if method not in ("sweep", "grazing"):
         raise ParameterError(f"option '--method' = {method!r} is not allowed: allowed is "
                              "sweep or grazing")
-    if method == "grazing" and over:
-        raise ParameterError("option '--method' = grazing gives one limit: a chart (--over) "
-                             "uses --method sweep")
+    if method == "grazing" and out is not None:
+        raise ParameterError("option '--out' stores the campaign of --method sweep: with "
+                             "--method grazing use --json and --plot")
     tol = (1e-3 if method == "sweep" else 1e-8) if tol is None else tol
     validate.number("--tol", tol, 0.0, hi - lo, lo_open=True)
     validate.integer("--transient", transient, 0, validate.MAX_FORCING_PERIODS, "forcing periods")
     validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS, "forcing periods")
     values = gather_values(config, set_)
+    if over and method == "grazing":
+        _limit_curves(model, values, [parse_over(o) for o in over], tuple(range_), plot,
+                      as_json)
+        return
     if over:
         from ..campaign import build_spec, new_campaign, open_campaign
         from ..plotting.limits import plot_limit_chart
@@ -286,6 +291,62 @@ def limit(
         typer.echo(m)
     if plot is not None:
         typer.echo(f"figure written to {plot}")
+
+
+def _limit_curves(model, values, axes, omega_range, plot, as_json):
+    """``cfdyn limit --method grazing --over Q=a:b:n [--over R=v1,v2]``: the reverse-contact
+    grazing followed in Q, one curve per value of R."""
+    from ..api import model as make_model
+    from ..errors import ParameterError
+    from ..orbits.limit_curve import grazing_curve
+    from ..params import specs
+    from ..plotting.limits import plot_limit_curves
+
+    if len(axes) > 2:
+        raise ParameterError("option '--over' is given more than twice: allowed is once (the "
+                             "followed parameter) or twice (and one curve per value)")
+    first = axes[0]
+    if "start" not in first:
+        v = sorted(first["values"])
+        if len(v) < 2:
+            raise ParameterError(f"option '--over' = {first['name']} needs two values or more")
+        first = {"name": first["name"], "start": v[0], "stop": v[-1], "points": len(v)}
+    base = make_model(model, **values)
+    sp = specs(base.model.params_class)
+    if first["name"] not in sp or sp[first["name"]].kind is not float:
+        numeric = [k for k, v in sp.items() if v.kind is float]
+        raise ParameterError(f"option '--over' = {first['name']} is not a numeric parameter "
+                             f"that a curve can follow: allowed are {', '.join(numeric)}")
+    groups = [(None, base)]
+    if len(axes) == 2:
+        name2 = axes[1]["name"]
+        vals = axes[1].get("values") or list(np.linspace(axes[1]["start"], axes[1]["stop"],
+                                                         axes[1]["points"]))
+        kind = sp[name2].kind if name2 in sp else float
+        groups = [(f"{name2} = {v:g}", base.with_values(**{name2: kind(v)})) for v in vals]
+    validate.integer("--over points", first["points"], 2, 10_000)
+    curves = [grazing_curve(inst, first["name"], first["start"], first["stop"],
+                            omega_range=omega_range, points=first["points"])
+              for _, inst in groups]
+    labels = [lab or "" for lab, _ in groups]
+    plot = plot or Path("results") / "limit_curves.png"
+    plot.parent.mkdir(parents=True, exist_ok=True)
+    plot_limit_curves(curves, labels, plot, title=f"{model} model: reverse-contact limit "
+                      f"(grazing of the period-1 orbit) followed in {first['name']}")
+    if as_json:
+        print_json({"figure": str(plot), "curves": [dict(c.as_dict(), label=lab)
+                                                    for c, lab in zip(curves, labels,
+                                                                      strict=True)]})
+        return
+    for c, lab in zip(curves, labels, strict=True):
+        head = f"{lab}: " if lab else ""
+        for q, w, r, st in zip(c.values, c.omega_h, c.rpm_per_omega_h, c.stable, strict=True):
+            rpm = "" if r is None else f" = {w * r:,.0f} rpm"
+            typer.echo(f"{head}{c.name} = {q:g}: limit omega_h {w:.8f}{rpm}"
+                       f"{'' if st else ' (unstable orbit)'}")
+        for q, why in c.gaps:
+            typer.echo(f"{head}{c.name} = {q:g}: no limit ({why})")
+    typer.echo(f"figure written to {plot}")
 
 
 @app.command("map")

@@ -122,3 +122,56 @@ def plot_regime_map(camp, path=None, title="", direction="up"):
         fig.savefig(path, dpi=150)
         plt.close(fig)
     return fig
+
+
+def plot_limit_curves(curves, labels, path=None, title=""):
+    """Limit curves (``cfdyn.orbits.limit_curve.LimitCurve``): the grazing speed against the
+    followed parameter, one curve per label, stable solid and unstable dashed, in rpm where
+    the model has a gear geometry; values without a point are named under the title."""
+    fig, ax = plt.subplots(figsize=(8.5, 5.2), constrained_layout=True)
+    use_rpm = any(r is not None for c in curves for r in c.rpm_per_omega_h)
+    gaps = []
+    for k, (c, lab) in enumerate(zip(curves, labels, strict=True)):
+        color = f"C{k % 10}"
+        if len(c):
+            q = np.asarray(c.values)
+            y = np.asarray(c.omega_h) * (np.asarray(c.rpm_per_omega_h, dtype=float)
+                                         if use_rpm else 1.0)
+            stable, seg = c.stable, np.asarray(c.segment)
+            first = True
+            for i in range(len(q) - 1):
+                if seg[i] != seg[i + 1]:
+                    continue
+                ls = "-" if stable[i] and stable[i + 1] else "--"
+                ax.plot(q[i:i + 2], y[i:i + 2], ls, color=color,
+                        label=f"{c.kind} {lab}".strip() if first else None)
+                first = False
+            ax.plot(q, y, "o", ms=3, color=color, label=None if not first else
+                    f"{c.kind} {lab}".strip())
+        short = {}
+        for v, why in c.gaps:
+            short.setdefault("invalid geometry" if "geometry" in why else
+                             "no reverse contact in the range" if "no " in why else "failed",
+                             []).append(v)
+        gaps += [f"{lab + ': ' if lab else ''}{what} at {c.name} = "
+                 + (f"{vs[0]:g}" if len(vs) == 1 else f"{min(vs):g}-{max(vs):g} "
+                    f"({len(vs)} values)") for what, vs in short.items()]
+        for e in c.edges:
+            i = c.values.index(e)
+            ax.plot([e], [np.asarray(c.omega_h)[i] * (c.rpm_per_omega_h[i] if use_rpm else 1)],
+                    "|", ms=14, mew=2, color=color)
+            gaps.append(f"{lab + ': ' if lab else ''}geometry valid up to {c.name} = {e:.4f}")
+    ax.plot([], [], "-", color="k", label="stable orbit")
+    ax.plot([], [], "--", color="k", label="unstable orbit")
+    ax.set_xlabel(curves[0].name if curves else "")
+    ax.set_ylabel("limit pinion speed [rpm]" if use_rpm else r"limit $\omega_h$")
+    note = ""
+    if gaps:
+        note = "\n" + "; ".join(gaps)
+    ax.set_title(wrap_title(title + note, 120), fontsize=8)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    if path is not None:
+        fig.savefig(path, dpi=150)
+        plt.close(fig)
+    return fig

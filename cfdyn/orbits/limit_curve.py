@@ -1,0 +1,263 @@
+"""Limit curves: a grazing point of the period-1 orbit followed in a second parameter.
+
+A grazing orbit of the family over ``(omega_h, Q)`` solves (``cfdyn.orbits.grazing``)::
+
+    P_{omega_h, Q}(y) - y = 0             the period-1 orbit          (N equations)
+    min over the orbit of delta/b = level  it touches the boundary     (1 equation)
+
+N + 1 equations in the N + 2 unknowns ``(y, omega_h, Q)``: a curve.  It is followed in ``Q``
+(natural-parameter continuation): at each ``Q`` Newton solves for ``(y, omega_h)`` from the
+secant extrapolation of the last two points, with the Jacobian
+``[[M - I, dG/domega_h], [dg/dy, dg/domega_h]]`` (``M`` from the variational equations, the
+rest by central differences of the map and of the orbit's exact minimum).  A ``Q`` step that
+fails is halved, down to ``1e-4`` of the range; the curve is then started again from a branch
+continued in omega_h at the next value (a new ``segment``: a fold of the curve in ``Q`` is not
+passed, that would need arclength in ``Q`` too).  Values where the sweep meets no such grazing,
+or an invalid geometry, are listed in ``gaps`` with the reason; where the geometry turns
+invalid, the curve ends exactly at its edge (bisection on the parameter check, ``edges``).
+Every point stores the orbit's multipliers, so stable and unstable stretches are told apart.
+
+The curve starts from the first grazing that a slow upward sweep meets at the first ``Q``
+(``grazing._walk``), so it is the limit the sweep method measures where the orbit is stable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import validate
+from ..errors import CfdynError, ParameterError, RunFailed
+from ..integrate.rk4 import STATUS_OK
+from ..models.base import default_steps_per_mesh
+from . import floquet
+from .grazing import LEVELS, REVERSE_GRAZING, _walk, orbit_extent
+from .shooting import monodromy, stroboscopic_map
+
+MAX_NEWTON = 12
+MIN_STEP_FRACTION = 1e-4
+
+
+@dataclass
+class LimitCurve:
+    """A grazing point followed in ``name``: per value of ``name``, the limit ``omega_h``, the
+    state of the grazing orbit and its multipliers; why it stopped."""
+
+    model: str
+    kind: str
+    name: str
+    values: list[float] = field(default_factory=list)
+    omega_h: list[float] = field(default_factory=list)
+    states: list[np.ndarray] = field(default_factory=list)
+    multipliers: list[np.ndarray] = field(default_factory=list)
+    rpm_per_omega_h: list[float | None] = field(default_factory=list)
+    segment: list[int] = field(default_factory=list)  # a new one where the curve restarted
+    gaps: list[tuple[float, str]] = field(default_factory=list)  # values without a point
+    edges: list[float] = field(default_factory=list)  # ends of the valid values (geometry)
+    stop_reason: str = ""
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([np.max(np.abs(m)) < 1.0 for m in self.multipliers], dtype=bool)
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+    def as_dict(self) -> dict:
+        return {"model": self.model, "kind": self.kind, "parameter": self.name,
+                "points": [{self.name: q, "omega_h": w, "rpm": None if r is None else w * r,
+                            "stable": bool(np.max(np.abs(mu)) < 1.0), "segment": k}
+                           for q, w, r, mu, k in zip(self.values, self.omega_h,
+                                                     self.rpm_per_omega_h, self.multipliers,
+                                                     self.segment, strict=True)],
+                "gaps": [{self.name: q, "why": why} for q, why in self.gaps],
+                "stop_reason": self.stop_reason}
+
+
+class _Family:
+    def __init__(self, instance, name, steps, level):
+        self.instance, self.name, self.steps, self.level = instance, name, steps, level
+
+    def system(self, w, q):
+        return self.instance.with_values(**{self.name: q}).at(w, self.steps)
+
+    def residual(self, y, w, q):
+        """``(G, g, system)``: the shooting residual and the grazing residual."""
+        s = self.system(w, q)
+        yT, status = stroboscopic_map(s, y, 1)
+        if status != STATUS_OK:
+            raise RunFailed("the orbit diverged")
+        return yT - y, orbit_extent(s, y, 1)[0] - self.level, s
+
+    def jacobian(self, y, w, q):
+        s = self.system(w, q)
+        _, M, status = monodromy(s, y, 1)
+        if status != STATUS_OK:
+            raise RunFailed("the orbit diverged")
+        n = y.size
+        J = np.zeros((n + 1, n + 1))
+        J[:n, :n] = M - np.eye(n)
+        h = 1e-7 * max(1.0, abs(w))
+        Gp, gp, _ = self.residual(y, w + h, q)
+        Gm, gm, _ = self.residual(y, w - h, q)
+        J[:n, n] = (Gp - Gm) / (2 * h)
+        J[n, n] = (gp - gm) / (2 * h)
+        hy = 1e-7 * s.scale
+        for i in range(n):
+            e = np.zeros(n)
+            e[i] = hy
+            J[n, i] = (orbit_extent(s, y + e, 1)[0] - orbit_extent(s, y - e, 1)[0]) / (2 * hy)
+        return J, M, s
+
+
+def _solve(fam, y, w, q, tol):
+    """Chord Newton on (y, omega_h) at fixed ``q`` (the Jacobian recomputed only where the
+    residual falls by less than a factor 0.3); ``(y, omega_h, M, system)`` or None."""
+    J, last = None, np.inf
+    for _ in range(MAX_NEWTON):
+        G, g, s = fam.residual(y, w, q)
+        size = max(np.max(np.abs(G)) / s.scale, abs(g))
+        if size <= tol:
+            _, M, _ = monodromy(s, y, 1)
+            return y, w, M, s
+        if J is None or size > 0.3 * last:
+            J, _, _ = fam.jacobian(y, w, q)
+        last = size
+        d = np.linalg.solve(J, -np.concatenate([G, [g]]))
+        if not np.all(np.isfinite(d)):
+            return None
+        y, w = y + d[:-1], w + d[-1]
+        if w <= 0:
+            return None
+    return None
+
+
+def grazing_curve(instance, name: str, start: float, stop: float, kind: str = REVERSE_GRAZING,
+                  omega_range=(0.05, 1.5), points: int = 11, tol: float = 1e-10,
+                  steps_per_mesh: int | None = None) -> LimitCurve:
+    """The ``kind`` grazing (reverse contact by default) of the period-1 orbit followed in
+    ``name`` from ``start`` to ``stop``, reported at ``points`` equally spaced values (and at
+    the intermediate values that the step control needed)."""
+    from ..params import specs, unknown_name_error
+    from .continuation import continuation
+
+    if kind not in LEVELS:
+        raise ParameterError(f"option 'kind' = {kind!r} is not allowed: allowed is "
+                             + " or ".join(LEVELS))
+    sp = specs(instance.model.params_class)
+    if name not in sp or sp[name].kind is not float:
+        numeric = [k for k, v in sp.items() if v.kind is float]
+        raise unknown_name_error(name, numeric, what="parameter")
+    start, stop = validate.number(name, start), validate.number(name, stop)
+    points = validate.integer("points", points, 2, 10_000)
+    curve = LimitCurve(instance.name, kind, name)
+    level = LEVELS[kind]
+    width = abs(stop - start)
+    history: list[tuple[float, np.ndarray, float]] = []
+    fam = None
+    segment = -1
+    for target in np.linspace(start, stop, points):
+        target = float(target)
+        invalid = _invalid(instance, name, target, omega_range[0])
+        if invalid:
+            if history:  # the curve ends at the edge of the valid values: find it, end there
+                edge = _edge(instance, name, history[-1][0], target, omega_range[0])
+                sol = _follow_to(fam, history, edge, tol, width)
+                if sol is not None:
+                    _append(curve, edge, sol, segment)
+                    curve.edges.append(edge)
+            curve.gaps.append((target, invalid))
+            history = []
+            continue
+        sol = _follow_to(fam, history, target, tol, width) if history else None
+        if sol is None:  # (re)start from a continued branch at this value
+            history = []
+            try:
+                branch = continuation(instance.with_values(**{name: target}), "omega_h",
+                                      *omega_range, switch=True, max_period=4,
+                                      steps_per_mesh=steps_per_mesh)
+            except ParameterError as exc:  # a value outside the model's range
+                curve.gaps.append((target, str(exc)))
+                continue
+            found, _, why = _walk(branch, kind, "up")
+            if found is None:
+                curve.gaps.append((float(target), why or f"no {kind} in omega_h "
+                                   f"{omega_range[0]:g}-{omega_range[1]:g}"))
+                continue
+            fam = _Family(instance, name, steps_per_mesh or default_steps_per_mesh(
+                found.parameter / 1.5), level)
+            try:
+                sol = _solve(fam, found.state.copy(), found.parameter, float(target), tol)
+            except CfdynError:
+                sol = None
+            if sol is None:
+                curve.gaps.append((float(target), "Newton failed on the grazing orbit"))
+                continue
+            segment += 1
+        history.append((target, sol[0], sol[1]))
+        _append(curve, target, sol, segment)
+    curve.stop_reason = f"reached {name} = {stop:g}"
+    if not curve.values:
+        curve.stop_reason = f"no {kind} anywhere in {name} {start:g}-{stop:g}"
+    return curve
+
+
+def _append(curve, q, sol, segment):
+    ys, ws, M, s = sol
+    curve.values.append(float(q))
+    curve.omega_h.append(float(ws))
+    curve.states.append(ys.copy())
+    curve.multipliers.append(floquet.multipliers(M))
+    curve.rpm_per_omega_h.append(None if s.scales is None else s.scales.rpm_per_omega_h)
+    curve.segment.append(segment)
+
+
+def _invalid(instance, name, q, omega_h) -> str:
+    """Why ``name = q`` cannot be run ("" when it can): out of its range, or an invalid
+    geometry (checked when the system is bound, before any integration)."""
+    try:
+        instance.with_values(**{name: q}).at(omega_h, 64)
+    except ParameterError as exc:
+        return str(exc)
+    return ""
+
+
+def _edge(instance, name, good, bad, omega_h, iterations=30):
+    """The last valid value between ``good`` and ``bad`` (bisection on the parameter check)."""
+    for _ in range(iterations):
+        mid = 0.5 * (good + bad)
+        if _invalid(instance, name, mid, omega_h):
+            bad = mid
+        else:
+            good = mid
+    return good
+
+
+def _follow_to(fam, history, target, tol, width):
+    """The grazing orbit at ``target`` from the last points of the curve: secant predictor,
+    Newton, the step halved on failure (down to ``MIN_STEP_FRACTION`` of the range)."""
+    q_try = target
+    while True:
+        if len(history) >= 2:
+            (q0, y0, w0), (q1, y1, w1) = history[-2], history[-1]
+            f = (q_try - q1) / (q1 - q0)
+            yp, wp = y1 + f * (y1 - y0), w1 + f * (w1 - w0)
+        else:
+            _, yp, wp = history[-1]
+        try:
+            sol = _solve(fam, yp.copy(), wp, q_try, tol)
+        except CfdynError:
+            sol = None
+        if sol is not None:
+            if q_try == target:
+                return sol
+            history.append((q_try, sol[0], sol[1]))
+            q_try = target
+            continue
+        if abs(q_try - history[-1][0]) < MIN_STEP_FRACTION * width:
+            return None
+        q_try = 0.5 * (history[-1][0] + q_try)
+
+
+__all__ = ["LimitCurve", "grazing_curve"]
