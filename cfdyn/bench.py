@@ -200,6 +200,39 @@ def continuation_speed(start: float = 0.1, stop: float = 1.5, points: int = 141)
     return out
 
 
+def limit_speed() -> dict:
+    """``cfdyn limit`` on the default gear by grazing and by the sweep method, and the limit
+    chart over k = 0-0.3 (4 values) for n1 = 1, 2, 3 by grazing curves and by the sweep
+    chart's campaign on one worker: wall seconds of each, in the same run."""
+    from .api import limit, model
+    from .campaign import build_spec, new_campaign, run_campaign
+    from .orbits.limit_curve import grazing_curve
+
+    m = model("bending-torsion")
+    out = {}
+    for method in ("sweep", "grazing"):
+        t0 = time.perf_counter()
+        res = limit(m, method=method)
+        out[f"limit_{method}_seconds"] = time.perf_counter() - t0
+        out[f"limit_{method}_omega_h"] = res.limit_up
+    t0 = time.perf_counter()
+    for n1 in (1, 2, 3):
+        grazing_curve(m.with_values(n1=n1), "k", 0.0, 0.3, points=4)
+    out["chart_grazing_seconds"] = time.perf_counter() - t0
+    spec = build_spec("bending-torsion", [{"name": "k", "start": 0.0, "stop": 0.3, "points": 4},
+                                          {"name": "n1", "values": [1, 2, 3]}], {},
+                      task="limit", direction="up", transient=40, record=20,
+                      limit_range=(0.05, 1.5), limit_tol=1e-3, name="limit chart")
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "chart.h5")
+        t0 = time.perf_counter()
+        run_campaign(path, new_campaign(path, spec), workers=1)
+        out["chart_sweep_seconds"] = time.perf_counter() - t0
+    out["limit_speedup"] = out["limit_sweep_seconds"] / out["limit_grazing_seconds"]
+    out["chart_speedup"] = out["chart_sweep_seconds"] / out["chart_grazing_seconds"]
+    return out
+
+
 # the peak is read from VmHWM: ru_maxrss of a child carries its parent's peak over exec on Linux
 _MEMORY_SCRIPT = """
 import sys, tempfile, os, time
@@ -275,6 +308,7 @@ def run_all(startup: bool = True, sweeps: bool = True,
            "dop853_equal_accuracy": dop853_equal_accuracy()}
     if orbits:
         res["continuation"] = continuation_speed()
+        res["limit"] = limit_speed()
     if sweeps:
         res["sweep"] = sweep_throughput()
         res["memory"] = campaign_peak_memory(memory_points)

@@ -331,8 +331,12 @@ def _limit_curves(model, values, axes, omega_range, plot, as_json):
     labels = [lab or "" for lab, _ in groups]
     plot = plot or Path("results") / "limit_curves.png"
     plot.parent.mkdir(parents=True, exist_ok=True)
-    plot_limit_curves(curves, labels, plot, title=f"{model} model: reverse-contact limit "
-                      f"(grazing of the period-1 orbit) followed in {first['name']}")
+    from ..plotting.captions import model_caption
+
+    skip = first["name"] if len(axes) == 1 else (first["name"], axes[1]["name"])
+    plot_limit_curves(curves, labels, plot, unit=sp[first["name"]].unit,
+                      title="reverse-contact limit (grazing of the period-1 orbit); "
+                      + model_caption(base, skip))
     if as_json:
         print_json({"figure": str(plot), "curves": [dict(c.as_dict(), label=lab)
                                                     for c, lab in zip(curves, labels,

@@ -79,6 +79,13 @@ def bench(as_json: JsonOpt = False,
                    f"{c['neighbour_orbit_forcing_periods']} forcing periods "
                    f"({c['neighbour_orbit_newton_iterations']} Newton iterations, the tangent "
                    f"included)")
+    if "limit" in res:
+        li = res["limit"]
+        typer.echo(f"  limit of the default gear: grazing {li['limit_grazing_seconds']:.1f} s "
+                   f"(to 1e-8), sweep {li['limit_sweep_seconds']:.1f} s (to 1e-3): "
+                   f"{li['limit_speedup']:.2f}x; limit chart k 0-0.3 x n1 1-3: grazing curves "
+                   f"{li['chart_grazing_seconds']:.1f} s, sweep chart (1 worker) "
+                   f"{li['chart_sweep_seconds']:.1f} s: {li['chart_speedup']:.2f}x")
     if "sweep" in res:
         sw = res["sweep"]
         typer.echo(f"  sweep of {sw['points']} points x {sw['forcing_periods_per_point']} "

@@ -29,11 +29,12 @@ def fixed_values(params, gear: bool, swept=(), star: bool = True) -> tuple[str, 
     return text, bool(assumed & set(keys))
 
 
-def model_caption(instance, swept: str = "") -> str:
-    """The model and its defining values without the swept one; assumed gear values
-    starred."""
+def model_caption(instance, swept: str | tuple = "") -> str:
+    """The model and its defining values without the swept one (or ones); assumed gear
+    values starred."""
     gear = instance.model.gear_geometry
-    vals, starred = fixed_values(instance.params, gear, (swept,), star=gear)
+    skip = (swept,) if isinstance(swept, str) else tuple(swept)
+    vals, starred = fixed_values(instance.params, gear, skip, star=gear)
     return f"{instance.name} model, {vals}" + (ASSUMED_NOTE if starred else "")
 
 

@@ -124,7 +124,7 @@ def plot_regime_map(camp, path=None, title="", direction="up"):
     return fig
 
 
-def plot_limit_curves(curves, labels, path=None, title=""):
+def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = None):
     """Limit curves (``cfdyn.orbits.limit_curve.LimitCurve``): the grazing speed against the
     followed parameter, one curve per label, stable solid and unstable dashed, in rpm where
     the model has a gear geometry; values without a point are named under the title."""
@@ -163,7 +163,9 @@ def plot_limit_curves(curves, labels, path=None, title=""):
             gaps.append(f"{lab + ': ' if lab else ''}geometry valid up to {c.name} = {e:.4f}")
     ax.plot([], [], "-", color="k", label="stable orbit")
     ax.plot([], [], "--", color="k", label="unstable orbit")
-    ax.set_xlabel(curves[0].name if curves else "")
+    from .branches import parameter_label
+
+    ax.set_xlabel(parameter_label(curves[0].name, unit) if curves else "")
     ax.set_ylabel("limit pinion speed [rpm]" if use_rpm else r"limit $\omega_h$")
     note = ""
     if gaps:
