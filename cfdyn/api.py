@@ -128,9 +128,11 @@ def spectrum(target, omega_h: float | None = None, observable: str = "delta",
              steps_per_mesh: int | None = None):
     """Amplitude spectrum over whole forcing periods (``cfdyn spectrum``); of a ``Record`` as
     it is."""
-    from .analysis.spectrum import record_spectrum
+    from .analysis.spectrum import check_observable, check_window, record_spectrum
 
+    check_window(window)
     if not isinstance(target, Record):
+        check_observable(_system(target, omega_h, steps_per_mesh), observable)
         target = simulate(target, omega_h, transient=transient, periods=periods,
                           samples_per_mesh=64, steps_per_mesh=steps_per_mesh)
     return record_spectrum(target, observable, window)

@@ -898,6 +898,14 @@ NONSENSE = [
     (small("poincare", "sdof", "--section", "hyperplane", "--level", "nan"), ("level",)),
     (small("poincare", "sdof", "--level", "nan"), ("level",)),
     (["info", "--set", "T2=1e308", "--json"], ("T2",)),
+    # found by the property tests: a bad option checked only after a run that diverges, and a
+    # sweep over an empty range that failed in its figure
+    (["spectrum", "--model", "duffing", "--periods", "2", "--transient", "0", "--window", "",
+      "--set", "alpha=-578", "--json"], ("window",)),
+    (["spectrum", "--model", "duffing", "--periods", "2", "--transient", "0", "--observable",
+      "zz", "--set", "alpha=-578", "--json"], ("observable",)),
+    (["bifurcation", "--points", "3", "--transient", "2", "--record", "2", "--workers", "1",
+      "-q", "--start", "1.0", "--stop", "1.0", "--json"], ("omega_h", "empty")),
 ]
 
 

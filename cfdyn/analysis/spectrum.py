@@ -64,6 +64,17 @@ def label_line(order: float, z1: int | None, resolution: float) -> str:
     return name if on_grid else f"{order:.5g} orders (not a mesh/rotation combination)"
 
 
+WINDOWS = ("rect", "hann")
+
+
+def check_window(window: str) -> str:
+    """``window`` if it is one of ``WINDOWS`` (checked before any integration)."""
+    if window not in WINDOWS:
+        raise ParameterError(f"option 'window' = {window!r} is not allowed: allowed is rect "
+                             "or hann")
+    return window
+
+
 def amplitude_spectrum(x, samples_per_mesh: float, window: str = "rect",
                        mesh_hz: float | None = None) -> Spectrum:
     """One-sided amplitude spectrum of ``x`` sampled ``samples_per_mesh`` times a mesh period."""
@@ -89,16 +100,22 @@ def amplitude_spectrum(x, samples_per_mesh: float, window: str = "rect",
     return Spectrum(orders, amp, hz, window)
 
 
+def check_observable(system, observable: str) -> str:
+    """``observable`` if the system records it (checked before any integration)."""
+    if observable not in ("delta", "ddelta", "force", *system.state_names):
+        raise ParameterError(f"option 'observable' = {observable!r} is not allowed: allowed is "
+                             "delta, ddelta, force or one of " + ", ".join(system.state_names))
+    return observable
+
+
 def record_spectrum(record, observable: str = "delta", window: str = "rect") -> Spectrum:
     """Spectrum of a recorded observable (``delta``, ``ddelta``, ``force`` or a state name)."""
     sysm = record.system
+    check_observable(sysm, observable)
     if observable in ("delta", "ddelta", "force"):
         x = getattr(record, observable)
-    elif observable in sysm.state_names:
-        x = record.states[:, sysm.state_names.index(observable)]
     else:
-        raise ParameterError(f"option 'observable' = {observable!r} is not allowed: allowed is "
-                             "delta, ddelta, force or one of " + ", ".join(sysm.state_names))
+        x = record.states[:, sysm.state_names.index(observable)]
     mesh_hz = None
     if sysm.scales is not None:
         mesh_hz = sysm.params.z1 * sysm.rpm / 60.0

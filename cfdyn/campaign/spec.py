@@ -147,6 +147,9 @@ def axis_values(name: str, start=None, stop=None, points=None, values=None) -> t
         vals = tuple(_finite_number(f"axis '{name}': an entry of values", v) for v in values)
         if not vals:
             raise ParameterError(f"axis '{name}': values is empty: give at least one value")
+        if len(vals) > 1 and len(set(vals)) == 1:
+            raise ParameterError(f"axis '{name}': values are {len(vals)} copies of {vals[0]:g}: "
+                                 "give different values (or one)")
         return vals
     if start is None or stop is None or points is None:
         raise ParameterError(f"axis '{name}' needs start, stop and points (or values)")
@@ -156,6 +159,9 @@ def axis_values(name: str, start=None, stop=None, points=None, values=None) -> t
             not 1 <= points <= MAX_CAMPAIGN_POINTS:
         raise ParameterError(f"axis '{name}': points = {points!r} is out of range: allowed is an "
                              f"integer from 1 to {MAX_CAMPAIGN_POINTS:,}")
+    if points > 1 and a == b:
+        raise ParameterError(f"axis '{name}': start = stop = {a:g} with {points} points: the "
+                             "range is empty: give start != stop, or points = 1")
     return tuple(float(x) for x in np.linspace(a, b, int(points)))
 
 

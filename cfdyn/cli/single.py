@@ -223,12 +223,14 @@ def spectrum(
 ):
     """Amplitude spectrum over whole forcing periods, in mesh orders and Hz, peaks labelled."""
     from .. import validate
-    from ..analysis.spectrum import record_spectrum
+    from ..analysis.spectrum import check_observable, check_window, record_spectrum
     from ..response import simulate as run
 
     plot = plot_path(plot)
+    check_window(window)
     peaks = validate.integer("--peaks", peaks, 0, 1000, "labelled peaks")
     system = bound_system(model, omega_h, set_, config, steps_per_mesh)
+    check_observable(system, observable)
     rec = run(system, transient=transient, periods=periods,
               samples_per_mesh=min(64, system.steps_per_mesh))
     spec = record_spectrum(rec, observable, window)
