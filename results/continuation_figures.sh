@@ -23,3 +23,6 @@ cfdyn continue "${pd[@]}" --start 1.22 --stop 1.25 --switch --over "$tmp/pd.h5" 
 cfdyn limit --method grazing --over k=0:0.3:31 --over n1=1,2,3 --plot results/limit_curves_k_n1.png
 cfdyn limit --method grazing --over T2=100:1500:15 --plot results/limit_curve_T2.png
 cfdyn limit --method grazing --over e_r=1e-6:2e-5:20 --plot results/limit_curve_e_r.png
+# the regime map with the exact grazing curves over it
+cfdyn map --x omega_h=0.1:1.2:34 --y k=0:0.3:7 --grazing --out "$tmp/map.h5" \
+    --plot results/map_grazing.png -q

@@ -151,3 +151,26 @@ def test_limit_curves_command_ends_at_the_geometry_edge(tmp_path, assert_png):
     w = [p["omega_h"] for p in curve["points"]]
     assert w[0] > w[1] > w[2]
     assert_png(png, min_bytes=20_000)
+
+
+def test_map_grazing_draws_the_exact_curves_inside_the_sampled_boundary(tmp_path, assert_png):
+    """`cfdyn map --grazing`: the exact reverse-contact curve over k lies, at every sampled k,
+    between the last grid point of the up sweep without double-sided impact and the first one
+    with it (the boundary the sampled map shows)."""
+    from cfdyn.orbits.limit_curve import grazing_curve
+
+    out, png = tmp_path / "m.h5", tmp_path / "m.png"
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "map", "--x",
+                          "omega_h=0.30:0.50:11", "--y", "k=0.1,0.15", "--grazing", "--out",
+                          str(out), "--plot", str(png), "-q"], capture_output=True, text=True,
+                         timeout=900)
+    assert res.returncode == 0, res.stderr
+    assert_png(png, min_bytes=30_000)
+    camp = cfdyn.open_campaign(out)
+    curve = grazing_curve(cfdyn.model("bending-torsion"), "k", 0.1, 0.15,
+                          omega_range=(0.3, 0.5), points=2)
+    for b, br in enumerate(camp.branches):
+        k = float(camp.axis2[br["index2"]])
+        w = curve.omega_h[curve.values.index(k)] if k in curve.values else None
+        first = int(np.argmax(camp["regime"][b] == 2))
+        assert w is not None and camp.axis[first - 1] < w <= camp.axis[first], (k, w)

@@ -369,12 +369,15 @@ def regime_map(
     out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/map.h5).")]
     = None,
     plot: PlotOpt = None,
+    grazing: Annotated[bool, typer.Option(
+        "--grazing", help="Also draw the exact separation and reverse-contact curves "
+                          "(grazing points of the period-1 orbit followed in axis 2).")] = False,
     workers: WorkersOpt = None,
     quiet: QuietOpt = False,
     as_json: JsonOpt = False,
 ):
     """Regime map: a two-axis campaign coloured by contact regime, motion types marked, with
-    the reverse-contact limit curve."""
+    the reverse-contact limit curve (and with --grazing the exact grazing curves)."""
     from ..campaign import build_spec, new_campaign, open_campaign
     from ..models import require
     from ..plotting.limits import plot_regime_map
@@ -387,12 +390,28 @@ def regime_map(
                       direction=direction, transient=transient, record=record,
                       name="regime map")
     out = validate.not_existing("--out", out or Path("results") / "map.h5")
+    if grazing and (spec.axes[0].name != "omega_h" or len(spec.axes[1].values) < 2):
+        from ..errors import ParameterError
+
+        raise ParameterError("option '--grazing' needs --x over omega_h and --y with two "
+                             "values or more")
     run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
     camp = open_campaign(out)
     plot = plot or out.with_suffix(".png")
     plot.parent.mkdir(parents=True, exist_ok=True)
     d = "up" if direction in ("up", "both") else "down"
-    plot_regime_map(camp, plot, title=campaign_caption(spec), direction=d)
+    curves = None
+    if grazing:
+        from ..api import model as make_model
+        from ..orbits.grazing import LEVELS
+        from ..orbits.limit_curve import grazing_curve
+
+        inst = make_model(model, **gather_values(config, set_))
+        ys, xs = spec.axes[1].values, spec.axes[0].values
+        curves = [grazing_curve(inst, spec.axes[1].name, min(ys), max(ys), kind=kind,
+                                omega_range=(min(xs), max(xs)), points=2 * len(ys) - 1)
+                  for kind in LEVELS]
+    plot_regime_map(camp, plot, title=campaign_caption(spec), direction=d, curves=curves)
     from ..campaign.summary import campaign_summary
 
     summary = campaign_summary(camp)

@@ -83,9 +83,10 @@ def plot_limit_chart(camp, path=None, title=""):
     return fig
 
 
-def plot_regime_map(camp, path=None, title="", direction="up"):
+def plot_regime_map(camp, path=None, title="", direction="up", curves=None):
     """Two-axis campaign (axis 1 omega_h, axis 2 e.g. k) coloured by contact regime, with the
-    non-period-1 motion types hatched and the reverse-contact limit curve overlaid."""
+    non-period-1 motion types hatched and the reverse-contact limit curve overlaid; ``curves``
+    (``LimitCurve``s followed in axis 2) are drawn over it as the exact boundaries."""
     x, y = camp.axis, camp.axis2
     nb = len(y)
     regime = np.full((nb, x.size), -1.0)
@@ -112,6 +113,15 @@ def plot_regime_map(camp, path=None, title="", direction="up"):
         ax.plot(xx[other], yy[other], "x", color="k", ms=4, label="not period-1")
     limit = [x[np.argmax(r == 2)] if np.any(r == 2) else np.nan for r in regime]
     ax.plot(limit, y, "w-o", ms=3, lw=1.5, label="reverse-contact limit (first double-sided)")
+    styles = {"separation grazing": ("C1", "exact separation onset (grazing of +1)"),
+              "reverse-contact grazing": ("k", "exact reverse-contact limit (grazing of -1)")}
+    for c in curves or ():
+        color, lab = styles.get(c.kind, ("m", c.kind))
+        seg = np.asarray(c.segment)
+        for k in sorted(set(seg)):
+            on = seg == k
+            ax.plot(np.asarray(c.omega_h)[on], np.asarray(c.values)[on], "-", color=color,
+                    lw=2.2, label=lab if k == min(seg) else None)
     ax.set_xlabel(r"dimensionless mesh frequency $\omega_h$")
     ax.set_ylabel(camp.spec.axes[1].name)
     handles = [Patch(color=REGIME_COLORS[i], label=REGIME_LABELS[i]) for i in range(3)]
