@@ -26,3 +26,7 @@ cfdyn limit --method grazing --over e_r=1e-6:2e-5:20 --plot results/limit_curve_
 # the regime map with the exact grazing curves over it
 cfdyn map --x omega_h=0.1:1.2:34 --y k=0:0.3:7 --grazing --out "$tmp/map.h5" \
     --plot results/map_grazing.png -q
+# the hysteresis region of the light-damping sdof pair: both folds followed in zeta to the cusp
+cfdyn continue "${sdof[@]}" --start 0.35 --stop 0.9 --follow zeta=0.02:0.2:37 \
+    --plot "$tmp/sdof_branch.png"
+cp "$tmp/sdof_branch_folds.png" results/folds_sdof_zeta.png

@@ -161,3 +161,22 @@ def test_a_failing_cascade_keeps_and_draws_what_it_computed(tmp_path, assert_png
     assert_png(png, min_bytes=30_000)
     bad = _cli("--start", "0.2", "--stop", "0.3", "--out", str(tmp_path / "x.txt"))
     assert bad.returncode == 2 and "--out" in bad.stderr and len(bad.stderr.splitlines()) == 1
+
+
+def test_continue_follow_draws_the_fold_curves(tmp_path, assert_png):
+    """`cfdyn continue --follow zeta=0.02:0.1:3` on the light-damping sdof pair: both folds
+    followed in zeta in the JSON (3 points each, the lower one rising towards the upper), and
+    their figure beside the branch's."""
+    png = tmp_path / "b.png"
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "continue", "--model", "sdof",
+                          "--set", "zeta=0.02", "--set", "kappa=", "--set", "psi=", "--start",
+                          "0.35", "--stop", "0.9", "--follow", "zeta=0.02:0.1:3", "--plot",
+                          str(png), "--json"], capture_output=True, text=True, timeout=900)
+    assert res.returncode == 0, res.stderr
+    curves = json.loads(res.stdout)["fold_curves"]
+    assert len(curves) == 2 and all(len(c["points"]) == 3 for c in curves)
+    lower, upper = ([p["omega_h"] for p in c["points"]] for c in curves)
+    assert lower[0] < lower[1] < lower[2] < upper[2]
+    assert upper[2] - lower[2] < upper[0] - lower[0]
+    assert_png(png, min_bytes=30_000)
+    assert_png(tmp_path / "b_folds.png", min_bytes=30_000)

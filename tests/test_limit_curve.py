@@ -54,3 +54,28 @@ def test_gear_limit_curve_over_k_matches_the_grazing_limit():
     one = cfdyn.limit(m, method="grazing").limit_up
     assert abs(c.omega_h[0] - one) < 1e-7
     assert np.all(np.diff(c.omega_h) < 0) and c.stable.all()
+
+
+def test_fold_curves_bound_the_hysteresis_and_meet_in_a_cusp():
+    """Light-damping sdof (F_m 0.1, e_r 0.1, constant stiffness), both folds of the branch
+    over omega_h 0.35-0.9 followed in zeta from 0.02: each point equals the fold that
+    continuation locates at that zeta (same grid) to 1e-7, and the two curves approach each
+    other and end together (the cusp where the hysteresis vanishes) below zeta = 0.2."""
+    from cfdyn.models.base import default_steps_per_mesh
+    from cfdyn.orbits.floquet import FOLD
+    from cfdyn.orbits.limit_curve import fold_curves
+
+    m = cfdyn.model("sdof", zeta=0.02, e_r=0.1, F_m=0.1, kappa="", psi="")
+    steps = default_steps_per_mesh(0.35 / 1.25)
+    lower, upper = fold_curves(m, "zeta", 0.02, 0.2, omega_range=(0.35, 0.9), points=10,
+                               steps_per_mesh=steps)
+    for c in (lower, upper):
+        assert "ends between" in c.stop_reason and 0.1 < c.values[-1] < 0.2
+    assert upper.omega_h[-1] - lower.omega_h[-1] < 0.2 * (upper.omega_h[0] - lower.omega_h[0])
+    for i in (0, 3):
+        q = lower.values[i]
+        b = cfdyn.continuation(m.with_values(zeta=q), "omega_h", 0.35, 0.9,
+                               steps_per_mesh=steps)
+        folds = sorted(sp.parameter for sp in b.special if sp.kind == FOLD)
+        assert len(folds) == 2
+        np.testing.assert_allclose(folds, [lower.omega_h[i], upper.omega_h[i]], atol=1e-7)

@@ -48,6 +48,9 @@ def continue_branch(
     out: Annotated[str | None, typer.Option(
         help="Store every branch (points, multipliers, special points) in this HDF5 file, "
              "with provenance.")] = None,
+    follow: Annotated[str | None, typer.Option(
+        help="Q=a:b:n: follow every fold of the omega_h branch in the parameter Q (the "
+             "boundaries of the hysteresis region), drawn to PLOT with _folds added.")] = None,
     as_json: JsonOpt = False,
 ):
     """Pseudo-arclength continuation of a periodic orbit: stable and unstable orbits, around
@@ -73,9 +76,26 @@ def continue_branch(
         if plot is None:
             raise ParameterError("option '--over' needs --plot: it draws the branch over the "
                                  "campaign")
+    follow_axis = None
+    if follow is not None:
+        from ..errors import ParameterError
+        from .sweeps import parse_over
+
+        follow_axis = parse_over(follow)
+        if param != "omega_h" or "start" not in follow_axis:
+            raise ParameterError(f"option '--follow' = {follow} needs --param omega_h and the "
+                                 "form Q=a:b:n")
     inst = make_model(model, **gather_values(config, set_))
     branch = continuation(inst, param, start, stop, omega_h=omega_h, period=period,
                           max_points=max_points, steps_per_mesh=steps_per_mesh, switch=switch)
+    curves = []
+    if follow_axis is not None:
+        from ..orbits.limit_curve import fold_curves
+
+        a = follow_axis
+        curves = fold_curves(inst.with_values(**{a["name"]: a["start"]}), a["name"],
+                             a["start"], a["stop"], omega_range=tuple(sorted((start, stop))),
+                             points=a["points"], steps_per_mesh=steps_per_mesh)
     tree = [b for _, b in branch.tree()]
     if out_path is not None:
         from ..orbits.branch import save_branches
@@ -84,8 +104,23 @@ def continue_branch(
         save_branches(out_path, branch, as_dict(inst.params), omega_h)
     if plot is not None and len(branch):
         draw(inst, branch, param, plot, camp)
+    if plot is not None and curves:
+        from ..params import specs
+        from ..plotting.captions import model_caption
+        from ..plotting.limits import plot_limit_curves
+
+        name = follow_axis["name"]
+        plot_limit_curves(curves, [f"from omega_h = {c.omega_h[0]:.5g} at {name} = "
+                                   f"{c.values[0]:g}" if len(c) else "" for c in curves],
+                          plot.with_name(plot.stem + "_folds" + plot.suffix),
+                          unit=specs(inst.model.params_class)[name].unit, what="fold",
+                          title="folds of the period-1 branch followed in " + name + "; "
+                          + model_caption(inst, (name, "omega_h")))
     if as_json:
-        print_json(branch.as_dict())
+        doc = branch.as_dict()
+        if follow_axis is not None:
+            doc["fold_curves"] = [c.as_dict() for c in curves]
+        print_json(doc)
     else:
         for b in tree:
             st = b.stable
@@ -98,6 +133,11 @@ def continue_branch(
                 note = "" if sp.smooth else (" (non-smooth: the multiplier jumps across the "
                                              "unit circle here)")
                 typer.echo(f"  {sp.kind} at {param} = {sp.parameter:.10g}{note}")
+        for i, c in enumerate(curves):
+            pts = ", ".join(f"{q:g}: {w:.6f}" for q, w in zip(c.values, c.omega_h,
+                                                               strict=True))
+            typer.echo(f"fold {i + 1} followed in {c.name} (omega_h at each value): {pts}; "
+                       f"{c.stop_reason}")
         if out_path is not None:
             typer.echo(f"branches written to {out_path}")
         if plot is not None and len(branch):

@@ -76,19 +76,22 @@ class LimitCurve:
 
 
 class _Family:
-    def __init__(self, instance, name, steps, level):
-        self.instance, self.name, self.steps, self.level = instance, name, steps, level
+    """The orbits over (omega_h, ``name``) and the scalar ``condition(system, y)`` whose zero
+    defines the point followed (grazing: min delta/b - level; fold: det(M - I))."""
+
+    def __init__(self, instance, name, steps, condition):
+        self.instance, self.name, self.steps, self.condition = instance, name, steps, condition
 
     def system(self, w, q):
         return self.instance.with_values(**{self.name: q}).at(w, self.steps)
 
     def residual(self, y, w, q):
-        """``(G, g, system)``: the shooting residual and the grazing residual."""
+        """``(G, g, system)``: the shooting residual and the condition."""
         s = self.system(w, q)
         yT, status = stroboscopic_map(s, y, 1)
         if status != STATUS_OK:
             raise RunFailed("the orbit diverged")
-        return yT - y, orbit_extent(s, y, 1)[0] - self.level, s
+        return yT - y, self.condition(s, y), s
 
     def jacobian(self, y, w, q):
         s = self.system(w, q)
@@ -107,8 +110,21 @@ class _Family:
         for i in range(n):
             e = np.zeros(n)
             e[i] = hy
-            J[n, i] = (orbit_extent(s, y + e, 1)[0] - orbit_extent(s, y - e, 1)[0]) / (2 * hy)
+            J[n, i] = (self.condition(s, y + e) - self.condition(s, y - e)) / (2 * hy)
         return J, M, s
+
+
+def grazing_condition(level):
+    """min delta/b over the orbit minus ``level`` (+1 separation, -1 reverse contact)."""
+    return lambda s, y: orbit_extent(s, y, 1)[0] - level
+
+
+def fold_condition(s, y):
+    """det(M - I): zero where a Floquet multiplier is +1."""
+    _, M, status = monodromy(s, y, 1)
+    if status != STATUS_OK:
+        raise RunFailed("the orbit diverged")
+    return float(np.linalg.det(M - np.eye(y.size)))
 
 
 def _solve(fam, y, w, q, tol):
@@ -186,10 +202,10 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
                                    f"{omega_range[0]:g}-{omega_range[1]:g}"))
                 continue
             fam = _Family(instance, name, steps_per_mesh or default_steps_per_mesh(
-                found.parameter / 1.5), level)
+                found.parameter / 1.5), grazing_condition(level))
             try:
                 sol = _solve(fam, found.state.copy(), found.parameter, float(target), tol)
-            except CfdynError:
+            except (CfdynError, np.linalg.LinAlgError):
                 sol = None
             if sol is None:
                 curve.gaps.append((float(target), "Newton failed on the grazing orbit"))
@@ -239,7 +255,7 @@ def _follow_to(fam, history, target, tol, width):
     Newton, the step halved on failure (down to ``MIN_STEP_FRACTION`` of the range)."""
     q_try = target
     while True:
-        if len(history) >= 2:
+        if len(history) >= 2 and history[-2][0] != history[-1][0]:
             (q0, y0, w0), (q1, y1, w1) = history[-2], history[-1]
             f = (q_try - q1) / (q1 - q0)
             yp, wp = y1 + f * (y1 - y0), w1 + f * (w1 - w0)
@@ -247,7 +263,7 @@ def _follow_to(fam, history, target, tol, width):
             _, yp, wp = history[-1]
         try:
             sol = _solve(fam, yp.copy(), wp, q_try, tol)
-        except CfdynError:
+        except (CfdynError, np.linalg.LinAlgError):  # a singular Jacobian: a cusp, say
             sol = None
         if sol is not None:
             if q_try == target:
@@ -260,4 +276,51 @@ def _follow_to(fam, history, target, tol, width):
         q_try = 0.5 * (history[-1][0] + q_try)
 
 
-__all__ = ["LimitCurve", "grazing_curve"]
+def fold_curves(instance, name: str, start: float, stop: float, omega_range=(0.05, 1.5),
+                points: int = 11, tol: float = 1e-10, steps_per_mesh: int | None = None
+                ) -> list[LimitCurve]:
+    """Every fold of the period-1 branch over ``omega_range`` at ``name = start``, each
+    followed in ``name`` to ``stop`` (the boundaries of the region where the up and down
+    sweeps differ).  A fold curve ends, with the reason, where Newton fails: typically where
+    two folds meet in a cusp and the hysteresis vanishes."""
+    from ..params import specs, unknown_name_error
+    from .continuation import continuation
+    from .floquet import FOLD
+
+    sp = specs(instance.model.params_class)
+    if name not in sp or sp[name].kind is not float:
+        numeric = [k for k, v in sp.items() if v.kind is float]
+        raise unknown_name_error(name, numeric, what="parameter")
+    start, stop = validate.number(name, start), validate.number(name, stop)
+    points = validate.integer("points", points, 2, 10_000)
+    steps = steps_per_mesh or default_steps_per_mesh(omega_range[0] / 1.25)
+    branch = continuation(instance.with_values(**{name: start}), "omega_h", *omega_range,
+                          steps_per_mesh=steps)
+    width = abs(stop - start)
+    fam = _Family(instance, name, steps, fold_condition)
+    curves = []
+    for fold in sorted((p for p in branch.special if p.kind == FOLD),
+                       key=lambda p: p.parameter):
+        curve = LimitCurve(instance.name, FOLD, name)
+        history = [(start, fold.state.copy(), fold.parameter)]
+        curve.stop_reason = f"reached {name} = {stop:g}"
+        for target in np.linspace(start, stop, points):
+            sol = _follow_to(fam, history, float(target), tol, width)
+            if sol is None:
+                curve.stop_reason = (f"the fold ends between {name} = {history[-1][0]:.6g} and "
+                                     f"{target:.6g} (two folds meeting in a cusp, or the fold "
+                                     "leaving the range)")
+                curve.gaps += [(float(t), "no fold") for t in np.linspace(start, stop, points)
+                               if t >= target - 1e-15]
+                break
+            if history[-1][0] == float(target):
+                history[-1] = (float(target), sol[0], sol[1])
+            else:
+                history.append((float(target), sol[0], sol[1]))
+            _append(curve, float(target), sol, 0)
+        curves.append(curve)
+    return curves
+
+
+__all__ = ["LimitCurve", "fold_condition", "fold_curves", "grazing_condition",
+           "grazing_curve"]

@@ -134,10 +134,13 @@ def plot_regime_map(camp, path=None, title="", direction="up", curves=None):
     return fig
 
 
-def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = None):
-    """Limit curves (``cfdyn.orbits.limit_curve.LimitCurve``): the grazing speed against the
-    followed parameter, one curve per label, stable solid and unstable dashed, in rpm where
-    the model has a gear geometry; values without a point are named under the title."""
+def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = None,
+                      what: str = "limit"):
+    """Curves of ``cfdyn.orbits.limit_curve.LimitCurve`` (``what``: "limit" for grazing
+    curves, stable solid and unstable dashed; "fold" for fold curves, all solid): omega_h, in
+    rpm where the model has a gear geometry, against the followed parameter, one curve per
+    label; values without a point are named under the title."""
+    stability = what == "limit"
     fig, ax = plt.subplots(figsize=(8.5, 5.2), constrained_layout=True)
     use_rpm = any(r is not None for c in curves for r in c.rpm_per_omega_h)
     gaps = []
@@ -152,7 +155,7 @@ def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = No
             for i in range(len(q) - 1):
                 if seg[i] != seg[i + 1]:
                     continue
-                ls = "-" if stable[i] and stable[i + 1] else "--"
+                ls = "-" if (stable[i] and stable[i + 1]) or not stability else "--"
                 ax.plot(q[i:i + 2], y[i:i + 2], ls, color=color,
                         label=f"{c.kind} {lab}".strip() if first else None)
                 first = False
@@ -161,8 +164,8 @@ def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = No
         short = {}
         for v, why in c.gaps:
             short.setdefault("invalid geometry" if "geometry" in why else
-                             "no reverse contact in the range" if "no " in why else "failed",
-                             []).append(v)
+                             "no reverse contact in the range" if "reverse-contact" in why
+                             else why if len(why) < 30 else "failed", []).append(v)
         gaps += [f"{lab + ': ' if lab else ''}{what} at {c.name} = "
                  + (f"{vs[0]:g}" if len(vs) == 1 else f"{min(vs):g}-{max(vs):g} "
                     f"({len(vs)} values)") for what, vs in short.items()]
@@ -171,12 +174,13 @@ def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = No
             ax.plot([e], [np.asarray(c.omega_h)[i] * (c.rpm_per_omega_h[i] if use_rpm else 1)],
                     "|", ms=14, mew=2, color=color)
             gaps.append(f"{lab + ': ' if lab else ''}geometry valid up to {c.name} = {e:.4f}")
-    ax.plot([], [], "-", color="k", label="stable orbit")
-    ax.plot([], [], "--", color="k", label="unstable orbit")
+    if stability:
+        ax.plot([], [], "-", color="k", label="stable orbit")
+        ax.plot([], [], "--", color="k", label="unstable orbit")
     from .branches import parameter_label
 
     ax.set_xlabel(parameter_label(curves[0].name, unit) if curves else "")
-    ax.set_ylabel("limit pinion speed [rpm]" if use_rpm else r"limit $\omega_h$")
+    ax.set_ylabel(f"{what} pinion speed [rpm]" if use_rpm else f"{what} " + r"$\omega_h$")
     note = ""
     if gaps:
         note = "\n" + "; ".join(gaps)
