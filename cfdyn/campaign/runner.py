@@ -8,8 +8,12 @@ axis 2 has its own branches.  Branches are independent: they run in parallel, on
 in flight at a time, so the result does not depend on the number of workers.
 
 Executors.  ``SerialExecutor`` runs points in this process; ``ProcessExecutor`` on a pool of
-worker processes (both cores).  Anything with ``submit(fn, *args) -> Future`` and
-``shutdown()`` works, e.g. a distributed engine's client.
+worker processes (both cores); ``DaskExecutor`` (``dask_executor.py``) on a Dask cluster.  The
+contract: ``submit(fn, *args, key=None) -> concurrent.futures.Future`` (``key``: the task's
+deterministic name, campaign digest, branch and point), ``shutdown()``, optionally
+``terminate()`` (an interrupt) and ``warm_up(fn, *args)`` (run once on every worker).  Workers
+only return results; this process is the single writer.  An executor handed to
+``run_campaign`` is shut down by its owner (so several campaigns can share a cluster).
 """
 
 from __future__ import annotations
@@ -45,7 +49,7 @@ CHECKPOINT_POINTS = 2000  # results held in memory before a checkpoint, whatever
 class SerialExecutor:
     """Runs each point at once in this process (returns completed futures)."""
 
-    def submit(self, fn, *args):
+    def submit(self, fn, *args, key=None):
         fut = cf.Future()
         try:
             fut.set_result(fn(*args))
@@ -100,7 +104,7 @@ class ProcessExecutor:
                                       initializer=_exit_with_parent,
                                       initargs=(os.getpid(),))
 
-    def submit(self, fn, *args):
+    def submit(self, fn, *args, key=None):
         return self.pool.submit(fn, *args)
 
     def shutdown(self):
@@ -301,6 +305,8 @@ def _drive(spec, data, path, executor, queues, upcoming, progress, checkpoint_se
     # a point needs the spec's settings, not the axes (its values travel in its task):
     # without them every submission pickles a few bytes instead of the whole axis
     point_spec = dataclasses.replace(spec, axes=())
+    # deterministic task keys (campaign, branch, point): a resubmitted task is the same task
+    tag = spec_digest(data.spec_text)[:16] if getattr(data, "spec_text", None) else "campaign"
     last = time.monotonic()
     in_flight: dict[cf.Future, int] = {}
     while True:
@@ -309,7 +315,8 @@ def _drive(spec, data, path, executor, queues, upcoming, progress, checkpoint_se
             if i is not None and b not in busy:
                 upcoming[b] = next(queues[b], None)
                 in_flight[executor.submit(compute_point, point_spec,
-                                          _task(spec, data, path, b, i))] = b
+                                          _task(spec, data, path, b, i),
+                                          key=f"cfdyn-{tag}-{b}-{i}")] = b
         if not in_flight:
             break
         finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
@@ -345,16 +352,19 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
         queues = [_pending_points(data, b, n1) for b in range(len(data.branches))]
         upcoming = [next(q, None) for q in queues]
         interrupted = False
+        owned = executor is None  # an executor handed in is the caller's to shut down
         try:  # from here on an interrupt saves what is done and names `campaign resume`
             if executor is None:
                 executor = _default_executor(spec, workers, upcoming)
+            elif hasattr(executor, "warm_up") and any(i is not None for i in upcoming):
+                executor.warm_up(load_kernels, spec)  # once per worker, not once per task
             if progress:
                 progress(data.done, data.total)
             _drive(spec, data, path, executor, queues, upcoming, progress, checkpoint_seconds)
         except KeyboardInterrupt:  # Ctrl-C, or SIGTERM turned into it by the CLI
             interrupted = True
         finally:
-            if executor is not None:
+            if executor is not None and (owned or interrupted):
                 if interrupted and hasattr(executor, "terminate"):
                     executor.terminate()
                 else:

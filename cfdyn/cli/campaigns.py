@@ -8,12 +8,15 @@ from typing import Annotated
 import typer
 
 from .common import (
+    ClusterOpt,
     JsonOpt,
     PlotOpt,
     QuietOpt,
+    SchedulerOpt,
     WorkersOpt,
     campaign_app,
     check_workers,
+    open_cluster,
     plot_path,
     print_json,
     reports_errors,
@@ -61,6 +64,8 @@ def campaign_run(
     results: Annotated[str, typer.Option(help="Folder for figures and summaries; HDF5 data "
                                               "goes to RESULTS/data/.")] = "results",
     workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
+    cluster: ClusterOpt = None,
     force: Annotated[bool, typer.Option(help="Recompute campaigns whose stored spec "
                                              "differs.")] = False,
     quiet: QuietOpt = False,
@@ -76,6 +81,7 @@ def campaign_run(
     workers = check_workers(workers)
     files = spec_files(spec_path)
     results = validate.output_folder("--results", results)
+    open_cluster(scheduler, cluster, workers)
 
     def run(path, data, w):
         return run_with_progress(path, data, w, quiet or as_json)
@@ -98,14 +104,18 @@ def campaign_resume(
     file: Annotated[Path, typer.Argument(help="Campaign HDF5 file.")],
     plot: PlotOpt = None,
     workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
+    cluster: ClusterOpt = None,
     quiet: QuietOpt = False,
     as_json: JsonOpt = False,
 ):
-    """Finish an interrupted campaign without recomputing finished points."""
+    """Finish an interrupted campaign without recomputing finished points (on any executor)."""
     from ..campaign import load_campaign
 
     workers, plot = check_workers(workers), plot_path(plot)
-    run_and_report(file, load_campaign(file), workers, quiet, as_json, plot)
+    data = load_campaign(file)
+    open_cluster(scheduler, cluster, workers)
+    run_and_report(file, data, workers, quiet, as_json, plot)
 
 
 @campaign_app.command("status")

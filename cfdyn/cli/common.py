@@ -125,7 +125,10 @@ def reports_errors(func):
                 warnings.simplefilter("error")
                 warnings.filterwarnings("ignore", category=DeprecationWarning)
                 warnings.filterwarnings("ignore", category=PendingDeprecationWarning)
-                return func(*args, **kwargs)
+                try:
+                    return func(*args, **kwargs)
+                finally:
+                    close_cluster()
         except Interrupted as exc:
             fail(str(exc), INTERRUPTED)
         except (IntegrationError, RunFailed) as exc:
@@ -250,13 +253,54 @@ def progress_bar(quiet: bool):
     return prog, update
 
 
+SchedulerOpt = Annotated[str | None, typer.Option(
+    "--scheduler", help="Run the points on this Dask scheduler, tcp://HOST:PORT (default: "
+                        "$CFDYN_SCHEDULER when set); this process stays the only writer.")]
+ClusterOpt = Annotated[str | None, typer.Option(
+    "--cluster", help="local: start a Dask LocalCluster of --workers processes on this machine "
+                      "(loopback only).")]
+
+_CLUSTER: dict = {"executor": None}
+
+
+def open_cluster(scheduler, cluster, workers):
+    """The Dask executor that ``--scheduler``, ``--cluster local`` or ``$CFDYN_SCHEDULER`` ask
+    for (None: the embedded process pool), connected before anything is written; its
+    dashboard is named on stderr.  Closed when the command ends (``reports_errors``)."""
+    import os
+
+    from ..campaign.dask_executor import SCHEDULER_ENV, DaskExecutor
+    from ..errors import ParameterError
+
+    if cluster not in (None, "local"):
+        raise ParameterError(f"option '--cluster' = {cluster!r} is not allowed: allowed is "
+                             "local (or --scheduler tcp://HOST:PORT for a running cluster)")
+    if scheduler is not None and cluster is not None:
+        raise ParameterError("options '--scheduler' and '--cluster' exclude each other: give "
+                             "one")
+    if scheduler is None and cluster is None and not os.environ.get(SCHEDULER_ENV):
+        return None
+    ex = DaskExecutor.connect(scheduler, local_workers=(workers or 2) if cluster else None)
+    _CLUSTER["executor"] = ex
+    typer.echo(f"Dask: {ex.workers} workers; dashboard {ex.dashboard}", err=True)
+    return ex
+
+
+def close_cluster():
+    ex, _CLUSTER["executor"] = _CLUSTER["executor"], None
+    if ex is not None:
+        ex.shutdown()
+
+
 def run_with_progress(path, data, workers, quiet):
-    """Run a campaign with a progress bar on a terminal (none when quiet or piped)."""
+    """Run a campaign with a progress bar on a terminal (none when quiet or piped), on the
+    Dask cluster when one is open (``open_cluster``)."""
     from ..campaign import run_campaign
 
+    executor = _CLUSTER["executor"]
     prog, update = progress_bar(quiet)
     if prog is None:
-        return run_campaign(path, data, workers=workers)
+        return run_campaign(path, data, workers=workers, executor=executor)
     with prog:
-        return run_campaign(path, data, workers=workers, progress=update)
+        return run_campaign(path, data, workers=workers, progress=update, executor=executor)
 

@@ -13,17 +13,20 @@ from .. import validate
 from ..plotting.captions import campaign_caption
 from .campaigns import run_and_report
 from .common import (
+    ClusterOpt,
     ConfigOpt,
     JsonOpt,
     ModelOpt,
     PlotOpt,
     QuietOpt,
+    SchedulerOpt,
     SetOpt,
     WorkersOpt,
     app,
     check_workers,
     data_path,
     gather_values,
+    open_cluster,
     plot_path,
     print_json,
     reports_errors,
@@ -65,6 +68,8 @@ def bifurcation(
     plot: Annotated[Path | None, typer.Option(help="Figure (default results/bifurcation_"
                                                    "PARAM.png).")] = None,
     workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
+    cluster: ClusterOpt = None,
     quiet: QuietOpt = False,
     as_json: JsonOpt = False,
 ):
@@ -117,6 +122,7 @@ def bifurcation(
     else:
         validate.not_existing("--out", out)
     plot = plot or out.with_suffix(".png")
+    open_cluster(scheduler, cluster, workers)
     run_and_report(out, new_campaign(out, spec), workers, quiet, as_json, plot)
 
 
@@ -175,6 +181,8 @@ def limit(
                                                   "results/limit_chart.h5).")] = None,
     plot: PlotOpt = None,
     workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
+    cluster: ClusterOpt = None,
     quiet: QuietOpt = False,
     as_json: JsonOpt = False,
 ):
@@ -217,6 +225,7 @@ def limit(
                           transient=transient, record=record, limit_range=tuple(range_),
                           limit_tol=tol, name="reverse-contact limit chart")
         out = validate.not_existing("--out", out or Path("results") / "limit_chart.h5")
+        open_cluster(scheduler, cluster, workers)
         run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
         camp = open_campaign(out)
         plot = plot or out.with_suffix(".png")
@@ -373,6 +382,8 @@ def regime_map(
         "--grazing", help="Also draw the exact separation and reverse-contact curves "
                           "(grazing points of the period-1 orbit followed in axis 2).")] = False,
     workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
+    cluster: ClusterOpt = None,
     quiet: QuietOpt = False,
     as_json: JsonOpt = False,
 ):
@@ -395,6 +406,7 @@ def regime_map(
 
         raise ParameterError("option '--grazing' needs --x over omega_h and --y with two "
                              "values or more")
+    open_cluster(scheduler, cluster, workers)
     run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
     camp = open_campaign(out)
     plot = plot or out.with_suffix(".png")

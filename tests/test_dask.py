@@ -1,0 +1,147 @@
+"""The Dask executor: bit-identical results on a 2-worker LocalCluster (loopback only, shut
+down after each test), a killed worker, a killed client then resumed, a scheduler that does
+not answer."""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+pytest.importorskip("distributed")
+
+from cfdyn.campaign import build_spec, new_campaign, run_campaign
+from cfdyn.campaign.dask_executor import DaskExecutor
+from cfdyn.campaign.runner import ProcessExecutor, SerialExecutor
+
+SKIP = {"seconds"}  # wall time per point is the only field allowed to differ
+
+
+def _spec(points=10, transient=30):
+    return build_spec("sdof", [{"name": "omega_h", "start": 0.5, "stop": 0.9,
+                                "points": points}], {"zeta": 0.05}, transient=transient,
+                      record=10)
+
+
+def _arrays(path):
+    with h5py.File(path) as f:
+        return {k: f["points"][k][()] for k in f["points"] if k not in SKIP}
+
+
+def _same(a, b):
+    for k in a:
+        x, y = a[k], b[k]
+        eq = np.array_equal(x, y, equal_nan=True) if x.dtype.kind == "f" else \
+            np.array_equal(x, y)
+        assert eq, k
+
+
+def test_serial_process_pool_and_local_cluster_give_identical_files(tmp_path):
+    """The same campaign on the serial executor, the process pool and a 2-worker Dask
+    LocalCluster: every stored point identical to the bit."""
+    spec = _spec()
+    runs = {}
+    for name in ("serial", "pool", "dask"):
+        path = tmp_path / f"{name}.h5"
+        data = new_campaign(path, spec)
+        if name == "serial":
+            run_campaign(path, data, executor=SerialExecutor())
+        elif name == "pool":
+            ex = ProcessExecutor(2)
+            try:
+                run_campaign(path, data, executor=ex)
+            finally:
+                ex.shutdown()
+        else:
+            ex = DaskExecutor.connect(local_workers=2)
+            try:
+                assert ex.workers == 2 and ex.dashboard and "127.0.0.1" in ex.dashboard
+                run_campaign(path, data, executor=ex)
+            finally:
+                ex.shutdown()
+        runs[name] = _arrays(path)
+    _same(runs["serial"], runs["pool"])
+    _same(runs["serial"], runs["dask"])
+
+
+def test_a_killed_worker_loses_nothing(tmp_path):
+    """One worker of the LocalCluster exits mid-campaign: Dask runs its tasks elsewhere, the
+    campaign completes with every point present once, equal to the serial run."""
+    spec = _spec(points=12, transient=4000)  # about 10 s on the serial executor
+    ref = tmp_path / "ref.h5"
+    run_campaign(ref, new_campaign(ref, spec), executor=SerialExecutor())
+    path = tmp_path / "killed.h5"
+    ex = DaskExecutor.connect(local_workers=2)
+    victim = sorted(ex.client.scheduler_info()["workers"])[0]
+    seen = {}
+
+    def kill():
+        time.sleep(1.0)
+        seen["done_before_kill"] = data.done
+        try:
+            ex.client.run(lambda: os._exit(1), workers=[victim])
+        except Exception:  # the worker dies before it answers
+            pass
+
+    data = new_campaign(path, spec)
+    try:
+        t = threading.Thread(target=kill)
+        t.start()
+        run_campaign(path, data, executor=ex)
+        t.join()
+    finally:
+        ex.shutdown()
+    assert seen["done_before_kill"] < data.total - 4  # the worker died mid-campaign
+    assert data.done == data.total
+    _same(_arrays(ref), _arrays(path))
+
+
+def test_scheduler_that_does_not_answer_is_one_line_and_writes_nothing(tmp_path):
+    """`--scheduler` at a port nobody listens on: one line naming it, exit 2, no file."""
+    out = tmp_path / "b.h5"
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", "--model", "sdof",
+                          "--points", "3", "--out", str(out), "--scheduler",
+                          "tcp://127.0.0.1:9", "-q"], capture_output=True, text=True,
+                         timeout=120, env=dict(os.environ, MPLBACKEND="Agg"))
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1 and "tcp://127.0.0.1:9" in lines[0], \
+        res.stderr
+    assert not out.exists()
+
+
+def test_client_killed_then_resumed_gives_the_same_results(tmp_path):
+    """`cfdyn bifurcation --cluster local` killed with SIGKILL mid-run (its whole process
+    group, workers included), then `cfdyn campaign resume` on the process pool: the file is
+    identical to an uninterrupted run."""
+    args = ["--model", "sdof", "--start", "0.5", "--stop", "0.9", "--points", "16",
+            "--transient", "3000", "--record", "10", "--set", "zeta=0.05", "-q"]
+    env = dict(os.environ, MPLBACKEND="Agg")
+    ref = tmp_path / "ref.h5"
+    subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", *args, "--workers", "1",
+                    "--out", str(ref)], check=True, capture_output=True, env=env, timeout=600)
+    path = tmp_path / "cut.h5"
+    proc = subprocess.Popen([sys.executable, "-m", "cfdyn.cli", "bifurcation", *args,
+                             "--cluster", "local", "--workers", "2", "--out", str(path)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True, env=env)
+    deadline = time.time() + 120
+    while time.time() < deadline and not (path.exists() and path.with_name(
+            path.name + ".journal").exists()):
+        time.sleep(0.2)
+    time.sleep(1.0)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(30)
+    from cfdyn.campaign import load_campaign
+
+    cut = load_campaign(path)
+    assert 0 < cut.done < cut.total  # killed mid-run, with points saved
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "campaign", "resume", str(path),
+                          "--workers", "2", "-q"], capture_output=True, text=True, env=env,
+                         timeout=600)
+    assert res.returncode == 0, res.stderr
+    _same(_arrays(ref), _arrays(path))
