@@ -233,6 +233,51 @@ def limit_speed() -> dict:
     return out
 
 
+def dask_overhead(points: int = 200) -> dict:
+    """The sweep of ``sweep_throughput`` (``points`` values up and down) on the process pool
+    and on a 2-worker Dask LocalCluster, each with 2 workers: wall seconds of the campaign
+    (the cluster's start and the first result timed apart)."""
+    try:
+        from .campaign.dask_executor import DaskExecutor
+    except ImportError:  # pragma: no cover - the extra is not installed
+        return {"skipped": "dask is not installed (pip install 'cfdyn[dask]')"}
+    from .campaign import build_spec, new_campaign, run_campaign
+    from .campaign.runner import ProcessExecutor
+
+    spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.2, "stop": 1.0,
+                                           "points": points}], {}, transient=100, record=100)
+    out = {"points": 2 * points}
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        ex = DaskExecutor.connect(local_workers=2)
+        out["dask_cluster_start_seconds"] = time.perf_counter() - t0
+        try:
+            first = os.path.join(d, "first.h5")
+            one = build_spec("bending-torsion", [{"name": "omega_h", "values": [0.5]}], {},
+                             transient=1, record=1, direction="up")
+            t0 = time.perf_counter()
+            run_campaign(first, new_campaign(first, one), executor=ex)
+            out["dask_first_result_seconds"] = time.perf_counter() - t0
+            path = os.path.join(d, "dask.h5")
+            t0 = time.perf_counter()
+            run_campaign(path, new_campaign(path, spec), executor=ex)
+            out["dask_seconds"] = time.perf_counter() - t0
+        finally:
+            ex.shutdown()
+        pool = ProcessExecutor(2)
+        try:
+            warm = os.path.join(d, "warm.h5")  # the pool's workers load the kernels here
+            run_campaign(warm, new_campaign(warm, one), executor=pool)
+            path = os.path.join(d, "pool.h5")
+            t0 = time.perf_counter()
+            run_campaign(path, new_campaign(path, spec), executor=pool)
+            out["pool_seconds"] = time.perf_counter() - t0
+        finally:
+            pool.shutdown()
+    out["dask_overhead"] = out["dask_seconds"] / out["pool_seconds"] - 1.0
+    return out
+
+
 # the peak is read from VmHWM: ru_maxrss of a child carries its parent's peak over exec on Linux
 _MEMORY_SCRIPT = """
 import sys, tempfile, os, time
@@ -311,6 +356,7 @@ def run_all(startup: bool = True, sweeps: bool = True,
         res["limit"] = limit_speed()
     if sweeps:
         res["sweep"] = sweep_throughput()
+        res["dask"] = dask_overhead()
         res["memory"] = campaign_peak_memory(memory_points)
     if startup:
         res["startup"] = startup_times()

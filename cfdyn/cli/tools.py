@@ -86,6 +86,13 @@ def bench(as_json: JsonOpt = False,
                    f"{li['limit_speedup']:.2f}x; limit chart k 0-0.3 x n1 1-3: grazing curves "
                    f"{li['chart_grazing_seconds']:.1f} s, sweep chart (1 worker) "
                    f"{li['chart_sweep_seconds']:.1f} s: {li['chart_speedup']:.2f}x")
+    if "dask" in res and "skipped" not in res["dask"]:
+        dk = res["dask"]
+        typer.echo(f"  the same {dk['points']}-point sweep on a 2-worker Dask LocalCluster: "
+                   f"{dk['dask_seconds']:.1f} s against {dk['pool_seconds']:.1f} s on the "
+                   f"process pool (overhead {100 * dk['dask_overhead']:+.0f} %); cluster start "
+                   f"{dk['dask_cluster_start_seconds']:.1f} s, first result "
+                   f"{dk['dask_first_result_seconds']:.1f} s")
     if "sweep" in res:
         sw = res["sweep"]
         typer.echo(f"  sweep of {sw['points']} points x {sw['forcing_periods_per_point']} "
