@@ -316,6 +316,16 @@ def _coerce(name: str, spec: Spec, value: Any):
     return out
 
 
+def numeric_parameter(params_class: type, name: str, also: tuple[str, ...] = ()) -> str:
+    """``name`` if it is a real-valued parameter of ``params_class`` (one that continuation can
+    follow) or one of ``also``; otherwise the unknown-name error listing those that are."""
+    sp = specs(params_class)
+    if name in also or (name in sp and sp[name].kind is float):
+        return name
+    numeric = [k for k, v in sp.items() if v.kind is float]
+    raise unknown_name_error(name, [*also, *numeric], what="parameter")
+
+
 def unknown_name_error(name: str, valid: Iterable[str], what: str = "parameter") -> ParameterError:
     """A ParameterError for an unknown name that suggests the closest valid one."""
     valid = sorted(valid)

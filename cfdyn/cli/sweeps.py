@@ -308,7 +308,7 @@ def _limit_curves(model, values, axes, omega_range, plot, as_json):
     from ..api import model as make_model
     from ..errors import ParameterError
     from ..orbits.limit_curve import grazing_curve
-    from ..params import specs
+    from ..params import numeric_parameter, specs
     from ..plotting.limits import plot_limit_curves
 
     if len(axes) > 2:
@@ -322,10 +322,7 @@ def _limit_curves(model, values, axes, omega_range, plot, as_json):
         first = {"name": first["name"], "start": v[0], "stop": v[-1], "points": len(v)}
     base = make_model(model, **values)
     sp = specs(base.model.params_class)
-    if first["name"] not in sp or sp[first["name"]].kind is not float:
-        numeric = [k for k, v in sp.items() if v.kind is float]
-        raise ParameterError(f"option '--over' = {first['name']} is not a numeric parameter "
-                             f"that a curve can follow: allowed are {', '.join(numeric)}")
+    numeric_parameter(base.model.params_class, first["name"])
     groups = [(None, base)]
     if len(axes) == 2:
         name2 = axes[1]["name"]

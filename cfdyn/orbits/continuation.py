@@ -281,12 +281,9 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     loc_tol = validate.number("loc_tol", loc_tol, 1e-14, 1e-2)
     frequency = parameter in ("omega_h", model.frequency)
     if not frequency:
-        from ..params import specs, unknown_name_error
+        from ..params import numeric_parameter
 
-        sp = specs(model.params_class)
-        if parameter not in sp or sp[parameter].kind is not float:
-            numeric = [k for k, v in sp.items() if v.kind is float]
-            raise unknown_name_error(parameter, ["omega_h", *numeric], what="parameter")
+        numeric_parameter(model.params_class, parameter, also=("omega_h",))
         instance.with_values(**{parameter: start})  # the start value in its range
     width = abs(stop - start)
     direction = 1.0 if stop > start else -1.0

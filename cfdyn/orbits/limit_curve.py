@@ -155,18 +155,12 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
     """The ``kind`` grazing (reverse contact by default) of the period-1 orbit followed in
     ``name`` from ``start`` to ``stop``, reported at ``points`` equally spaced values (and at
     the intermediate values that the step control needed)."""
-    from ..params import specs, unknown_name_error
     from .continuation import continuation
 
     if kind not in LEVELS:
         raise ParameterError(f"option 'kind' = {kind!r} is not allowed: allowed is "
                              + " or ".join(LEVELS))
-    sp = specs(instance.model.params_class)
-    if name not in sp or sp[name].kind is not float:
-        numeric = [k for k, v in sp.items() if v.kind is float]
-        raise unknown_name_error(name, numeric, what="parameter")
-    start, stop = validate.number(name, start), validate.number(name, stop)
-    points = validate.integer("points", points, 2, 10_000)
+    start, stop, points = _checked(instance, name, start, stop, points)
     curve = LimitCurve(instance.name, kind, name)
     level = LEVELS[kind]
     width = abs(stop - start)
@@ -217,6 +211,15 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
     if not curve.values:
         curve.stop_reason = f"no {kind} anywhere in {name} {start:g}-{stop:g}"
     return curve
+
+
+def _checked(instance, name, start, stop, points):
+    """The followed parameter (a real-valued one), its range and the number of values."""
+    from ..params import numeric_parameter
+
+    numeric_parameter(instance.model.params_class, name)
+    return (validate.number(name, start), validate.number(name, stop),
+            validate.integer("points", points, 2, 10_000))
 
 
 def _append(curve, q, sol, segment):
@@ -283,16 +286,10 @@ def fold_curves(instance, name: str, start: float, stop: float, omega_range=(0.0
     followed in ``name`` to ``stop`` (the boundaries of the region where the up and down
     sweeps differ).  A fold curve ends, with the reason, where Newton fails: typically where
     two folds meet in a cusp and the hysteresis vanishes."""
-    from ..params import specs, unknown_name_error
     from .continuation import continuation
     from .floquet import FOLD
 
-    sp = specs(instance.model.params_class)
-    if name not in sp or sp[name].kind is not float:
-        numeric = [k for k, v in sp.items() if v.kind is float]
-        raise unknown_name_error(name, numeric, what="parameter")
-    start, stop = validate.number(name, start), validate.number(name, stop)
-    points = validate.integer("points", points, 2, 10_000)
+    start, stop, points = _checked(instance, name, start, stop, points)
     steps = steps_per_mesh or default_steps_per_mesh(omega_range[0] / 1.25)
     branch = continuation(instance.with_values(**{name: start}), "omega_h", *omega_range,
                           steps_per_mesh=steps)
