@@ -80,8 +80,10 @@ def test_a_killed_worker_loses_nothing(tmp_path):
     victim = sorted(ex.client.scheduler_info()["workers"])[0]
     seen = {}
 
-    def kill():
-        time.sleep(1.0)
+    def kill():  # as soon as the first chunk of points is back
+        deadline = time.time() + 60
+        while data.done == 0 and time.time() < deadline:
+            time.sleep(0.01)
         seen["done_before_kill"] = data.done
         try:
             ex.client.run(lambda: os._exit(1), workers=[victim])
@@ -96,7 +98,7 @@ def test_a_killed_worker_loses_nothing(tmp_path):
         t.join()
     finally:
         ex.shutdown()
-    assert seen["done_before_kill"] < data.total - 4  # the worker died mid-campaign
+    assert 0 < seen["done_before_kill"] <= data.total // 2  # the worker died mid-campaign
     assert data.done == data.total
     _same(_arrays(ref), _arrays(path))
 
@@ -118,8 +120,8 @@ def test_client_killed_then_resumed_gives_the_same_results(tmp_path):
     """`cfdyn bifurcation --cluster local` killed with SIGKILL mid-run (its whole process
     group, workers included), then `cfdyn campaign resume` on the process pool: the file is
     identical to an uninterrupted run."""
-    args = ["--model", "sdof", "--start", "0.5", "--stop", "0.9", "--points", "16",
-            "--transient", "3000", "--record", "10", "--set", "zeta=0.05", "-q"]
+    args = ["--model", "sdof", "--start", "0.5", "--stop", "0.9", "--points", "24",
+            "--transient", "6000", "--record", "10", "--set", "zeta=0.05", "-q"]
     env = dict(os.environ, MPLBACKEND="Agg")
     ref = tmp_path / "ref.h5"
     subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", *args, "--workers", "1",
@@ -132,8 +134,7 @@ def test_client_killed_then_resumed_gives_the_same_results(tmp_path):
     deadline = time.time() + 120
     while time.time() < deadline and not (path.exists() and path.with_name(
             path.name + ".journal").exists()):
-        time.sleep(0.2)
-    time.sleep(1.0)
+        time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(30)
     from cfdyn.campaign import load_campaign

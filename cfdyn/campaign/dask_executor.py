@@ -4,8 +4,10 @@ The executor contract of the runner (``cfdyn.campaign.runner``): ``submit(fn, *a
 returns a ``concurrent.futures.Future``, ``shutdown()`` releases everything, ``terminate()``
 stops at once.  Here each point is a Dask task:
 
-* the key is deterministic, ``cfdyn-<spec digest>-<branch>-<point>``: a task resubmitted after a
-  lost worker is the same task, never a second copy of the point;
+* a task is a chunk of up to ``POINTS_PER_TASK`` consecutive points of one branch (the worker
+  carries the state from one to the next, as the runner would: the results are bit-identical);
+* the key is deterministic, ``cfdyn-<spec digest>-<branch>-<first point>-<points>``: a task
+  resubmitted after a lost worker is the same task, never a second copy of a point;
 * Dask retries a task whose worker died (``retries``), so a campaign survives a killed worker;
 * workers only compute and return the point's result; the client (the runner) is the single
   writer of the HDF5 file, with its journal and checkpoints as with the other executors;
@@ -37,11 +39,16 @@ def _transfer(dask_future, future: cf.Future) -> None:
         future.set_exception(exc)
 
 
+POINTS_PER_TASK = 8  # consecutive points of a branch per task: one round trip for eight
+
+
 class DaskExecutor:
     """Points as Dask tasks (see the module docstring)."""
 
-    def __init__(self, client, cluster=None, retries: int = 3):
+    def __init__(self, client, cluster=None, retries: int = 3,
+                 points_per_task: int = POINTS_PER_TASK):
         self.client, self.cluster, self.retries = client, cluster, retries
+        self.points_per_task = points_per_task
         self._dask_futures: dict[str, object] = {}
 
     @classmethod

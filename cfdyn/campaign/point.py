@@ -6,6 +6,7 @@ resumed and parallel campaigns equal to serial ones bit for bit.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -94,6 +95,20 @@ def compute_limit_point(spec, task: PointTask) -> dict:
             "separation_up": val(SEPARATION, "up"), "separation_down": val(SEPARATION, "down"),
             "separation_rpm_up": val(SEPARATION, "up", "rpm"),
             "sections": np.empty(0), "final_state": None}
+
+
+def compute_points(spec, tasks: list[PointTask]) -> list[dict]:
+    """Consecutive points of one branch in one task (a cluster's round trip paid once for
+    several points): each point after the first starts from the final state of the one before,
+    as the runner would start it, so the results are those of one point per task."""
+    out = []
+    for k, task in enumerate(tasks):
+        if k and task.ic == 0:
+            prev = out[-1]
+            y0 = prev.get("final_state") if prev.get("status") == STATUS_DONE else None
+            task = dataclasses.replace(task, y0=None if y0 is None else np.asarray(y0))
+        out.append(compute_point(spec, task))
+    return out
 
 
 def compute_point(spec, task: PointTask) -> dict:

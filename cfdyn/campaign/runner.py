@@ -11,7 +11,10 @@ Executors.  ``SerialExecutor`` runs points in this process; ``ProcessExecutor`` 
 worker processes (both cores); ``DaskExecutor`` (``dask_executor.py``) on a Dask cluster.  The
 contract: ``submit(fn, *args, key=None) -> concurrent.futures.Future`` (``key``: the task's
 deterministic name, campaign digest, branch and point), ``shutdown()``, optionally
-``terminate()`` (an interrupt) and ``warm_up(fn, *args)`` (run once on every worker).  Workers
+``terminate()`` (an interrupt), ``warm_up(fn, *args)`` (run once on every worker) and
+``points_per_task`` (consecutive points of a branch sent as one task, the state carried along
+by the worker: a cluster pays its round trip once for several points; the results are those
+of one point per task).  Workers
 only return results; this process is the single writer.  An executor handed to
 ``run_campaign`` is shut down by its owner (so several campaigns can share a cluster).
 """
@@ -30,7 +33,14 @@ from ..errors import Interrupted, ParameterError
 from ..provenance import provenance
 from .journal import append_journal, journal_path, read_journal
 from .lock import WriterLock
-from .point import STATUS_DONE, STATUS_PENDING, PointTask, compute_point, point_system
+from .point import (
+    STATUS_DONE,
+    STATUS_PENDING,
+    PointTask,
+    compute_point,
+    compute_points,
+    point_system,
+)
 from .spec import CampaignSpec, spec_from_toml_text
 from .store import (
     CampaignData,
@@ -307,24 +317,40 @@ def _drive(spec, data, path, executor, queues, upcoming, progress, checkpoint_se
     point_spec = dataclasses.replace(spec, axes=())
     # deterministic task keys (campaign, branch, point): a resubmitted task is the same task
     tag = spec_digest(data.spec_text)[:16] if getattr(data, "spec_text", None) else "campaign"
+    per_task = max(1, int(getattr(executor, "points_per_task", 1)))
+    n1 = spec.axes[0].size
     last = time.monotonic()
     in_flight: dict[cf.Future, int] = {}
     while True:
         busy = set(in_flight.values())
         for b, i in enumerate(upcoming):
             if i is not None and b not in busy:
-                upcoming[b] = next(queues[b], None)
-                in_flight[executor.submit(compute_point, point_spec,
-                                          _task(spec, data, path, b, i),
-                                          key=f"cfdyn-{tag}-{b}-{i}")] = b
+                tasks = [_task(spec, data, path, b, i)]
+                nxt = next(queues[b], None)
+                # a chunk: the next pending points of the branch that follow on from each
+                # other (the worker carries the state along, compute_points)
+                while len(tasks) < per_task and nxt is not None and (
+                        data.branches[b]["ic"] > 0
+                        or previous_point(data.branches[b], nxt, n1) == tasks[-1].index):
+                    tasks.append(_task(spec, data, path, b, nxt))
+                    nxt = next(queues[b], None)
+                upcoming[b] = nxt
+                if len(tasks) == 1:
+                    fut = executor.submit(compute_point, point_spec, tasks[0],
+                                          key=f"cfdyn-{tag}-{b}-{i}")
+                else:
+                    fut = executor.submit(compute_points, point_spec, tasks,
+                                          key=f"cfdyn-{tag}-{b}-{i}-{len(tasks)}")
+                in_flight[fut] = b
         if not in_flight:
             break
         finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
         for fut in finished:
             in_flight.pop(fut)
             result = fut.result()
-            append_journal(path, result)
-            data.apply(result)
+            for r in result if isinstance(result, list) else [result]:
+                append_journal(path, r)
+                data.apply(r)
             if progress:
                 progress(data.done, data.total)
         if (time.monotonic() - last > checkpoint_seconds
