@@ -23,7 +23,8 @@ _PUBLIC = {
     "model": "api", "ModelInstance": "api", "simulate": "api", "classify": "api",
     "poincare": "api", "spectrum": "api", "lyapunov": "api", "sweep": "api",
     "regime_map": "api", "limit": "api", "open_campaign": "api", "resume": "api",
-    "periodic_orbit": "api", "continuation": "api",
+    "periodic_orbit": "api", "continuation": "api", "limit_curves": "api",
+    "fold_curves": "api",
     "REGISTRY": "models", "System": "models", "Record": "response",
     "CfdynError": "errors", "ParameterError": "errors", "IntegrationError": "errors",
 }

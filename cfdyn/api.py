@@ -264,6 +264,35 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
                **options)
 
 
+def limit_curves(target, name: str, start: float, stop: float, points: int = 11,
+                 by: tuple[str, Any] | None = None, kind: str = "reverse-contact grazing",
+                 omega_range: tuple[float, float] = (0.05, 1.5)):
+    """The limit (a grazing point of the period-1 orbit) followed in ``name`` from ``start``
+    to ``stop`` (``cfdyn limit --method grazing --over``): a list of ``(label, LimitCurve)``,
+    one curve per value of ``by = (name2, values)`` (one curve, label "", without it)."""
+    from .orbits.limit_curve import grazing_curve
+
+    inst = _instance(target)
+    groups = [("", inst)]
+    if by is not None:
+        name2, values = by
+        groups = [(f"{name2} = {v:g}", inst.with_values(**{name2: v})) for v in values]
+    return [(label, grazing_curve(m, name, start, stop, kind=kind, omega_range=omega_range,
+                                  points=points)) for label, m in groups]
+
+
+def fold_curves(target, name: str, start: float, stop: float, points: int = 11,
+                omega_range: tuple[float, float] = (0.05, 1.5),
+                steps_per_mesh: int | None = None):
+    """Every fold of the period-1 branch over ``omega_range`` at ``name = start`` followed in
+    ``name`` to ``stop`` (``cfdyn continue --follow``): a list of ``LimitCurve``."""
+    from .orbits.limit_curve import fold_curves as run
+
+    inst = _instance(target)
+    return run(inst.with_values(**{name: start}), name, start, stop, omega_range=omega_range,
+               points=points, steps_per_mesh=steps_per_mesh)
+
+
 def open_campaign(path):
     """Read a campaign's HDF5 file back (``Campaign``: labelled arrays, spec, provenance)."""
     from .campaign import open_campaign as _open

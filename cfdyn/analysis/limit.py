@@ -48,6 +48,10 @@ class Boundary:
 
 @dataclass
 class LimitResult:
+    """Boundaries of one limit search.  ``method="grazing"`` results also carry ``.branch``,
+    the continued branch they were located on (an attribute, not a field: it stays out of
+    ``as_dict`` and the JSON)."""
+
     model: str
     range: tuple[float, float]
     tol: float

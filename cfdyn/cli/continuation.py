@@ -90,12 +90,12 @@ def continue_branch(
                           max_points=max_points, steps_per_mesh=steps_per_mesh, switch=switch)
     curves = []
     if follow_axis is not None:
-        from ..orbits.limit_curve import fold_curves
+        from ..api import fold_curves
 
         a = follow_axis
-        curves = fold_curves(inst.with_values(**{a["name"]: a["start"]}), a["name"],
-                             a["start"], a["stop"], omega_range=tuple(sorted((start, stop))),
-                             points=a["points"], steps_per_mesh=steps_per_mesh)
+        curves = fold_curves(inst, a["name"], a["start"], a["stop"], points=a["points"],
+                             omega_range=tuple(sorted((start, stop))),
+                             steps_per_mesh=steps_per_mesh)
     tree = [b for _, b in branch.tree()]
     if out_path is not None:
         from ..orbits.branch import save_branches

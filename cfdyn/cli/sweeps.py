@@ -305,9 +305,9 @@ def limit(
 def _limit_curves(model, values, axes, omega_range, plot, as_json):
     """``cfdyn limit --method grazing --over Q=a:b:n [--over R=v1,v2]``: the reverse-contact
     grazing followed in Q, one curve per value of R."""
+    from ..api import limit_curves
     from ..api import model as make_model
     from ..errors import ParameterError
-    from ..orbits.limit_curve import grazing_curve
     from ..params import numeric_parameter, specs
     from ..plotting.limits import plot_limit_curves
 
@@ -323,18 +323,17 @@ def _limit_curves(model, values, axes, omega_range, plot, as_json):
     base = make_model(model, **values)
     sp = specs(base.model.params_class)
     numeric_parameter(base.model.params_class, first["name"])
-    groups = [(None, base)]
+    by = None
     if len(axes) == 2:
         name2 = axes[1]["name"]
         vals = axes[1].get("values") or list(np.linspace(axes[1]["start"], axes[1]["stop"],
                                                          axes[1]["points"]))
         kind = sp[name2].kind if name2 in sp else float
-        groups = [(f"{name2} = {v:g}", base.with_values(**{name2: kind(v)})) for v in vals]
+        by = (name2, [kind(v) for v in vals])
     validate.integer("--over points", first["points"], 2, 10_000)
-    curves = [grazing_curve(inst, first["name"], first["start"], first["stop"],
-                            omega_range=omega_range, points=first["points"])
-              for _, inst in groups]
-    labels = [lab or "" for lab, _ in groups]
+    pairs = limit_curves(base, first["name"], first["start"], first["stop"],
+                         points=first["points"], by=by, omega_range=omega_range)
+    labels, curves = [lab for lab, _ in pairs], [c for _, c in pairs]
     plot = plot or Path("results") / "limit_curves.png"
     plot.parent.mkdir(parents=True, exist_ok=True)
     from ..plotting.captions import model_caption

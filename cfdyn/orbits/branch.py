@@ -101,10 +101,6 @@ class Branch:
         walk(self, -1)
         return out
 
-    @property
-    def any_failed(self) -> bool:
-        return any(b.failed for _, b in self.tree())
-
     def as_dict(self) -> dict:
         return {
             "model": self.model, "parameter_name": self.parameter_name, "period": self.period,

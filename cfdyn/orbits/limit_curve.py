@@ -79,19 +79,24 @@ class _Family:
     """The orbits over (omega_h, ``name``) and the scalar ``condition(system, y)`` whose zero
     defines the point followed (grazing: min delta/b - level; fold: det(M - I))."""
 
-    def __init__(self, instance, name, steps, condition):
+    def __init__(self, instance, name, steps, condition, needs_monodromy=False):
         self.instance, self.name, self.steps, self.condition = instance, name, steps, condition
+        self.needs_monodromy = needs_monodromy  # condition(s, y, M) reads the monodromy
 
     def system(self, w, q):
         return self.instance.with_values(**{self.name: q}).at(w, self.steps)
 
     def residual(self, y, w, q):
-        """``(G, g, system)``: the shooting residual and the condition."""
+        """``(G, g, system)``: the shooting residual and the condition (one integration: the
+        monodromy run gives the map too when the condition needs it)."""
         s = self.system(w, q)
-        yT, status = stroboscopic_map(s, y, 1)
+        if self.needs_monodromy:
+            yT, M, status = monodromy(s, y, 1)
+        else:
+            (yT, status), M = stroboscopic_map(s, y, 1), None
         if status != STATUS_OK:
             raise RunFailed("the orbit diverged")
-        return yT - y, self.condition(s, y), s
+        return yT - y, self.condition(s, y, M), s
 
     def jacobian(self, y, w, q):
         s = self.system(w, q)
@@ -110,20 +115,22 @@ class _Family:
         for i in range(n):
             e = np.zeros(n)
             e[i] = hy
-            J[n, i] = (self.condition(s, y + e) - self.condition(s, y - e)) / (2 * hy)
+            J[n, i] = (self.condition(s, y + e, None) - self.condition(s, y - e, None)) / (
+                2 * hy)
         return J, M, s
 
 
 def grazing_condition(level):
     """min delta/b over the orbit minus ``level`` (+1 separation, -1 reverse contact)."""
-    return lambda s, y: orbit_extent(s, y, 1)[0] - level
+    return lambda s, y, M: orbit_extent(s, y, 1)[0] - level
 
 
-def fold_condition(s, y):
-    """det(M - I): zero where a Floquet multiplier is +1."""
-    _, M, status = monodromy(s, y, 1)
-    if status != STATUS_OK:
-        raise RunFailed("the orbit diverged")
+def fold_condition(s, y, M=None):
+    """det(M - I): zero where a Floquet multiplier is +1 (``M`` computed when not given)."""
+    if M is None:
+        _, M, status = monodromy(s, y, 1)
+        if status != STATUS_OK:
+            raise RunFailed("the orbit diverged")
     return float(np.linalg.det(M - np.eye(y.size)))
 
 
@@ -294,7 +301,7 @@ def fold_curves(instance, name: str, start: float, stop: float, omega_range=(0.0
     branch = continuation(instance.with_values(**{name: start}), "omega_h", *omega_range,
                           steps_per_mesh=steps)
     width = abs(stop - start)
-    fam = _Family(instance, name, steps, fold_condition)
+    fam = _Family(instance, name, steps, fold_condition, needs_monodromy=True)
     curves = []
     for fold in sorted((p for p in branch.special if p.kind == FOLD),
                        key=lambda p: p.parameter):

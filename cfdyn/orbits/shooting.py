@@ -26,6 +26,7 @@ from ..errors import ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK, STATUS_TEXT
 from ..models import System, require
 from ..response import advance, simulate
+from .grazing import orbit_extent
 
 DEFAULT_TOL = 1e-10
 DEFAULT_SETTLE = 200
@@ -153,7 +154,7 @@ def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAUL
         y = trial
     multipliers = np.linalg.eigvals(M)
     multipliers = multipliers[np.argsort(-np.abs(multipliers))]
-    lo, hi, regime = _extent(system, y, period)
+    lo, hi, regime = orbit_extent(system, y, period)
     cost += period
     return Orbit(system, period, y, res, it, multipliers, lo, hi, regime, cost, history, M)
 
@@ -164,11 +165,3 @@ def stroboscopic_map(system: System, y, periods: int):
     z = np.ascontiguousarray(y, dtype=float).copy()
     seg = advance(system, z, 0, periods * system.steps_per_period, record=False)
     return z, seg.status
-
-
-def _extent(system: System, y, periods: int):
-    """min and max of delta/b over the orbit (located inside their steps) and its contact
-    regime (``cfdyn.orbits.grazing.orbit_extent``)."""
-    from .grazing import orbit_extent
-
-    return orbit_extent(system, y, periods)
