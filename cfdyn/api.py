@@ -132,8 +132,9 @@ def spectrum(target, omega_h: float | None = None, observable: str = "delta",
 
     check_window(window)
     if not isinstance(target, Record):
-        check_observable(_system(target, omega_h, steps_per_mesh), observable)
-        target = simulate(target, omega_h, transient=transient, periods=periods,
+        system = _system(target, omega_h, steps_per_mesh)
+        check_observable(system, observable)
+        target = simulate(system, transient=transient, periods=periods,
                           samples_per_mesh=64, steps_per_mesh=steps_per_mesh)
     return record_spectrum(target, observable, window)
 
@@ -169,21 +170,24 @@ def _fixed_values(inst: ModelInstance) -> dict:
             if getattr(inst.params, f.name) != getattr(default, f.name)}
 
 
-def _run_new_campaign(spec, out, workers, progress=None):
+def _run_new_campaign(spec, out, workers, progress=None, executor=None):
     from .campaign import new_campaign, open_campaign, run_campaign
     from .validate import not_existing
 
     out = not_existing("out", out, resume="cfdyn.resume(...)")
-    run_campaign(out, new_campaign(out, spec), workers=workers, progress=progress)
+    run_campaign(out, new_campaign(out, spec), workers=workers, progress=progress,
+                 executor=executor)
     return open_campaign(out)
 
 
 def sweep(target, param: str, values, out, direction: str = "both", omega_h=None,
           initial_conditions: int = 1, transient: int = 40, record: int = 30,
           section: str = "forcing", lyapunov: bool = False, workers: int | None = None,
-          progress=None, **options):
+          progress=None, executor=None, **options):
     """Orbit diagram over ``param`` continued up and/or down (``cfdyn bifurcation``): a
-    one-axis campaign written to ``out`` (HDF5) and returned read back (``Campaign``)."""
+    one-axis campaign written to ``out`` (HDF5) and returned read back (``Campaign``).
+    ``executor``: where the points run (default the process pool; e.g. a ``DaskExecutor``,
+    shut down by the caller)."""
     from .campaign import build_spec
 
     inst = _instance(target)
@@ -194,12 +198,12 @@ def sweep(target, param: str, values, out, direction: str = "both", omega_h=None
                       initial_conditions=initial_conditions, transient=transient,
                       record=record, section=section, lyapunov=lyapunov,
                       name=f"orbit diagram over {param}", **options)
-    return _run_new_campaign(spec, out, workers, progress)
+    return _run_new_campaign(spec, out, workers, progress, executor)
 
 
 def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: str = "up",
                transient: int = 40, record: int = 20, workers: int | None = None,
-               progress=None):
+               progress=None, executor=None):
     """Regime map over two axes (``cfdyn map``): ``x = ("omega_h", values)`` is continued,
     ``y = (name, values)`` has one branch per value; returns the ``Campaign``."""
     from .campaign import build_spec
@@ -209,7 +213,7 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
     axes = [{"name": n, "values": list(np.ravel(v))} for n, v in (x, y)]
     spec = build_spec(inst.name, axes, _fixed_values(inst), direction=direction,
                       transient=transient, record=record, name="regime map")
-    return _run_new_campaign(spec, out, workers, progress)
+    return _run_new_campaign(spec, out, workers, progress, executor)
 
 
 def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | None = None,
@@ -218,20 +222,16 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
     """The reverse-contact limit and the separation onset, up and down (``cfdyn limit``):
     ``method="sweep"`` brackets them by bisection over brute-force sweeps (``tol`` 1e-3),
     ``"grazing"`` locates them as grazing points of the continued orbit (``tol`` 1e-8)."""
-    from .analysis.limit import find_limits
+    from .analysis.limit import find_limits, limit_method
 
     inst = _instance(target)
     require(inst.model, "backlash", "a reverse-contact limit")
     require(inst.model, "forced", "a reverse-contact limit")
-    if method not in ("sweep", "grazing"):
-        raise ParameterError(f"option '--method' = {method!r} is not allowed: allowed is "
-                             "sweep or grazing")
+    tol = limit_method(method, tol)
     if method == "grazing":
         from .orbits.grazing import grazing_limits
 
-        return grazing_limits(inst, omega_range, loc_tol=1e-8 if tol is None else tol,
-                              steps_per_mesh=steps_per_mesh)
-    tol = 1e-3 if tol is None else tol
+        return grazing_limits(inst, omega_range, loc_tol=tol, steps_per_mesh=steps_per_mesh)
     return find_limits(inst.name, params=inst.params, omega_range=omega_range, tol=tol,
                        transient=transient, record=record, steps_per_mesh=steps_per_mesh)
 
@@ -300,9 +300,12 @@ def open_campaign(path):
     return _open(path)
 
 
-def resume(path, workers: int | None = None, progress=None):
-    """Finish an interrupted campaign (``cfdyn campaign resume``) and return it read back."""
+def resume(path, workers: int | None = None, progress=None, executor=None):
+    """Finish an interrupted campaign (``cfdyn campaign resume``) and return it read back;
+    ``executor``: e.g. ``cfdyn.campaign.dask_executor.DaskExecutor.connect(...)`` (shut down
+    by the caller)."""
     from .campaign import load_campaign, open_campaign, run_campaign
 
-    run_campaign(Path(path), load_campaign(Path(path)), workers=workers, progress=progress)
+    run_campaign(Path(path), load_campaign(Path(path)), workers=workers, progress=progress,
+                 executor=executor)
     return open_campaign(path)

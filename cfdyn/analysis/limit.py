@@ -32,6 +32,15 @@ from ..response import advance
 DOUBLE = "double-sided impact"
 SEPARATION = "separation"
 LEVEL = {DOUBLE: -1.0, SEPARATION: 1.0}
+DEFAULT_TOL = {"sweep": 1e-3, "grazing": 1e-8}  # of each method of cfdyn limit
+
+
+def limit_method(method: str, tol: float | None) -> float:
+    """The tolerance of ``method`` (its default when ``tol`` is None); the method checked."""
+    if method not in DEFAULT_TOL:
+        raise ParameterError(f"option '--method' = {method!r} is not allowed: allowed is "
+                             "sweep or grazing")
+    return DEFAULT_TOL[method] if tol is None else tol
 
 
 @dataclass

@@ -82,13 +82,7 @@ def amplitude_spectrum(x, samples_per_mesh: float, window: str = "rect",
     n = x.size
     if n < 4:
         raise ParameterError(f"spectrum needs at least 4 samples, got {n}")
-    if window == "rect":
-        w = np.ones(n)
-    elif window == "hann":
-        w = np.hanning(n + 1)[:-1]  # periodic Hann
-    else:
-        raise ParameterError(f"option 'window' = {window!r} is not allowed: allowed is rect "
-                             "or hann")
+    w = np.ones(n) if check_window(window) == "rect" else np.hanning(n + 1)[:-1]  # periodic
     gain = np.mean(w)
     X = np.fft.rfft(x * w) / (n * gain)
     amp = np.abs(X)

@@ -316,7 +316,7 @@ def _drive(spec, data, path, executor, queues, upcoming, progress, checkpoint_se
     # without them every submission pickles a few bytes instead of the whole axis
     point_spec = dataclasses.replace(spec, axes=())
     # deterministic task keys (campaign, branch, point): a resubmitted task is the same task
-    tag = spec_digest(data.spec_text)[:16] if getattr(data, "spec_text", None) else "campaign"
+    tag = spec_digest(data.spec_text)[:16]
     per_task = max(1, int(getattr(executor, "points_per_task", 1)))
     n1 = spec.axes[0].size
     last = time.monotonic()

@@ -201,13 +201,12 @@ def limit(
     if not lo < hi:
         raise ParameterError(f"option '--range' = {lo:g} {hi:g} is not allowed: allowed is "
                              "0 < A < B")
-    if method not in ("sweep", "grazing"):
-        raise ParameterError(f"option '--method' = {method!r} is not allowed: allowed is "
-                             "sweep or grazing")
+    from ..analysis.limit import limit_method
+
+    tol = limit_method(method, tol)
     if method == "grazing" and out is not None:
         raise ParameterError("option '--out' stores the campaign of --method sweep: with "
                              "--method grazing use --json and --plot")
-    tol = (1e-3 if method == "sweep" else 1e-8) if tol is None else tol
     validate.number("--tol", tol, 0.0, hi - lo, lo_open=True)
     validate.integer("--transient", transient, 0, validate.MAX_FORCING_PERIODS, "forcing periods")
     validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS, "forcing periods")
@@ -393,7 +392,8 @@ def regime_map(
     workers = check_workers(workers)
     plot = plot_path(plot)
     out = data_path(out)
-    spec = build_spec(model, [parse_over(x), parse_over(y)], gather_values(config, set_),
+    values = gather_values(config, set_)
+    spec = build_spec(model, [parse_over(x), parse_over(y)], values,
                       direction=direction, transient=transient, record=record,
                       name="regime map")
     out = validate.not_existing("--out", out or Path("results") / "map.h5")
@@ -414,7 +414,7 @@ def regime_map(
         from ..orbits.grazing import LEVELS
         from ..orbits.limit_curve import grazing_curve
 
-        inst = make_model(model, **gather_values(config, set_))
+        inst = make_model(model, **values)
         ys, xs = spec.axes[1].values, spec.axes[0].values
         curves = [grazing_curve(inst, spec.axes[1].name, min(ys), max(ys), kind=kind,
                                 omega_range=(min(xs), max(xs)), points=2 * len(ys) - 1)

@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .floquet import as_records, is_stable
+
 FORMAT = "cfdyn-branches"
 
 
@@ -49,12 +51,12 @@ class SpecialPoint:
 
     @property
     def stable(self) -> bool:
-        return bool(np.max(np.abs(self.multipliers)) < 1.0)
+        return is_stable(self.multipliers)
 
     def as_dict(self) -> dict:
         return {"type": self.kind, "parameter": self.parameter, "smooth": self.smooth,
                 "stable": self.stable, "slope": self.slope,
-                "multipliers": _complex_list(self.multipliers),
+                "multipliers": as_records(self.multipliers),
                 "min_delta_over_b": self.min_delta, "max_delta_over_b": self.max_delta}
 
 
@@ -82,7 +84,7 @@ class Branch:
 
     @property
     def stable(self) -> np.ndarray:
-        return np.array([np.max(np.abs(m)) < 1.0 for m in self.multipliers], dtype=bool)
+        return np.array([is_stable(m) for m in self.multipliers], dtype=bool)
 
     def __len__(self) -> int:
         return len(self.parameter)
@@ -104,8 +106,8 @@ class Branch:
     def as_dict(self) -> dict:
         return {
             "model": self.model, "parameter_name": self.parameter_name, "period": self.period,
-            "points": [{"parameter": p, "stable": bool(np.max(np.abs(mu)) < 1.0),
-                        "multipliers": _complex_list(mu), "min_delta_over_b": lo,
+            "points": [{"parameter": p, "stable": is_stable(mu),
+                        "multipliers": as_records(mu), "min_delta_over_b": lo,
                         "max_delta_over_b": hi, "contact_regime": rg, "steps_per_mesh": n}
                        for p, mu, lo, hi, rg, n in zip(self.parameter, self.multipliers,
                                                        self.min_delta, self.max_delta,
@@ -116,10 +118,6 @@ class Branch:
             "switched_from": None if self.origin is None else self.origin.as_dict(),
             "switched": [b.as_dict() for b in self.switched],
         }
-
-
-def _complex_list(mu) -> list[dict]:
-    return [{"re": float(m.real), "im": float(m.imag), "abs": float(abs(m))} for m in mu]
 
 
 def save_branches(path, branch: Branch, params: dict, omega_h: float | None = None,

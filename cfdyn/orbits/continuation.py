@@ -152,7 +152,7 @@ class _Point:
     J: np.ndarray  # the bordered Jacobian [[M - I, dG/dq], [t]]
     mu: np.ndarray
     tests: dict
-    extent: tuple = (np.nan, np.nan, None)  # exact min and max of delta/b, contact regime
+    extent: tuple  # exact min and max of delta/b over the orbit, its contact regime
 
 
 def _bordered(M, Gq, t):
@@ -174,15 +174,16 @@ def _tangent(M, Gq, previous):
     return t
 
 
-def _point(prob, u, M, s, previous_t):
+def _point(prob, u, M, s, previous_t, extent=None):
     """The branch point at the solution ``u`` with monodromy ``M``: tangent, multipliers,
-    test functions and the factorised bordered Jacobian."""
+    test functions and the bordered Jacobian (``extent``: the orbit's, when already known)."""
     Gq = prob.dG_dq(u)
     t = _tangent(M, Gq, previous_t)
     mu = floquet.multipliers(M)
     J = _bordered(M, Gq, t)
-    extent = orbit_extent(s, u[:-1], prob.period)
-    prob.cost += prob.period
+    if extent is None:
+        extent = orbit_extent(s, u[:-1], prob.period)
+        prob.cost += prob.period
     return _Point(u, M, s, Gq, t, J, mu, _indicators(s, mu, t[-1], extent), extent)
 
 
@@ -309,7 +310,7 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     prob.cost += orbit.forcing_periods
     u = np.concatenate([orbit.state, [start / width]])
     try:
-        first = _point(prob, u, orbit.monodromy, orbit.system, None)
+        first = _point(prob, u, orbit.monodromy, orbit.system, None, _orbit_extent(orbit))
     except CfdynError as exc:
         branch.stop_reason = f"no tangent at the start: {exc}"
         branch.failed = True
@@ -357,12 +358,13 @@ def _reoriented(pt: _Point) -> _Point:
                   _indicators(pt.system, pt.mu, t[-1], pt.extent), pt.extent)
 
 
+def _orbit_extent(orbit):
+    return orbit.min_delta, orbit.max_delta, orbit.regime
+
+
 def _record(prob, branch, pt: _Point):
     n = pt.u.size - 1
     lo, hi, regime = pt.extent
-    if not np.isfinite(lo):
-        lo, hi, regime = orbit_extent(pt.system, pt.u[:n], prob.period)
-        prob.cost += prob.period
     branch.parameter.append(float(pt.u[n] * prob.width))
     branch.states.append(pt.u[:n].copy())
     branch.multipliers.append(pt.mu)
@@ -486,7 +488,7 @@ def _regridded(prob, pt: _Point, tol) -> _Point:
                                tol=tol)
         prob.cost += orbit.forcing_periods
         u = np.concatenate([orbit.state, [pt.u[-1]]])
-        return _point(prob, u, orbit.monodromy, orbit.system, pt.t)
+        return _point(prob, u, orbit.monodromy, orbit.system, pt.t, _orbit_extent(orbit))
     except CfdynError:
         prob.steps = old  # keep the grid that works
         return pt
@@ -504,8 +506,8 @@ def _finish_at(prob, branch, pt: _Point, new: _Point, q_end, tol):
         return
     prob.cost += orbit.forcing_periods
     u = np.concatenate([orbit.state, [q_end]])
-    mu = floquet.multipliers(orbit.monodromy)
-    _record(prob, branch, _Point(u, orbit.monodromy, s, pt.Gq, pt.t, pt.J, mu, {}))
+    _record(prob, branch, _Point(u, orbit.monodromy, s, pt.Gq, pt.t, pt.J, orbit.multipliers,
+                                 {}, _orbit_extent(orbit)))
 
 
 def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):

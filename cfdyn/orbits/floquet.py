@@ -36,6 +36,16 @@ def multipliers(M: np.ndarray) -> np.ndarray:
     return by_modulus(np.linalg.eigvals(M))
 
 
+def is_stable(mu) -> bool:
+    """All multipliers inside the unit circle (a forced system has no trivial one)."""
+    return bool(np.max(np.abs(mu)) < 1.0)
+
+
+def as_records(mu) -> list[dict]:
+    """Multipliers as JSON records ``{re, im, abs}``."""
+    return [{"re": float(m.real), "im": float(m.imag), "abs": float(abs(m))} for m in mu]
+
+
 def indicators(mu: np.ndarray, tangent_q: float) -> dict[str, float]:
     """The three test functions at a branch point with multipliers ``mu`` and parameter
     component ``tangent_q`` of the unit tangent."""
@@ -90,6 +100,18 @@ def flip_vector(M: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
-__all__ = ["FOLD", "KINDS", "NEIMARK_SACKER", "PERIOD_DOUBLING", "by_modulus",
-           "complex_pair_nearest_circle", "crossing_multiplier_at", "crossings", "flip_vector",
-           "indicators", "multipliers"]
+__all__ = [
+    "FOLD",
+    "KINDS",
+    "NEIMARK_SACKER",
+    "PERIOD_DOUBLING",
+    "as_records",
+    "by_modulus",
+    "complex_pair_nearest_circle",
+    "crossing_multiplier_at",
+    "crossings",
+    "flip_vector",
+    "indicators",
+    "is_stable",
+    "multipliers",
+]

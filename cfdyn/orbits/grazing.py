@@ -32,6 +32,7 @@ import numpy as np
 from ..analysis.contact import contact_regime
 from ..analysis.poincare import observables_at
 from ..response import advance, stride_for
+from .floquet import KINDS, PERIOD_DOUBLING
 
 SEPARATION_GRAZING = "separation grazing"  # min delta/b through +1
 REVERSE_GRAZING = "reverse-contact grazing"  # min delta/b through -1
@@ -71,7 +72,6 @@ __all__ = ["LEVELS", "REVERSE_GRAZING", "SEPARATION_GRAZING", "grazing_values",
            "orbit_extent"]
 
 
-BIFURCATIONS = ("fold", "period-doubling", "neimark-sacker")
 SWEEP_PERIOD_DEPTH = 4  # the limit follows switched branches up to period 4, then the sweep
 
 
@@ -100,10 +100,10 @@ def _walk(branch, kind, direction):
                     return None, None, (f"the period-{b.period} orbit grazes at omega_h = "
                                         f"{sp.parameter:.8g} but is unstable there")
                 return sp, b, None
-            if sp.kind not in BIFURCATIONS:
+            if sp.kind not in KINDS:
                 continue
             child = next((c for c in b.switched if c.origin is sp), None)
-            if up and sp.kind == "period-doubling" and child is not None and len(child) > 1 \
+            if up and sp.kind == PERIOD_DOUBLING and child is not None and len(child) > 1 \
                     and child.stable[0] and child.parameter[1] > child.parameter[0]:
                 return _walk(child, kind, "up")
             return None, None, (f"the period-{b.period} orbit loses stability at a {sp.kind} "
@@ -142,8 +142,7 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
                           max_period=SWEEP_PERIOD_DEPTH, **options)
     first = instance.at(a)
     rpm_per = None if first.scales is None else first.scales.rpm_per_omega_h
-    res = LimitResult(instance.name, (a, b), loc_tol, rpm_per_omega_h=rpm_per)
-    res.method = "grazing"
+    res = LimitResult(instance.name, (a, b), loc_tol, rpm_per_omega_h=rpm_per, method="grazing")
     res.branch = branch
     if branch.failed:
         res.messages.append(f"continuation: {branch.stop_reason}")

@@ -32,7 +32,7 @@ from ..errors import CfdynError, ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK
 from ..models.base import default_steps_per_mesh
 from . import floquet
-from .grazing import LEVELS, REVERSE_GRAZING, _walk, orbit_extent
+from .grazing import LEVELS, REVERSE_GRAZING, SWEEP_PERIOD_DEPTH, _walk, orbit_extent
 from .shooting import monodromy, stroboscopic_map
 
 MAX_NEWTON = 12
@@ -59,7 +59,7 @@ class LimitCurve:
 
     @property
     def stable(self) -> np.ndarray:
-        return np.array([np.max(np.abs(m)) < 1.0 for m in self.multipliers], dtype=bool)
+        return np.array([floquet.is_stable(m) for m in self.multipliers], dtype=bool)
 
     def __len__(self) -> int:
         return len(self.values)
@@ -67,7 +67,7 @@ class LimitCurve:
     def as_dict(self) -> dict:
         return {"model": self.model, "kind": self.kind, "parameter": self.name,
                 "points": [{self.name: q, "omega_h": w, "rpm": None if r is None else w * r,
-                            "stable": bool(np.max(np.abs(mu)) < 1.0), "segment": k}
+                            "stable": floquet.is_stable(mu), "segment": k}
                            for q, w, r, mu, k in zip(self.values, self.omega_h,
                                                      self.rpm_per_omega_h, self.multipliers,
                                                      self.segment, strict=True)],
@@ -192,7 +192,7 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
             history = []
             try:
                 branch = continuation(instance.with_values(**{name: target}), "omega_h",
-                                      *omega_range, switch=True, max_period=4,
+                                      *omega_range, switch=True, max_period=SWEEP_PERIOD_DEPTH,
                                       steps_per_mesh=steps_per_mesh)
             except ParameterError as exc:  # a value outside the model's range
                 curve.gaps.append((target, str(exc)))

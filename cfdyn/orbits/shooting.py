@@ -26,6 +26,7 @@ from ..errors import ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK, STATUS_TEXT
 from ..models import System, require
 from ..response import advance, simulate
+from . import floquet
 from .grazing import orbit_extent
 
 DEFAULT_TOL = 1e-10
@@ -72,7 +73,7 @@ class Orbit:
 
     @property
     def stable(self) -> bool:
-        return bool(np.max(np.abs(self.multipliers)) < 1.0)
+        return floquet.is_stable(self.multipliers)
 
     @property
     def spectral_radius(self) -> float:
@@ -85,8 +86,7 @@ class Orbit:
             "state": self.state.tolist(), "state_names": list(s.state_names),
             "residual": self.residual, "newton_iterations": self.iterations,
             "residual_history": self.history,
-            "multipliers": [{"re": float(m.real), "im": float(m.imag), "abs": float(abs(m))}
-                            for m in self.multipliers],
+            "multipliers": floquet.as_records(self.multipliers),
             "spectral_radius": self.spectral_radius, "stable": self.stable,
             "min_delta_over_b": self.min_delta, "max_delta_over_b": self.max_delta,
             "contact_regime": self.regime, "forcing_periods_integrated": self.forcing_periods,
@@ -152,8 +152,7 @@ def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAUL
                 break
             lam *= 0.5
         y = trial
-    multipliers = np.linalg.eigvals(M)
-    multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+    multipliers = floquet.multipliers(M)
     lo, hi, regime = orbit_extent(system, y, period)
     cost += period
     return Orbit(system, period, y, res, it, multipliers, lo, hi, regime, cost, history, M)

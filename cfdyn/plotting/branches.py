@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..orbits.grazing import LEVELS
 from .response import plt, wrap_title
 
 MARKERS = {"fold": ("o", "C3"), "period-doubling": ("s", "k"), "neimark-sacker": ("D", "C4"),
            "separation grazing": ("^", "C1"), "reverse-contact grazing": ("v", "C3")}
 SHORT = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS",
          "separation grazing": "G+1", "reverse-contact grazing": "G-1"}
-AT_MINIMUM = ("separation grazing", "reverse-contact grazing")  # marked at min delta/b
+AT_MINIMUM = tuple(LEVELS)  # the grazings, marked at min delta/b
 BRANCH_COLORS = ("C0", "C1", "C2", "C9", "C6", "C5", "C8")
 
 
