@@ -218,10 +218,11 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
 
 def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | None = None,
           transient: int = 40, record: int = 20, steps_per_mesh: int | None = None,
-          method: str = "sweep"):
+          method: str = "grazing"):
     """The reverse-contact limit and the separation onset, up and down (``cfdyn limit``):
-    ``method="sweep"`` brackets them by bisection over brute-force sweeps (``tol`` 1e-3),
-    ``"grazing"`` locates them as grazing points of the continued orbit (``tol`` 1e-8)."""
+    ``method="grazing"`` (the default) locates them as grazing points of the continued orbit
+    (``tol`` 1e-8; the sweep's value, with the reason, where the orbit loses stability
+    first), ``"sweep"`` brackets them by bisection over brute-force sweeps (``tol`` 1e-3)."""
     from .analysis.limit import find_limits, limit_method
 
     inst = _instance(target)

@@ -22,7 +22,7 @@ def test_the_documented_example_runs_as_written(tmp_path, monkeypatch):
     c = cfdyn.classify(m, omega_h=0.45, transient=30, periods=40, lyapunov=False)
     s = cfdyn.sweep(m, "omega_h", np.linspace(0.30, 0.50, 5), out="s.h5", transient=5,
                     record=5, workers=1)
-    lim = cfdyn.limit(m, omega_range=(0.2, 0.5), tol=0.01, transient=10, record=5)
+    lim = cfdyn.limit(m, omega_range=(0.2, 0.5))
     assert r.delta.size == 5 * r.system.steps_per_period
     assert m.params.k == 0.2 and r.system.params.k == 0.2
     assert c.label.startswith("period-")

@@ -122,7 +122,7 @@ def test_poincare_and_spectrum_json():
 
 
 def test_limit_json_and_no_reverse_contact_message():
-    res = run("limit", "--json", "--range", "0.1", "0.3", "--tol", "0.01")
+    res = run("limit", "--method", "sweep", "--json", "--range", "0.1", "0.3", "--tol", "0.01")
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     assert out["limit_omega_h_up"] is None
@@ -133,8 +133,8 @@ def test_limit_json_and_no_reverse_contact_message():
 
 def test_limit_chart_skips_invalid_geometry_with_the_reason(tmp_path, assert_png):
     h5 = tmp_path / "lc.h5"
-    res = run("limit", "--over", "k=0.1,0.3", "--over", "n1=2", "--range", "0.2", "0.5",
-              "--tol", "0.01", "--transient", "10", "--record", "5", "--out", str(h5),
+    res = run("limit", "--method", "sweep", "--over", "k=0.1,0.3", "--over", "n1=2", "--range",
+              "0.2", "0.5", "--tol", "0.01", "--transient", "10", "--record", "5", "--out", str(h5),
               "--json")
     assert res.returncode == 0, res.stderr
     rows = json.loads(res.stdout)["rows"]

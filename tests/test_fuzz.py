@@ -73,7 +73,7 @@ SMALL = {
     "poincare": {"--transient": "2", "--periods": "3"},
     "spectrum": {"--transient": "2", "--periods": "2"},
     "bifurcation": {"--points": "3", "--transient": "2", "--record": "2", "--workers": "1"},
-    "limit": {"--transient": "2", "--record": "2", "--tol": "0.05"},
+    "limit": {"--method": "sweep", "--transient": "2", "--record": "2", "--tol": "0.05"},
     "map": {"--transient": "2", "--record": "2", "--workers": "1"},
 }
 Y_AXIS = {"bending-torsion": "k=0:0.1:2", "torsional": "k=0:0.1:2", "sdof": "zeta=0.05:0.1:2",

@@ -113,18 +113,18 @@ def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
         sweep.get("separation", "up").omega_h, abs=sweep.get("separation", "up").uncertainty)
 
 
-def test_limit_command_method_grazing(tmp_path, assert_png):
-    """`cfdyn limit --method grazing --plot`: exit 0, the limit to 10 digits with its rpm, the
-    branch drawn with the grazing points; --method nonsense and --method grazing --out (the
-    campaign file of the sweep method) are refused in one line with exit 2."""
+def test_limit_command_is_grazing_by_default(tmp_path, assert_png):
+    """`cfdyn limit --plot` (grazing, the default): exit 0, the limit to 10 digits with its
+    rpm, the branch drawn with the grazing points; --method nonsense, and --out without --over
+    (it stores a chart), are refused in one line with exit 2."""
     png = tmp_path / "g.png"
-    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--method", "grazing",
-                          "--plot", str(png)], capture_output=True, text=True, timeout=600)
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--plot", str(png)],
+                         capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     assert "double-sided impact onset, sweep up: omega_h = 0.43753" in res.stdout
     assert_png(png, min_bytes=30_000)
     for extra, word in ((["--method", "nonsense"], "--method"),
-                        (["--method", "grazing", "--out", str(tmp_path / "x.h5")], "--out")):
+                        (["--out", str(tmp_path / "x.h5")], "--out")):
         bad = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", *extra],
                              capture_output=True, text=True, timeout=600)
         assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
@@ -174,3 +174,28 @@ def test_map_grazing_draws_the_exact_curves_inside_the_sampled_boundary(tmp_path
         w = curve.omega_h[curve.values.index(k)] if k in curve.values else None
         first = int(np.argmax(camp["regime"][b] == 2))
         assert w is not None and camp.axis[first - 1] < w <= camp.axis[first], (k, w)
+
+
+def test_stored_grazing_chart_equals_the_closed_form_per_point(tmp_path):
+    """`cfdyn limit --over zeta=... --out F.h5` with the grazing method: a campaign whose every
+    point is its own grazing search (resumable, on any executor).  On the linear sdof pair
+    (constant stiffness, harmonic force) each point's separation onset is the lower root of
+    ``F_a / sqrt((1 - w^2)^2 + (2 zeta w)^2) = F_m`` at its zeta, to 1e-6 on the default grid,
+    and the file says which method made it."""
+    import json
+
+    F_m, F_a = 0.1, 0.05
+    out = tmp_path / "c.h5"
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--model", "sdof",
+                          "--set", f"F_m={F_m}", "--set", f"F_a={F_a}", "--set", "e_r=0",
+                          "--set", "kappa=", "--set", "psi=", "--over", "zeta=0.05,0.08",
+                          "--range", "0.3", "1.6", "--out", str(out), "--workers", "1",
+                          "--json"], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    rows = json.loads(res.stdout)["rows"]
+    for row in rows:
+        zeta = row["zeta"]
+        exact = _roots(lambda w, z=zeta: F_a / np.hypot(1 - w * w, 2 * z * w) - F_m, 0.3, 1.6)
+        assert abs(row["separation_up"] - exact[0]) < 1e-6, (zeta, row, exact)
+    camp = cfdyn.open_campaign(out)
+    assert camp.spec.limit_method == "grazing" and camp.spec.limit_tol == 1e-8

@@ -69,16 +69,28 @@ def random_start(system, spec, task: PointTask) -> np.ndarray:
 
 
 def compute_limit_point(spec, task: PointTask) -> dict:
-    """A limit search (``cfdyn.analysis.limit``) at one point of a limit chart."""
+    """A limit search at one point of a limit chart: bisection over sweeps
+    (``cfdyn.analysis.limit``) or the grazing points of the continued orbit
+    (``cfdyn.orbits.grazing``), as ``spec.limit_method`` says."""
     from ..analysis.limit import DOUBLE, SEPARATION, find_limits
 
     out = {"branch": task.branch, "index": task.index, "index2": task.index2}
     vals = {**spec.params, **task.values}
     try:
         params = make_params(spec.model, vals)
-        res = find_limits(spec.model, params=params, omega_range=spec.limit_range,
-                          tol=spec.limit_tol, transient=spec.transient, record=spec.record,
-                          steps_per_mesh=spec.steps_per_mesh or None, classify_sides=False)
+        if spec.limit_method == "grazing":
+            from ..api import ModelInstance
+            from ..models import get_model
+            from ..orbits.grazing import grazing_limits
+
+            res = grazing_limits(ModelInstance(get_model(spec.model), params),
+                                 spec.limit_range, loc_tol=spec.limit_tol,
+                                 steps_per_mesh=spec.steps_per_mesh or None)
+        else:
+            res = find_limits(spec.model, params=params, omega_range=spec.limit_range,
+                              tol=spec.limit_tol, transient=spec.transient,
+                              record=spec.record, steps_per_mesh=spec.steps_per_mesh or None,
+                              classify_sides=False)
     except CfdynError as exc:
         return {**out, "status": STATUS_FAILED, "reason": str(exc)[:200], "final_state": None}
 

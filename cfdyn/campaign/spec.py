@@ -86,6 +86,7 @@ class CampaignSpec:
     # point; panels: the paper's response panels, one column per point (no HDF5 campaign)
     limit_range: tuple[float, float] = (0.05, 1.5)
     limit_tol: float = 1e-3
+    limit_method: str = "sweep"  # of each point's limit: sweep (bisection) or grazing
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -116,6 +117,8 @@ class CampaignSpec:
                   f'task = "{self.task}"',
                   f"limit_range = [{self.limit_range[0]!r}, {self.limit_range[1]!r}]",
                   f"limit_tol = {self.limit_tol!r}"]
+        if self.task == "limit":  # the other tasks keep the text (and digest) they had
+            lines.append(f'limit_method = "{self.limit_method}"')
         return "\n".join(lines) + "\n"
 
 
@@ -245,7 +248,7 @@ OPTION_TYPES = {
     "name": str, "direction": str, "initial_conditions": int, "seed": int, "transient": int,
     "record": int, "steps_per_mesh": int, "min_mesh_periods": int, "section": str,
     "max_sections": int, "lyapunov": bool, "max_period": int, "tol": float, "omega_h": float,
-    "task": str, "limit_range": "range", "limit_tol": float,
+    "task": str, "limit_range": "range", "limit_tol": float, "limit_method": str,
 }
 
 
@@ -305,6 +308,11 @@ def _validate_options(spec: CampaignSpec) -> None:
     lo, hi = spec.limit_range
     if not 0 < lo < hi:
         bad("limit_range", spec.limit_range, "[A, B] with 0 < A < B")
+    if spec.limit_method not in ("sweep", "grazing"):
+        bad("limit_method", spec.limit_method, "sweep or grazing")
+    if spec.limit_method == "grazing" and not 1e-12 <= spec.limit_tol <= 1e-3:
+        bad("limit_tol", spec.limit_tol, "a number from 1e-12 to 1e-3 with limit_method = "
+            '"grazing" (the location tolerance of each grazing point; 1e-8 is usual)')
     if not 0 < spec.limit_tol < hi - lo:
         bad("limit_tol", spec.limit_tol, "a number with 0 < limit_tol < B - A")
     dirs = 2 if spec.direction == "both" else 1
@@ -320,7 +328,7 @@ _SECTIONS_OF_TOML = {
     "sweep": ("direction", "initial_conditions", "seed"),
     "integration": ("transient", "record", "steps_per_mesh", "min_mesh_periods"),
     "analysis": ("section", "max_sections", "lyapunov", "max_period", "tol", "task",
-                 "limit_range", "limit_tol"),
+                 "limit_range", "limit_tol", "limit_method"),
 }
 
 

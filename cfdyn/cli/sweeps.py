@@ -169,10 +169,13 @@ def limit(
         help="Width to which each boundary is refined (default 1e-3 for the sweep method, 1e-8 "
              "for grazing).")] = None,
     method: Annotated[str, typer.Option(
-        help="sweep: bisection over brute-force sweeps; grazing: grazing points of the "
-             "continued periodic orbit (one limit, not --over).")] = "sweep",
+        help="grazing: grazing points of the continued periodic orbit, to 1e-8 (falls back to "
+             "the sweep where the orbit loses stability first); sweep: bisection over "
+             "brute-force sweeps.")] = "grazing",
     over: Annotated[list[str] | None, typer.Option(
-        help="Limit chart: name=a:b:n or name=v1,v2 (once or twice), stored as a campaign.")]
+        help="name=a:b:n or name=v1,v2 (once or twice): with grazing, the limit followed in "
+             "the first as a curve, one per value of the second; with sweep, or with --out or "
+             "a cluster, a limit chart stored as a campaign (each point its own search).")]
     = None,
     transient: Annotated[int, typer.Option(help="Forcing periods of transient per trial.")]
     = 40,
@@ -204,14 +207,19 @@ def limit(
     from ..analysis.limit import limit_method
 
     tol = limit_method(method, tol)
-    if method == "grazing" and out is not None:
-        raise ParameterError("option '--out' stores the campaign of --method sweep: with "
-                             "--method grazing use --json and --plot")
+    if out is not None and not over:
+        raise ParameterError("option '--out' stores a limit chart: it needs --over")
     validate.number("--tol", tol, 0.0, hi - lo, lo_open=True)
     validate.integer("--transient", transient, 0, validate.MAX_FORCING_PERIODS, "forcing periods")
     validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS, "forcing periods")
     values = gather_values(config, set_)
-    if over and method == "grazing":
+    import os
+
+    from ..campaign.dask_executor import SCHEDULER_ENV
+
+    stored = method == "sweep" or out is not None or scheduler is not None or \
+        cluster is not None or bool(os.environ.get(SCHEDULER_ENV))
+    if over and not stored:
         _limit_curves(model, values, [parse_over(o) for o in over], tuple(range_), plot,
                       as_json)
         return
@@ -222,7 +230,8 @@ def limit(
         axes = [parse_over(o) for o in over]
         spec = build_spec(model, axes, values, task="limit", direction="up",
                           transient=transient, record=record, limit_range=tuple(range_),
-                          limit_tol=tol, name="reverse-contact limit chart")
+                          limit_tol=tol, limit_method=method,
+                          name="reverse-contact limit chart")
         out = validate.not_existing("--out", out or Path("results") / "limit_chart.h5")
         open_cluster(scheduler, cluster, workers)
         run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)

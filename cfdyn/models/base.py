@@ -135,11 +135,15 @@ class System:
     bound: float = DIVERGENCE_FACTOR
     scale: float = 1.0  # natural size of the response (natural_scale)
     constants: np.ndarray | None = None  # gear models: the vector g of gear_coefficients
+    table_finite: bool | None = None  # known to the builder (a cached table); None: check it
 
     def __post_init__(self):
-        for what, arr in (("kernel scalars", self.prm), ("coefficient table", self.table),
-                          ("rest state", self.static_state)):
-            if not np.all(np.isfinite(arr)):
+        if self.table_finite is None:
+            self.table_finite = bool(np.all(np.isfinite(self.table)))
+        for what, ok in (("kernel scalars", np.all(np.isfinite(self.prm))),
+                         ("coefficient table", self.table_finite),
+                         ("rest state", np.all(np.isfinite(self.static_state)))):
+            if not ok:
                 raise ParameterError(
                     f"the parameter values of model '{self.model.name}' give a non-finite "
                     f"{what} at omega_h = {self.omega_h:g} (an overflow): allowed are values "

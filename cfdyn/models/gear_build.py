@@ -56,23 +56,34 @@ def gear_scales(params) -> GearScales:
 
 def coefficient_table(params, steps_per_mesh: int) -> np.ndarray:
     """The coefficients at the 3 stage points of every step of one forcing period, shape
-    ``(rows, 3, N_TABLE)``, side-hint column 0.
+    ``(rows, 3, N_TABLE)``, side-hint column 0 (``checked_table`` adds what a system needs of
+    it: whether it is finite, and its largest error excitation).
 
     Speed enters only through the kernel scalars (``nu``, ``nu^2``), so the table depends on
     the gear and the step count alone; it is cached (the last two), so that continuation in
     omega_h and sweeps at a fixed step reuse it instead of re-evaluating 57 000 points per
     value.  Shared between systems: nothing may write into it (the kernels write side hints
     into their own scratch rows, not into the table)."""
+    return checked_table(params, steps_per_mesh)[0]
+
+
+def checked_table(params, steps_per_mesh: int) -> tuple[np.ndarray, bool, float]:
+    """``(table, finite, max |e|)``: the cached table with the two scans a system needs of it
+    (finiteness, the error column's size for the natural scale), done once per table; at low
+    omega_h the table is 10 MB, and the scans cost a fifth of a forcing period's integration
+    at every parameter value of a continuation."""
     key = (params, steps_per_mesh)
     if key in _TABLES:
         _TABLES.move_to_end(key)
         return _TABLES[key]
     table = _tabulate(params, steps_per_mesh)
+    entry = (table, bool(np.all(np.isfinite(table))),
+             float(np.max(np.abs(table[..., gc.C_E]))))
     if table.nbytes <= CACHED_TABLE_BYTES:
-        _TABLES[key] = table
+        _TABLES[key] = entry
         while len(_TABLES) > CACHED_TABLES:
             _TABLES.popitem(last=False)
-    return table
+    return entry
 
 
 def _tabulate(params, steps_per_mesh: int) -> np.ndarray:
@@ -101,7 +112,7 @@ def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -
     scales = gear_scales(params)
     g = gc.constants_vector(scales.geometry, params, scales.omega_n, scales.me0)
     check_table_size(steps_per_mesh, scales.mesh_per_period, omega_h)
-    table = coefficient_table(params, steps_per_mesh)
+    table, finite, error_size = checked_table(params, steps_per_mesh)
 
     nu = omega_h / params.z1
 
@@ -117,7 +128,7 @@ def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -
 
     prm = kernel_scalars(scales, omega_h)
     rest = rest_state(table[0, 0], prm)
-    scale = natural_scale(np.max(np.abs(rest)), np.max(np.abs(table[..., gc.C_E])))
+    scale = natural_scale(np.max(np.abs(rest)), error_size)
     return System(
         model=model,
         params=params,
@@ -133,4 +144,5 @@ def build_gear_system(model, rest_state, params, omega_h, steps_per_mesh=None) -
         constants=g,
         bound=DIVERGENCE_FACTOR * scale,
         scale=scale,
+        table_finite=finite,
     )

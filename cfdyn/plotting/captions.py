@@ -49,5 +49,12 @@ def campaign_caption(spec) -> str:
     fixed = f", omega_h = {spec.omega_h:g}" if spec.omega_h is not None else ""
     floor = (f" (at least {spec.min_mesh_periods} mesh periods)"
              if spec.task != "panels" and spec.min_mesh_periods else "")
-    return (f"{spec.model} model{fixed}, {vals}; {spec.transient} forcing periods of transient"
-            f"{floor}, {spec.record} recorded per point" + (ASSUMED_NOTE if starred else ""))
+    if spec.task == "limit" and spec.limit_method == "grazing":
+        how = (f"limits: grazing points of the continued periodic orbit, located to "
+               f"{spec.limit_tol:g} in omega_h")
+    else:
+        how = (f"{spec.transient} forcing periods of transient{floor}, {spec.record} recorded "
+               "per point")
+        if spec.task == "limit":
+            how += f"; limits by bisection over sweeps to {spec.limit_tol:g} in omega_h"
+    return f"{spec.model} model{fixed}, {vals}; {how}" + (ASSUMED_NOTE if starred else "")

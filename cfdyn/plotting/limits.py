@@ -58,8 +58,10 @@ def plot_limit_chart(camp, path=None, title=""):
         ax.plot(x, up, "o-", color=color, label=f"reverse contact, up {lab}")
         ax.plot(x, down, "s--", mfc="none", color=color, label=f"reverse contact, down {lab}")
         ax.plot(x, sep, "^:", ms=4, color=color, alpha=0.7, label=f"separation onset {lab}")
-        for i in np.where(camp["status"][b] == 2)[0]:
-            failed.append(f"{camp.axis_name} = {x[i]:g}" + (f", {lab}" if lab else ""))
+        skipped = np.where(camp["status"][b] == 2)[0]
+        if skipped.size:
+            failed.append((f"{lab}: " if lab else "") + f"{camp.axis_name} = " +
+                          ", ".join(f"{x[i]:g}" for i in skipped))
         none = (camp["status"][b] == 1) & np.isnan(camp["limit_up"][b])
         if none.any():
             top = camp.spec.limit_range[1]
@@ -72,8 +74,7 @@ def plot_limit_chart(camp, path=None, title=""):
     ax.set_ylabel("pinion speed [rpm]" if use_rpm else r"$\omega_h$")
     note = ""
     if failed:
-        note = "\nnot computed (invalid geometry): " + "; ".join(failed[:8]) + (
-            " ..." if len(failed) > 8 else "")
+        note = "\n" + wrap_title("not computed (invalid geometry): " + "; ".join(failed), 110)
     ax.set_title(wrap_title(title, 110) + note, fontsize=8)
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3)
