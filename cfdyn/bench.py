@@ -278,6 +278,51 @@ def dask_overhead(points: int = 200) -> dict:
     return out
 
 
+def segmented_branch(points: int = 1000, segments: tuple[int, ...] = (2, 4)) -> dict:
+    """One continued branch of ``points`` values (the default gear, omega_h 0.2-1.0, up, 60
+    forcing periods a point) computed sequentially (one lane: this process) and in each
+    number of ``segments`` on 2 worker processes (their start included, and timed apart),
+    with the agreement of each with the sequential branch by the rule of docs/campaigns.md:
+    label mismatches, the largest section difference relative to the extent, failed seams."""
+    import json
+
+    from .campaign import build_spec, new_campaign, open_campaign, run_campaign
+    from .campaign.runner import ProcessExecutor
+    from .campaign.seams import section_set_distance
+
+    out = {"points": points}
+    t0 = time.perf_counter()
+    ping = ProcessExecutor(2)
+    probe = build_spec("bending-torsion", [{"name": "omega_h", "values": [0.5]}], {})
+    [f.result() for f in [ping.submit(_worker_ping, probe) for _ in range(2)]]
+    ping.shutdown()
+    out["pool_start_seconds"] = time.perf_counter() - t0
+    runs = {}
+    with tempfile.TemporaryDirectory() as d:
+        for n in (1, *segments):
+            spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.2,
+                                                   "stop": 1.0, "points": points}], {},
+                              transient=40, record=20, direction="up", segments=n)
+            path = os.path.join(d, f"s{n}.h5")
+            t0 = time.perf_counter()
+            run_campaign(path, new_campaign(path, spec), workers=2)
+            runs[n] = (time.perf_counter() - t0, open_campaign(path))
+        seconds, a = runs[1]
+        out["sequential_seconds"] = seconds
+        extent = a["max_delta"][0] - a["min_delta"][0]
+        for n in segments:
+            t, b = runs[n]
+            seams = json.loads(b.attrs["seams"])
+            out[f"segments_{n}"] = {
+                "seconds": t, "speedup": seconds / t,
+                "label_mismatches": int(np.count_nonzero(a["label"] != b["label"])),
+                "max_section_difference": float(max(
+                    section_set_distance(a["sections"][0, i], b["sections"][0, i])
+                    / extent[i] for i in range(points))),
+                "seams_checked": seams["checked"], "seams_failed": len(seams["failed"])}
+    return out
+
+
 # the peak is read from VmHWM: ru_maxrss of a child carries its parent's peak over exec on Linux
 _MEMORY_SCRIPT = """
 import sys, tempfile, os, time
@@ -357,6 +402,7 @@ def run_all(startup: bool = True, sweeps: bool = True,
     if sweeps:
         res["sweep"] = sweep_throughput()
         res["dask"] = dask_overhead()
+        res["segmented_branch"] = segmented_branch()
         res["memory"] = campaign_peak_memory(memory_points)
     if startup:
         res["startup"] = startup_times()

@@ -41,10 +41,15 @@ def _same(a, b):
         assert eq, k
 
 
-def test_serial_process_pool_and_local_cluster_give_identical_files(tmp_path):
+@pytest.mark.parametrize("segmented", [False, True])
+def test_serial_process_pool_and_local_cluster_give_identical_files(tmp_path, segmented):
     """The same campaign on the serial executor, the process pool and a 2-worker Dask
-    LocalCluster: every stored point identical to the bit."""
-    spec = _spec()
+    LocalCluster: every stored point identical to the bit.  Segmented: the light-damping sdof
+    pair in 6 segments up and down, where seams fail and segments are recomputed (the seam
+    checks are tasks of their own)."""
+    spec = _spec() if not segmented else build_spec(
+        "sdof", [{"name": "omega_h", "start": 0.4, "stop": 0.8, "points": 41}],
+        {"zeta": 0.02, "F_m": 0.1, "e_r": 0.1, "kappa": "", "psi": ""}, segments=6)
     runs = {}
     for name in ("serial", "pool", "dask"):
         path = tmp_path / f"{name}.h5"
@@ -67,6 +72,9 @@ def test_serial_process_pool_and_local_cluster_give_identical_files(tmp_path):
         runs[name] = _arrays(path)
     _same(runs["serial"], runs["pool"])
     _same(runs["serial"], runs["dask"])
+    if segmented:
+        with h5py.File(tmp_path / "dask.h5") as f:
+            assert '"failed": [{' in f.attrs["seams"]
 
 
 def test_a_killed_worker_loses_nothing(tmp_path):

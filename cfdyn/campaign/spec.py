@@ -72,6 +72,7 @@ class CampaignSpec:
     direction: str = "both"
     initial_conditions: int = 1
     seed: int = 0
+    segments: int = 1  # pieces each branch is split into, run in parallel (campaign/seams.py)
     transient: int = 60
     record: int = 40
     steps_per_mesh: int = 0
@@ -107,6 +108,7 @@ class CampaignSpec:
                       "values = [" + ", ".join(repr(float(x)) for x in a.values) + "]"]
         lines += ["\n[sweep]", f'direction = "{self.direction}"',
                   f"initial_conditions = {self.initial_conditions}", f"seed = {self.seed}",
+                  *([f"segments = {self.segments}"] if self.segments != 1 else []),
                   "\n[integration]", f"transient = {self.transient}", f"record = {self.record}",
                   f"steps_per_mesh = {self.steps_per_mesh}",
                   f"min_mesh_periods = {self.min_mesh_periods}",
@@ -245,7 +247,8 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None, **optio
 
 # the type of every option (TOML gives ints for 1 and floats for 1.0; a float field takes both)
 OPTION_TYPES = {
-    "name": str, "direction": str, "initial_conditions": int, "seed": int, "transient": int,
+    "name": str, "direction": str, "initial_conditions": int, "seed": int, "segments": int,
+    "transient": int,
     "record": int, "steps_per_mesh": int, "min_mesh_periods": int, "section": str,
     "max_sections": int, "lyapunov": bool, "max_period": int, "tol": float, "omega_h": float,
     "task": str, "limit_range": "range", "limit_tol": float, "limit_method": str,
@@ -290,7 +293,8 @@ def _validate_options(spec: CampaignSpec) -> None:
                          ("record", 1, MAX_FORCING_PERIODS),
                          ("min_mesh_periods", 0, MAX_FORCING_PERIODS),
                          ("max_sections", 1, 100_000), ("max_period", 1, 10_000),
-                         ("steps_per_mesh", 0, 100_000), ("seed", 0, 2**63 - 1)):
+                         ("steps_per_mesh", 0, 100_000), ("seed", 0, 2**63 - 1),
+                         ("segments", 1, 10_000)):
         v = getattr(spec, name)
         if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
             bad(name, v, f"an integer from {lo:,} to {hi:,}")
@@ -325,7 +329,7 @@ def _validate_options(spec: CampaignSpec) -> None:
 
 _SECTIONS_OF_TOML = {
     "campaign": ("name", "model", "omega_h"),
-    "sweep": ("direction", "initial_conditions", "seed"),
+    "sweep": ("direction", "initial_conditions", "seed", "segments"),
     "integration": ("transient", "record", "steps_per_mesh", "min_mesh_periods"),
     "analysis": ("section", "max_sections", "lyapunov", "max_period", "tol", "task",
                  "limit_range", "limit_tol", "limit_method"),

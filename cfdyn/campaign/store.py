@@ -126,6 +126,7 @@ class CampaignState:
         self.status = np.zeros((len(branches), spec.axes[0].size), np.int8)
         self.tail: dict[int, tuple[int, np.ndarray | None]] = {}
         self.pending: list[dict] = []
+        self.seams: list[dict] = []  # the seam checks of this run (segments, seams.py)
 
     def apply(self, r: dict) -> None:
         """Take in one finished point (not yet in the file: it goes with the next checkpoint)."""
@@ -140,10 +141,36 @@ class CampaignState:
         if b in self.tail and self.tail[b][0] == i:
             fs = self.tail[b][1]
             return None if fs is None else np.asarray(fs, dtype=float).copy()
+        r = self._since_checkpoint(b, i)  # a branch in segments has several last points
+        if r is not None:
+            fs = r.get("final_state")
+            return None if fs is None else np.asarray(fs, dtype=float).copy()
         with h5py.File(path, "r") as f:
             fs = f["points/final_state"][b, i]
         fs = fs[np.isfinite(fs)]
         return fs if fs.size else None
+
+    def _since_checkpoint(self, b: int, i: int) -> dict | None:
+        for r in reversed(self.pending):
+            if r["branch"] == b and r["index"] == i:
+                return r
+        return None
+
+    def point_result(self, path: Path, b: int, i: int) -> dict:
+        """What the seam check compares of point ``(b, i)``: status, label, period, regime,
+        extent of delta/b and sections, from memory or from the file."""
+        r = self._since_checkpoint(b, i)
+        if r is not None:
+            return r
+        with h5py.File(path, "r") as f:
+            p = f["points"]
+            n = int(p["n_sections"][b, i])
+            label = p["label"][b, i]
+            return {"status": int(p["status"][b, i]),
+                    "label": label.decode() if isinstance(label, bytes) else str(label),
+                    **{k: p[k][b, i].item() for k in ("period", "regime", "min_delta",
+                                                      "max_delta")},
+                    "sections": p["sections"][b, i, :n]}
 
     @property
     def done(self) -> int:

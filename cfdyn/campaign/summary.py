@@ -36,4 +36,8 @@ def campaign_summary(camp) -> dict:
         out["branches"].append({**br, "intervals": rows,
                                 "first_double_sided": float(camp.axis[back[0]])
                                 if back.size else None})
+    if camp.attrs.get("seams"):
+        import json
+
+        out["seams"] = json.loads(camp.attrs["seams"])
     return out

@@ -43,6 +43,13 @@ def report(camp, as_json: bool, plot: Path | None):
         for r in br["intervals"]:
             typer.echo(f"    {camp.axis_name} {r['from']:.4g} .. {r['to']:.4g}: {r['motion']}, "
                        f"{r['contact']}")
+    seams = summary.get("seams")
+    if seams:
+        typer.echo(f"  {seams['segments']} segments a branch; {seams['checked']} seams checked "
+                   f"in the last run, {len(seams['failed'])} failed and recomputed from the "
+                   "carried state (hysteresis)" + "".join(
+                       f"\n    at {camp.axis_name} = {f[camp.axis_name]:.6g} ({f['direction']}): "
+                       f"{f['why']}" for f in seams["failed"]))
     for f in files:
         typer.echo(f"figure written to {f}")
 

@@ -219,6 +219,10 @@ app.add_typer(campaign_app, name="campaign")
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")]
 WorkersOpt = Annotated[int | None, typer.Option(help="Worker processes (default: all cores, "
                                                      "at most one per branch).")]
+SegmentsOpt = Annotated[int, typer.Option(
+    help="Split each continued branch into N segments that run in parallel, each started "
+         "from rest; every seam is checked and a segment whose start settled onto another "
+         "attractor is recomputed from the carried state (docs/campaigns.md).")]
 
 
 def progress_bar(quiet: bool):

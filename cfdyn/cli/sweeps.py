@@ -20,6 +20,7 @@ from .common import (
     PlotOpt,
     QuietOpt,
     SchedulerOpt,
+    SegmentsOpt,
     SetOpt,
     WorkersOpt,
     app,
@@ -63,6 +64,7 @@ def bifurcation(
     record: Annotated[int, typer.Option(help="Forcing periods analysed per point.")] = 30,
     steps_per_mesh: Annotated[int, typer.Option(help="0: default step.")] = 0,
     lyapunov: Annotated[bool, typer.Option(help="Largest exponent at each point.")] = False,
+    segments: SegmentsOpt = 1,
     out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/bifurcation_"
                                                   "PARAM.h5).")] = None,
     plot: Annotated[Path | None, typer.Option(help="Figure (default results/bifurcation_"
@@ -85,6 +87,7 @@ def bifurcation(
     workers = check_workers(workers)
     validate.integer("--ic", initial_conditions, 1, 10_000, "random starts per point")
     validate.integer("--points", points, 1, validate.MAX_CAMPAIGN_POINTS)
+    validate.integer("--segments", segments, 1, 10_000)
     if out is not None:
         out = data_path(out)
     if plot is not None:
@@ -105,7 +108,7 @@ def bifurcation(
     spec = build_spec(model, [axis], gather_values(config, set_), direction=direction,
                       initial_conditions=initial_conditions, transient=transient,
                       record=record, steps_per_mesh=steps_per_mesh, section=section,
-                      lyapunov=lyapunov, omega_h=omega_h,
+                      lyapunov=lyapunov, omega_h=omega_h, segments=segments,
                       name=f"orbit diagram over {param}")
     if out is None:
         out = Path("results") / f"bifurcation_{param}.h5"
@@ -385,6 +388,7 @@ def regime_map(
     grazing: Annotated[bool, typer.Option(
         "--grazing", help="Also draw the exact separation and reverse-contact curves "
                           "(grazing points of the period-1 orbit followed in axis 2).")] = False,
+    segments: SegmentsOpt = 1,
     workers: WorkersOpt = None,
     scheduler: SchedulerOpt = None,
     cluster: ClusterOpt = None,
@@ -402,9 +406,10 @@ def regime_map(
     plot = plot_path(plot)
     out = data_path(out)
     values = gather_values(config, set_)
+    validate.integer("--segments", segments, 1, 10_000)
     spec = build_spec(model, [parse_over(x), parse_over(y)], values,
                       direction=direction, transient=transient, record=record,
-                      name="regime map")
+                      segments=segments, name="regime map")
     out = validate.not_existing("--out", out or Path("results") / "map.h5")
     if grazing and (spec.axes[0].name != "omega_h" or len(spec.axes[1].values) < 2):
         from ..errors import ParameterError

@@ -93,6 +93,16 @@ def bench(as_json: JsonOpt = False,
                    f"process pool (overhead {100 * dk['dask_overhead']:+.0f} %); cluster start "
                    f"{dk['dask_cluster_start_seconds']:.1f} s, first result "
                    f"{dk['dask_first_result_seconds']:.1f} s")
+    if "segmented_branch" in res:
+        sb = res["segmented_branch"]
+        typer.echo(f"  one {sb['points']}-point branch: sequential "
+                   f"{sb['sequential_seconds']:.1f} s; "
+                   + "; ".join(f"{k.split('_')[1]} segments on 2 workers {v['seconds']:.1f} s "
+                               f"({v['speedup']:.2f}x, {v['label_mismatches']} labels differ, "
+                               f"sections within {v['max_section_difference']:.0e}, "
+                               f"{v['seams_failed']} of {v['seams_checked']} seams failed)"
+                               for k, v in sb.items() if k.startswith("segments_"))
+                   + f"; the pool's start {sb['pool_start_seconds']:.1f} s included")
     if "sweep" in res:
         sw = res["sweep"]
         typer.echo(f"  sweep of {sw['points']} points x {sw['forcing_periods_per_point']} "
