@@ -48,6 +48,7 @@ def run_study(spec_file: Path, results: Path, workers=None, force: bool = False,
     the CLI passes one with a progress bar).
     """
     from .campaign import load_campaign, load_spec, new_campaign, open_campaign, run_campaign
+    from .campaign.runner import unfinished
     from .campaign.summary import campaign_summary
     from .plotting.campaign_figures import campaign_figures
     from .plotting.captions import campaign_caption
@@ -79,7 +80,7 @@ def run_study(spec_file: Path, results: Path, workers=None, force: bool = False,
             data = new_campaign(out, spec, spec_text=text)
     else:
         data = new_campaign(out, spec, spec_text=text)
-    if data.done < data.total:
+    if unfinished(data):
         (run or (lambda p, d, w: run_campaign(p, d, workers=w)))(out, data, workers)
     camp = open_campaign(out)
     files = campaign_figures(camp, png)

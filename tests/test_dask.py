@@ -85,6 +85,7 @@ def test_a_killed_worker_loses_nothing(tmp_path):
     run_campaign(ref, new_campaign(ref, spec), executor=SerialExecutor())
     path = tmp_path / "killed.h5"
     ex = DaskExecutor.connect(local_workers=2)
+    ex.points_per_task = 3  # the two branches' first chunks may come back together: 6 of 24
     victim = sorted(ex.client.scheduler_info()["workers"])[0]
     seen = {}
 

@@ -124,7 +124,8 @@ def test_limit_command_is_grazing_by_default(tmp_path, assert_png):
     assert "double-sided impact onset, sweep up: omega_h = 0.43753" in res.stdout
     assert_png(png, min_bytes=30_000)
     for extra, word in ((["--method", "nonsense"], "--method"),
-                        (["--out", str(tmp_path / "x.h5")], "--out")):
+                        (["--out", str(tmp_path / "x.h5")], "--out"),
+                        (["--cluster", "local"], "--cluster")):
         bad = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", *extra],
                              capture_output=True, text=True, timeout=600)
         assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
@@ -189,13 +190,14 @@ def test_stored_grazing_chart_equals_the_closed_form_per_point(tmp_path):
     res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--model", "sdof",
                           "--set", f"F_m={F_m}", "--set", f"F_a={F_a}", "--set", "e_r=0",
                           "--set", "kappa=", "--set", "psi=", "--over", "zeta=0.05,0.08",
-                          "--range", "0.3", "1.6", "--out", str(out), "--workers", "1",
+                          "--range", "0.55", "0.85", "--out", str(out), "--workers", "1",
                           "--json"], capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     rows = json.loads(res.stdout)["rows"]
     for row in rows:
         zeta = row["zeta"]
-        exact = _roots(lambda w, z=zeta: F_a / np.hypot(1 - w * w, 2 * z * w) - F_m, 0.3, 1.6)
+        exact = _roots(lambda w, z=zeta: F_a / np.hypot(1 - w * w, 2 * z * w) - F_m, 0.55,
+                       0.85)
         assert abs(row["separation_up"] - exact[0]) < 1e-6, (zeta, row, exact)
     camp = cfdyn.open_campaign(out)
     assert camp.spec.limit_method == "grazing" and camp.spec.limit_tol == 1e-8

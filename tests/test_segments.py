@@ -12,7 +12,7 @@ import pytest
 
 import cfdyn
 from cfdyn.campaign import build_spec, new_campaign, open_campaign, run_campaign
-from cfdyn.campaign.runner import load_campaign
+from cfdyn.campaign.runner import load_campaign, unfinished
 from cfdyn.campaign.seams import pieces, section_set_distance
 from cfdyn.errors import Interrupted
 
@@ -115,8 +115,45 @@ def test_interrupted_while_a_segment_is_recomputed_then_resumed_equals_uninterru
                      progress=stop_inside_the_recomputation)
     assert seen["stops"] == 1
     data = load_campaign(path)
-    assert 0 < data.done < data.total
+    assert 0 < data.done < data.total and unfinished(data)
+    camp = open_campaign(path)  # the discarded points keep nothing of their old results
+    pending = camp["status"] == 0
+    assert pending.any() and all(x == "" for x in camp["label"][pending])
+    assert np.isnan(camp["sections"][pending]).all()
+    assert np.isnan(camp["final_state"][pending]).all()
     run_campaign(path, data, workers=1)
+    same(open_campaign(ref), open_campaign(path))
+    # the failure found before the interruption is still listed after the resume
+    failed = [(f["index"], f["why"]) for f in
+              json.loads(open_campaign(path).attrs["seams"])["failed"]]
+    assert failed == [(f["index"], f["why"]) for f in
+                      json.loads(open_campaign(ref).attrs["seams"])["failed"]] and failed
+
+
+def test_stopped_before_the_seams_are_checked_is_not_finished(tmp_path):
+    """Every point done but the run stopped before the seam phase: the campaign is not
+    finished (`campaign status` says so, a folder run resumes it), and resuming it checks the
+    seams and ends as the uninterrupted run."""
+    spec = build_spec("sdof", [{"name": "omega_h", "values": list(W)}], HYSTERESIS,
+                      direction="up", segments=6)
+    ref = tmp_path / "ref.h5"
+    run_campaign(ref, new_campaign(ref, spec), workers=1)
+    path = tmp_path / "k.h5"
+
+    def stop_when_all_points_are_done(done, total):
+        if done == total:
+            raise KeyboardInterrupt
+
+    with pytest.raises(Interrupted):
+        run_campaign(path, new_campaign(path, spec), workers=1,
+                     progress=stop_when_all_points_are_done)
+    data = load_campaign(path)
+    assert data.done == data.total and unfinished(data)
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "campaign", "status", str(path)],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0 and "not checked yet" in res.stdout, res.stdout
+    run_campaign(path, data, workers=1)
+    assert not unfinished(load_campaign(path))
     same(open_campaign(ref), open_campaign(path))
 
 
@@ -128,12 +165,12 @@ def test_segments_option_of_the_command_line(tmp_path):
     args = [sys.executable, "-m", "cfdyn.cli", "bifurcation", "--model", "sdof"]
     for k, v in HYSTERESIS.items():
         args += ["--set", f"{k}={v}"]
-    res = subprocess.run(args + ["--start", "0.4", "--stop", "0.8", "--points", "41",
-                                 "--segments", "6", "--workers", "2", "--out", str(out),
-                                 "-q"], capture_output=True, text=True, timeout=600)
+    res = subprocess.run([*args, "--start", "0.4", "--stop", "0.8", "--points", "41",
+                          "--segments", "6", "--workers", "2", "--out", str(out), "-q"],
+                         capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     assert "6 segments a branch" in res.stdout and "failed and recomputed" in res.stdout
-    bad = subprocess.run(args + ["--segments", "0"], capture_output=True, text=True,
+    bad = subprocess.run([*args, "--segments", "0"], capture_output=True, text=True,
                          timeout=600)
     assert bad.returncode == 2 and "--segments" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1

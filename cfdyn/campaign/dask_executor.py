@@ -6,7 +6,8 @@ stops at once.  Here each point is a Dask task:
 
 * a task is a chunk of up to ``POINTS_PER_TASK`` consecutive points of one branch (the worker
   carries the state from one to the next, as the runner would: the results are bit-identical);
-* the key is deterministic, ``cfdyn-<spec digest>-<branch>-<first point>-<points>``: a task
+* the key is deterministic, ``cfdyn-<spec digest>-<branch>-<first point>-<points>-<start>``
+  (``<start>``: "rest" or a hash of the start state): a task
   resubmitted after a lost worker is the same task, never a second copy of a point;
 * Dask retries a task whose worker died (``retries``), so a campaign survives a killed worker;
 * workers only compute and return the point's result; the client (the runner) is the single

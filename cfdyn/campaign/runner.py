@@ -12,7 +12,7 @@ afterwards (``seams.py``).
 Executors.  ``SerialExecutor`` runs points in this process; ``ProcessExecutor`` on a pool of
 worker processes (both cores); ``DaskExecutor`` (``dask_executor.py``) on a Dask cluster.  The
 contract: ``submit(fn, *args, key=None) -> concurrent.futures.Future`` (``key``: the task's
-deterministic name, campaign digest, branch and point), ``shutdown()``, optionally
+deterministic name: campaign digest, branch, point and start state), ``shutdown()``, optionally
 ``terminate()`` (an interrupt), ``warm_up(fn, *args)`` (run once on every worker) and
 ``points_per_task`` (consecutive points of a branch sent as one task, the state carried along
 by the worker: a cluster pays its round trip once for several points; the results are those
@@ -31,6 +31,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import Interrupted, ParameterError
 from ..provenance import provenance
 from .journal import append_journal, journal_path, read_journal
@@ -43,7 +45,7 @@ from .point import (
     compute_points,
     point_system,
 )
-from .seams import pieces, point_costs, same_attractor, seam_record
+from .seams import pieces, point_costs, same_attractor, seam_log, seams_settled
 from .spec import CampaignSpec, spec_from_toml_text
 from .store import (
     CampaignData,
@@ -302,6 +304,15 @@ class _Lane:
                 yield i
 
 
+def unfinished(state: CampaignState) -> bool:
+    """Points pending, or (a segmented campaign) seams not yet settled: ``run_campaign`` has
+    work to do."""
+    if state.done < state.total:
+        return True
+    return any(lane.fresh for lane in plan_lanes(state.spec, state)) and \
+        not seams_settled(state.attrs)
+
+
 def _carries_state(spec, branch: dict) -> bool:
     """Whether a branch's points start from their predecessors' states (then its segments
     meet at seams that are checked); limit searches and random starts carry nothing."""
@@ -367,6 +378,17 @@ class _Writer:
             self.last = time.monotonic()
 
 
+def _start_tag(task: PointTask) -> str:
+    """What a task starts from, for its key: a point computed again from another state (a
+    segment's first point at its seam, a recomputed segment) is another task, and the same
+    inputs give the same key (a resubmitted task is the same task)."""
+    if task.y0 is None:
+        return "rest"
+    import hashlib
+
+    return hashlib.sha1(np.ascontiguousarray(task.y0, dtype=float).tobytes()).hexdigest()[:12]
+
+
 def _point_spec(spec):
     # a point needs the spec's settings, not the axes (its values travel in its task):
     # without them every submission pickles a few bytes instead of the whole axis
@@ -378,7 +400,9 @@ def _drive(spec, data, path, executor, lanes: list[_Lane], writer: _Writer):
     point_spec = _point_spec(spec)
     # deterministic task keys (campaign, branch, point): a resubmitted task is the same task
     tag = spec_digest(data.spec_text)[:16]
-    per_task = max(1, int(getattr(executor, "points_per_task", 1)))
+    # a limit search takes seconds: one a task balances the load and loses least on Ctrl-C
+    per_task = 1 if spec.task == "limit" else max(1, int(getattr(executor, "points_per_task",
+                                                                 1)))
     n1 = spec.axes[0].size
     queues = [lane.pending(data) for lane in lanes]
     upcoming = [next(q, None) for q in queues]
@@ -400,12 +424,13 @@ def _drive(spec, data, path, executor, lanes: list[_Lane], writer: _Writer):
                 tasks.append(_task(spec, data, path, b, nxt))
                 nxt = next(queues[k], None)
             upcoming[k] = nxt
+            start = _start_tag(tasks[0])
             if len(tasks) == 1:
                 fut = executor.submit(compute_point, point_spec, tasks[0],
-                                      key=f"cfdyn-{tag}-{b}-{i}")
+                                      key=f"cfdyn-{tag}-{b}-{i}-{start}")
             else:
                 fut = executor.submit(compute_points, point_spec, tasks,
-                                      key=f"cfdyn-{tag}-{b}-{i}-{len(tasks)}")
+                                      key=f"cfdyn-{tag}-{b}-{i}-{len(tasks)}-{start}")
             in_flight[fut] = k
         if not in_flight:
             break
@@ -431,17 +456,15 @@ def _check_seams(spec, data, path, executor, lanes: list[_Lane], writer: _Writer
     todo = [(b, k) for b, ls in by_branch.items() for k in range(1, len(ls)) if ls[k].fresh]
     point_spec = _point_spec(spec)
     tag = spec_digest(data.spec_text)[:16]
-    check = 0
     while todo:
         checks = {}
         for b, k in todo:
             before, first = by_branch[b][k - 1].points[-1], by_branch[b][k].points[0]
             if data.status[b, before] != STATUS_DONE:
                 continue  # the sequential branch restarts from rest there too: no seam
-            check += 1
             task = _task(spec, data, path, b, first)
             checks[executor.submit(compute_point, point_spec, task,
-                                   key=f"cfdyn-{tag}-{b}-{first}-seam-{check}")] = (b, k)
+                                   key=f"cfdyn-{tag}-{b}-{first}-{_start_tag(task)}")] = (b, k)
         carried = {checks[f]: f.result() for f in cf.as_completed(checks)}
         redo, again = [], set()
         for b in sorted({b for b, _ in carried}):
@@ -451,17 +474,19 @@ def _check_seams(spec, data, path, executor, lanes: list[_Lane], writer: _Writer
                 r = carried[(b, k)]
                 ok, why = same_attractor(data.point_result(path, b, lane.points[0]), r,
                                          spec.tol)
-                data.seams.append({"branch": b, "index": lane.points[0], "passed": ok,
-                                   "why": why})
+                seam = {"kind": "seam", "branch": b, "index": lane.points[0], "passed": ok,
+                        "why": why}
                 if ok:
+                    writer.take([seam])
                     continue
                 # hysteresis: the fresh start settled elsewhere.  The segment as the
-                # sequential branch computes it, from the carried state; its other points
-                # are made pending first, so that a kill in between leaves nothing of the
-                # old segment that a resume would keep
-                writer.take([{"branch": b, "index": i, "index2": data.branches[b]["index2"],
-                              "status": STATUS_PENDING, "reason": "", "final_state": None}
-                             for i in lane.points[1:]] + [r])
+                # sequential branch computes it, from the carried state; the failure is
+                # journaled, then the segment's other points are made pending, so that a kill
+                # in between leaves nothing of the old segment that a resume would keep
+                writer.take([seam] + [
+                    {"branch": b, "index": i, "index2": data.branches[b]["index2"],
+                     "status": STATUS_PENDING, "reason": "", "final_state": None}
+                    for i in lane.points[1:]] + [r])
                 redo.append((b, k))
                 again.update((b, j) for j in ks[n + 1:])
                 break
@@ -488,7 +513,10 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
             create_campaign_file(path, data)
         lanes = plan_lanes(spec, data)
         active = [next(lane.pending(data), None) is not None for lane in lanes]
-        seamed = any(lane.fresh for lane in lanes)
+        seamed = any(lane.fresh for lane in lanes) and not seams_settled(data.attrs)
+        if seamed:  # not finished before the seam phase is (a kill before it: a resume)
+            data.attrs["seams"] = seam_log(data.attrs.get("seams"), spec, data.branches,
+                                           settled=False)
         interrupted = False
         owned = executor is None  # an executor handed in is the caller's to shut down
         try:  # from here on an interrupt saves what is done and names `campaign resume`
@@ -502,8 +530,8 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
             _drive(spec, data, path, executor, lanes, writer)
             if seamed:
                 _check_seams(spec, data, path, executor, lanes, writer)
-                data.attrs["seams"] = seam_record(spec, data.branches, data.seams,
-                                                  data.attrs.get("seams"))
+                data.attrs["seams"] = seam_log(data.attrs.get("seams"), spec, data.branches,
+                                               settled=True)
         except KeyboardInterrupt:  # Ctrl-C, or SIGTERM turned into it by the CLI
             interrupted = True
         finally:
@@ -512,7 +540,7 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
                     executor.terminate()
                 else:
                     executor.shutdown()
-        if data.pending or data.seams:
+        if data.pending or seamed:
             checkpoint(path, data)
         if interrupted:
             raise Interrupted(

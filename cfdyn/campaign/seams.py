@@ -93,16 +93,31 @@ def same_attractor(a: dict, b: dict, tol: float) -> tuple[bool, str]:
     return True, ""
 
 
-def seam_record(spec, branches: list[dict], checks: list[dict], previous: str | None) -> str:
-    """The file's ``seams`` attribute (JSON): segments, seams checked in this run, and every
-    seam that failed (also in earlier runs of the campaign: a resumed run re-checks a
-    recomputed seam, which then passes), with the axis value and the reason."""
-    failed = json.loads(previous)["failed"] if previous else []
-    seen = {(f["branch"], f["index"]) for f in failed}
-    for c in checks:
-        if not c["passed"] and (c["branch"], c["index"]) not in seen:
-            seen.add((c["branch"], c["index"]))
-            failed.append({"branch": c["branch"], "direction": branches[c["branch"]]["direction"],
-                           "index": c["index"], spec.axes[0].name:
-                           float(spec.axes[0].values[c["index"]]), "why": c["why"]})
-    return json.dumps({"segments": spec.segments, "checked": len(checks), "failed": failed})
+def seam_log(previous: str | None, spec, branches: list[dict], check: dict | None = None,
+             settled: bool | None = None) -> str:
+    """The file's ``seams`` attribute (JSON), updated by one seam check or by the end of the
+    seam phase: segments, whether every seam is settled (a campaign whose seams are not is not
+    finished, even with every point done), the checks made over all its runs, and every seam
+    that failed, with the axis values and the reason (a resumed run re-checks a recomputed
+    seam, which then passes: the failure stays listed)."""
+    log = json.loads(previous) if previous else {"segments": spec.segments, "settled": False,
+                                                 "checked": 0, "failed": []}
+    if check is not None:
+        log["checked"] += 1
+        b, i = check["branch"], check["index"]
+        if not check["passed"] and not any(
+                (f["branch"], f["index"]) == (b, i) for f in log["failed"]):
+            where = {spec.axes[0].name: float(spec.axes[0].values[i])}
+            if len(spec.axes) == 2:
+                where[spec.axes[1].name] = float(spec.axes[1].values[branches[b]["index2"]])
+            log["failed"].append({"branch": b, "direction": branches[b]["direction"],
+                                  "index": i, **where, "why": check["why"]})
+    if settled is not None:
+        log["settled"] = settled
+    return json.dumps(log)
+
+
+def seams_settled(attrs: dict) -> bool:
+    """Whether the seam phase of a segmented campaign has finished (``seam_log``)."""
+    text = attrs.get("seams")
+    return bool(text) and bool(json.loads(text).get("settled"))

@@ -217,6 +217,10 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None, **optio
         raise ParameterError(f"the two axes sweep the same parameter '{ax[0].name}'")
     for key, value in options.items():
         _check_type(key, value)
+    if options.get("limit_method") == "grazing" and "limit_tol" not in options:
+        from ..analysis.limit import DEFAULT_TOL
+
+        options["limit_tol"] = DEFAULT_TOL["grazing"]
     if "limit_range" in options:
         options["limit_range"] = tuple(float(x) for x in options["limit_range"])
     for key in ("tol", "omega_h", "limit_tol"):

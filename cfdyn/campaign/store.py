@@ -88,23 +88,32 @@ def point_fields(spec, n_states: int) -> dict:
 
 
 def point_values(r: dict) -> dict:
-    """The values one finished (or failed) point writes, by dataset; absent keys stay as they
-    are (a failed point keeps its fill values)."""
+    """The values one finished, failed or reset (pending again: a segment recomputed) point
+    writes, by dataset.  A point that is not done gets the fill values everywhere, so nothing
+    of an earlier result of the same point survives; a finished point's keys that it does not
+    have (the limit fields of an orbit point) stay as they are."""
     out = {"status": r["status"], "reason": _text(r.get("reason", ""), REASON_LEN)}
     if r["status"] == STATUS_DONE:
         out["label"] = _text(r["label"], LABEL_LEN)
         out.update({k: r[k] for k in SCALARS if k in r})
         out["n_sections"] = r["sections"].size
         out["sections"] = r["sections"]
-    if r.get("final_state") is not None:
-        out["final_state"] = r["final_state"]
+    else:
+        out["label"] = b""
+        out.update({k: fill for k, (_, fill) in SCALARS.items()})
+        out["n_sections"] = 0
+        out["sections"] = np.empty(0)
+    fs = r.get("final_state")
+    out["final_state"] = np.empty(0) if fs is None else fs
     return out
 
 
 def _put(arr: np.ndarray, idx: tuple, value) -> None:
-    """``arr[idx] = value``; vectors fill the leading part of a padded row."""
+    """``arr[idx] = value``; a vector fills the leading part of its padded row and NaN the
+    rest (a shorter result leaves nothing of a longer earlier one)."""
     if np.ndim(value) == 1:
         arr[(*idx, slice(0, len(value)))] = value
+        arr[(*idx, slice(len(value), None))] = np.nan
     else:
         arr[idx] = value
 
@@ -126,10 +135,16 @@ class CampaignState:
         self.status = np.zeros((len(branches), spec.axes[0].size), np.int8)
         self.tail: dict[int, tuple[int, np.ndarray | None]] = {}
         self.pending: list[dict] = []
-        self.seams: list[dict] = []  # the seam checks of this run (segments, seams.py)
 
     def apply(self, r: dict) -> None:
-        """Take in one finished point (not yet in the file: it goes with the next checkpoint)."""
+        """Take in one finished point (not yet in the file: it goes with the next checkpoint),
+        or one seam check (``seams.py``: into the ``seams`` attribute, written with it)."""
+        if r.get("kind") == "seam":
+            from .seams import seam_log
+
+            self.attrs["seams"] = seam_log(self.attrs.get("seams"), self.spec, self.branches,
+                                           check=r)
+            return
         b, i = r["branch"], r["index"]
         self.status[b, i] = r["status"]
         self.tail[b] = (i, r.get("final_state"))
@@ -302,6 +317,12 @@ class CampaignData:
         self.attrs = attrs
 
     def apply(self, r: dict) -> None:
+        if r.get("kind") == "seam":
+            from .seams import seam_log
+
+            self.attrs["seams"] = seam_log(self.attrs.get("seams"), self.spec, self.branches,
+                                           check=r)
+            return
         b, i = r["branch"], r["index"]
         for name, v in point_values(r).items():
             if name in ("reason", "label"):

@@ -45,9 +45,9 @@ def report(camp, as_json: bool, plot: Path | None):
                        f"{r['contact']}")
     seams = summary.get("seams")
     if seams:
-        typer.echo(f"  {seams['segments']} segments a branch; {seams['checked']} seams checked "
-                   f"in the last run, {len(seams['failed'])} failed and recomputed from the "
-                   "carried state (hysteresis)" + "".join(
+        typer.echo(f"  {seams['segments']} segments a branch; {seams['checked']} seam checks, "
+                   f"{len(seams['failed'])} seams failed and recomputed from the carried state "
+                   "(hysteresis)" + ("" if seams["settled"] else "; not all checked yet") + "".join(
                        f"\n    at {camp.axis_name} = {f[camp.axis_name]:.6g} ({f['direction']}): "
                        f"{f['why']}" for f in seams["failed"]))
     for f in files:
@@ -131,14 +131,19 @@ def campaign_status(file: Annotated[Path, typer.Argument(help="Campaign HDF5 fil
                     as_json: JsonOpt = False):
     """Points done, failed and pending (journal of an interrupted run included)."""
     from ..campaign import open_campaign
+    from ..campaign.seams import seams_settled
 
     camp = open_campaign(file)
     c = camp.counts()
+    segmented = bool(camp.attrs.get("seams"))
     if as_json:
-        print_json({"file": str(file), **c})
+        print_json({"file": str(file), **c,
+                    **({"seams_settled": seams_settled(camp.attrs)} if segmented else {})})
         return
     typer.echo(f"{file}: {c['done']} of {c['total']} done, {c['failed']} failed, "
-               f"{c['pending']} pending")
+               f"{c['pending']} pending" + ("; the seams between segments are not checked "
+                                            "yet (campaign resume)" if segmented and
+                                            not seams_settled(camp.attrs) else ""))
 
 
 @campaign_app.command("show")

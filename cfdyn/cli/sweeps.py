@@ -216,12 +216,11 @@ def limit(
     validate.integer("--transient", transient, 0, validate.MAX_FORCING_PERIODS, "forcing periods")
     validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS, "forcing periods")
     values = gather_values(config, set_)
-    import os
-
-    from ..campaign.dask_executor import SCHEDULER_ENV
-
+    if not over and (scheduler is not None or cluster is not None):
+        raise ParameterError("options '--scheduler' and '--cluster' run the points of a limit "
+                             "chart: they need --over")
     stored = method == "sweep" or out is not None or scheduler is not None or \
-        cluster is not None or bool(os.environ.get(SCHEDULER_ENV))
+        cluster is not None
     if over and not stored:
         _limit_curves(model, values, [parse_over(o) for o in over], tuple(range_), plot,
                       as_json)

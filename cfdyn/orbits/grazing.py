@@ -116,7 +116,7 @@ def _walk(branch, kind, direction):
 
 
 def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
-                   fallback: bool = True, **options):
+                   fallback: bool = True, transient: int = 40, record: int = 20, **options):
     """The reverse-contact limit and the separation onset as grazing points of the continued
     period-1 orbit (``cfdyn limit --method grazing``): a ``LimitResult`` like the sweep's, each
     boundary located to ``loc_tol`` in omega_h.
@@ -127,7 +127,8 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
     high end, the regime lost where min delta/b rises through the level as omega_h falls.  Where
     the orbit loses stability (or the branch folds) before it grazes, the grazing belongs to no
     attractor the sweep would see: the boundary is then taken from the sweep method
-    (``fallback``) and the result says so."""
+    (``fallback``, with ``transient`` and ``record`` forcing periods a trial) and the result
+    says so."""
     from .. import validate
     from ..analysis.limit import DOUBLE, SEPARATION, Boundary, LimitResult, find_limits
     from ..errors import ParameterError
@@ -160,7 +161,9 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
             elif why and fallback:
                 if sweep is None:
                     sweep = find_limits(instance.name, params=instance.params,
-                                        omega_range=(a, b))
+                                        omega_range=(a, b), transient=transient,
+                                        record=record,
+                                        steps_per_mesh=options.get("steps_per_mesh"))
                 s = sweep.get(kind, direction)
                 bnd = s
                 res.messages.append(f"{kind}, sweep {direction}: {why}; the sweep's value is "
