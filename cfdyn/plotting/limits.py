@@ -70,8 +70,14 @@ def plot_limit_chart(camp, path=None, title=""):
                 top = top * per if np.isfinite(per) else top
             ax.plot(x[none], np.full(none.sum(), top), "^", ms=9, color=color, mfc="none",
                     label=f"no reverse contact up to the range end {lab}")
-    ax.set_xlabel(camp.axis_name)
-    ax.set_ylabel("pinion speed [rpm]" if use_rpm else r"$\omega_h$")
+    from ..models import get_model
+    from ..params import specs
+    from .branches import parameter_label
+
+    spec = specs(get_model(camp.spec.model).params_class).get(camp.axis_name)
+    ax.set_xlabel(parameter_label(camp.axis_name, None if spec is None else spec.unit))
+    ax.set_ylabel("pinion speed [rpm]" if use_rpm
+                  else r"limit: dimensionless mesh frequency $\omega_h$")
     note = ""
     if failed:
         note = "\n" + wrap_title("not computed (invalid geometry): " + "; ".join(failed), 110)
