@@ -201,3 +201,23 @@ def test_stored_grazing_chart_equals_the_closed_form_per_point(tmp_path):
         assert abs(row["separation_up"] - exact[0]) < 1e-6, (zeta, row, exact)
     camp = cfdyn.open_campaign(out)
     assert camp.spec.limit_method == "grazing" and camp.spec.limit_tol == 1e-8
+
+
+def test_no_grazing_in_the_range_says_so_with_the_extent_at_both_ends():
+    """`cfdyn limit --range 0.1 0.3` (the default gear stays in contact there): exit 0, a
+    message naming the range and min and max of delta/b at both ends, each equal to the
+    extent of the periodic orbit shot there independently."""
+    import json
+
+    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--range", "0.1", "0.3",
+                          "--json"], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["limit_omega_h_up"] is None
+    msg = next(m for m in out["messages"] if "no reverse contact" in m)
+    assert "[0.1, 0.3]" in msg and "omega_h = 0.1;" in msg and msg.endswith("omega_h = 0.3")
+    m = cfdyn.model("bending-torsion")
+    for w in (0.1, 0.3):
+        orbit = cfdyn.periodic_orbit(m, omega_h=w)
+        assert f"between {orbit.min_delta:.4g} and {orbit.max_delta:.4g} at omega_h = {w:g}" \
+            in msg, (w, msg, orbit.min_delta, orbit.max_delta)

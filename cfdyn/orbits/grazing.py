@@ -171,9 +171,11 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
             elif why:
                 res.messages.append(f"{kind}, sweep {direction}: {why}")
             res.boundaries.append(bnd)
-    if res.limit_up is None and res.limit_down is None:
-        lo0, lo1 = branch.min_delta[0], branch.min_delta[-1]
-        res.messages.append(f"no reverse contact (double-sided impact) for omega_h in "
-                            f"[{a:g}, {b:g}]: min delta/b = {lo0:.4g} at {a:g} and {lo1:.4g} "
-                            f"at {branch.parameter[-1]:.6g}")
+    if res.limit_up is None and res.limit_down is None and len(branch):
+        p = np.asarray(branch.parameter)
+        ends = sorted({int(np.argmin(p)), int(np.argmax(p))}, key=lambda i: p[i])
+        res.messages.append(
+            f"no reverse contact (double-sided impact) for omega_h in [{a:g}, {b:g}]: " +
+            "; ".join(f"delta/b between {branch.min_delta[i]:.4g} and "
+                      f"{branch.max_delta[i]:.4g} at omega_h = {p[i]:.6g}" for i in ends))
     return res
