@@ -221,3 +221,42 @@ def test_no_grazing_in_the_range_says_so_with_the_extent_at_both_ends():
         orbit = cfdyn.periodic_orbit(m, omega_h=w)
         assert f"between {orbit.min_delta:.4g} and {orbit.max_delta:.4g} at omega_h = {w:g}" \
             in msg, (w, msg, orbit.min_delta, orbit.max_delta)
+
+
+def test_walk_on_a_coarse_grid_then_the_default_grid_gives_the_grazing_orbit():
+    """The limit is walked on a grid 4 times coarser and each boundary solved again on the
+    default grid of its frequency: there the orbit shot independently (periodic_orbit at that
+    grid) has min delta/b = -1 (reverse contact) and +1 (separation) to 1e-8, it crosses the
+    level between -1e-6 and +1e-6 in omega_h, and the value differs from the walk done on the
+    default grids (the previous method) by less than 1e-7 (their grids differ)."""
+    from cfdyn.models.base import default_steps_per_mesh
+    from cfdyn.orbits.grazing import grazing_limits
+
+    m = cfdyn.model("bending-torsion")
+    two_grid = grazing_limits(m)
+    fine = grazing_limits(m, walk_grid_scale=1.0)
+    assert two_grid.branch.steps_per_mesh[0] < fine.branch.steps_per_mesh[0] / 3
+    for kind, level in (("double-sided impact", -1.0), ("separation", 1.0)):
+        w = two_grid.get(kind, "up").omega_h
+        assert abs(w - fine.get(kind, "up").omega_h) < 1e-7
+        steps = default_steps_per_mesh(w)
+        lows = [cfdyn.periodic_orbit(m, omega_h=x, steps_per_mesh=steps).min_delta - level
+                for x in (w - 1e-6, w, w + 1e-6)]
+        assert abs(lows[1]) < 1e-8 and lows[0] > 0 > lows[2], (kind, lows)
+
+
+def test_a_bifurcation_near_the_grazing_sends_the_walk_to_the_default_grid():
+    """The safety rule of the two-grid walk: a fold, period doubling or Neimark-Sacker point
+    of the branch (or of one switched from it) within the margin of the boundary."""
+    from cfdyn.orbits.branch import Branch, SpecialPoint
+    from cfdyn.orbits.floquet import FOLD, PERIOD_DOUBLING
+    from cfdyn.orbits.grazing import _near_bifurcation
+
+    b = Branch("sdof", "omega_h", 1)
+    b.special.append(SpecialPoint(FOLD, 0.5, np.array([1.0]), np.zeros(2)))
+    b.special.append(SpecialPoint(REVERSE_GRAZING, 0.49, np.array([0.5]), np.zeros(2)))
+    child = Branch("sdof", "omega_h", 2)
+    child.special.append(SpecialPoint(PERIOD_DOUBLING, 0.7, np.array([-1.0]), np.zeros(2)))
+    b.switched.append(child)
+    assert _near_bifurcation(b, 0.5005, 1e-3) and _near_bifurcation(b, 0.6995, 1e-3)
+    assert not _near_bifurcation(b, 0.49, 1e-3) and not _near_bifurcation(b, 0.6, 1e-3)

@@ -45,6 +45,7 @@ recursively, so a cascade can be followed.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,7 +54,7 @@ from .. import validate
 from ..errors import CfdynError, ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK
 from ..models import require
-from ..models.base import default_steps_per_mesh
+from ..models.base import DEFAULT_MAX_DTAU, default_steps_per_mesh
 from . import floquet
 from .branch import Branch, SpecialPoint
 from .floquet import FOLD, NEIMARK_SACKER, PERIOD_DOUBLING
@@ -66,6 +67,7 @@ MAX_REFRESHES = 3
 MAX_CORRECTION = 0.5  # the corrector may move the predicted point by at most this times ds
 MIN_TANGENT_COS = 0.9  # and the tangent may turn by at most 26 degrees in one step
 REGRID_FACTOR = 1.6
+WALK_MIN_STEPS = 32  # steps per mesh period of a coarsened grid, at least
 REJOIN = 1e-6  # P^(n/2)(y) - y below this times the scale: a period-n orbit is period n/2
 REACHED = 1e-4  # a period doubling this close (times the range) to where a switched branch
 # turned back or rejoined is the other end of that branch's bubble: not switched at again
@@ -75,16 +77,18 @@ MAX_SWITCH_PERIOD = 64  # forcing periods: the deepest level of a switched casca
 class _Problem:
     """The family of period-n maps over the parameter, on the current time grid."""
 
-    def __init__(self, instance, name, omega_h, steps, width, period, frequency, regrid):
+    def __init__(self, instance, name, omega_h, steps, width, period, frequency, regrid,
+                 grid_scale=1.0):
         self.instance, self.name, self.omega_h = instance, name, omega_h
         self.steps, self.width, self.period = steps, width, period
         self.frequency, self.regrid = frequency, regrid
+        self.grid_scale = grid_scale  # the default grid coarsened by this (a walk grid)
         self.cost = 0
         self._systems: dict = {}
 
     def doubled(self):
         p = _Problem(self.instance, self.name, self.omega_h, self.steps, self.width,
-                     2 * self.period, self.frequency, self.regrid)
+                     2 * self.period, self.frequency, self.regrid, self.grid_scale)
         p._systems = self._systems
         return p
 
@@ -263,13 +267,17 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
                  period: int = 1, y0=None, ds: float | None = None, ds_min: float = 1e-5,
                  ds_max: float | None = None, max_points: int = 2000, tol: float = 1e-10,
                  loc_tol: float = 1e-8, settle: int = 200, steps_per_mesh: int | None = None,
-                 switch: bool = False, max_period: int = MAX_SWITCH_PERIOD) -> Branch:
+                 switch: bool = False, max_period: int = MAX_SWITCH_PERIOD,
+                 grid_scale: float = 1.0) -> Branch:
     """Continue the period-``period`` orbit from ``parameter = start`` towards ``stop``
     (either direction), around folds, labelling each point stable or unstable and locating
     folds, period doublings and Neimark-Sacker points; with ``switch``, also the period-2n
     branch from each period doubling, recursively up to period ``max_period`` (in
-    ``Branch.switched``).  Always returns
-    what was computed, with ``stop_reason``; an interrupt ends the branch as a failure."""
+    ``Branch.switched``).  ``grid_scale`` > 1 (a frequency parameter on its default grid
+    only): each block's grid that many times coarser than the default, down to
+    ``WALK_MIN_STEPS`` a mesh period (a walk grid: see ``grazing.grazing_limits``).  Always
+    returns what was computed, with ``stop_reason``; an interrupt ends the branch as a
+    failure."""
     model = instance.model
     require(model, "forced", "continuation of periodic orbits")
     start = validate.number("--start", start)
@@ -291,11 +299,13 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     if steps_per_mesh is not None:
         steps = validate.integer("--steps-per-mesh", steps_per_mesh, 1, 10**7)
     elif frequency:
-        steps = _grid_for(start, direction)
+        grid_scale = validate.number("grid_scale", grid_scale, 1.0, 100.0)
+        steps = _grid_for(start, direction, grid_scale)
     else:
         steps = instance.at(omega_h).steps_per_mesh
     prob = _Problem(instance, parameter, omega_h, steps, width, period, frequency,
-                    regrid=frequency and steps_per_mesh is None)
+                    regrid=frequency and steps_per_mesh is None,
+                    grid_scale=grid_scale if frequency and steps_per_mesh is None else 1.0)
     max_period = validate.integer("max_period", max_period, period, 1024, "forcing periods")
     settings = _Settings(start / width, stop / width, direction, ds or 0.01, ds_min,
                          ds_max or 0.05, max_points, tol, loc_tol, switch, (), max_period)
@@ -343,11 +353,21 @@ class _Settings:
         return min(self.q_start, self.q_stop), max(self.q_start, self.q_stop)
 
 
-def _grid_for(p, heading):
+def default_grid(p, scale=1.0):
+    """Steps per mesh period at frequency ``p``: the default (``default_steps_per_mesh``), or
+    that many times coarser (``scale`` > 1), at least ``WALK_MIN_STEPS``, a multiple of 10
+    like the default (the stiffness jumps on step boundaries)."""
+    if scale == 1.0:
+        return default_steps_per_mesh(p)
+    n = max(WALK_MIN_STEPS, math.ceil(2.0 * math.pi / (p * DEFAULT_MAX_DTAU * scale)))
+    return int(10 * math.ceil(n / 10))
+
+
+def _grid_for(p, heading, scale=1.0):
     """Steps per mesh period for a block of the branch that starts at frequency ``p`` and
     heads up (+1) or down (-1) in it: the default there, with headroom when heading down
     (where the default grows)."""
-    return default_steps_per_mesh(p / 1.25 if heading < 0 else p)
+    return default_grid(p / 1.25 if heading < 0 else p, scale)
 
 
 def _reoriented(pt: _Point) -> _Point:
@@ -478,11 +498,11 @@ def _regridded(prob, pt: _Point, tol) -> _Point:
     """``pt`` re-solved on the default grid of its frequency when the current one is too
     coarse or wasteful there (see the module docstring); ``pt`` unchanged otherwise."""
     p = float(pt.u[-1] * prob.width)
-    need = default_steps_per_mesh(p)
+    need = default_grid(p, prob.grid_scale)
     if need <= prob.steps <= REGRID_FACTOR * need:
         return pt
     old = prob.steps
-    prob.steps = _grid_for(p, np.sign(pt.t[-1]))
+    prob.steps = _grid_for(p, np.sign(pt.t[-1]), prob.grid_scale)
     try:
         orbit = periodic_orbit(prob.system(pt.u[-1]), period=prob.period, y0=pt.u[:-1],
                                tol=tol)
@@ -511,8 +531,13 @@ def _finish_at(prob, branch, pt: _Point, new: _Point, q_end, tol):
 
 
 def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
-    """Secant (regula falsi with bisection fallback) on the arclength between ``pt`` and
-    the next point ``u1`` where the test function of ``kind`` changes sign."""
+    """The root of the test function of ``kind`` on the arclength between ``pt`` and the next
+    point ``u1``, where it changes sign: regula falsi with the Illinois modification (the
+    value kept at an end retained twice in a row is halved), bisection where the secant
+    leaves the bracket.  Without the modification the method stalls on a strongly curved
+    test function, one end fixed: a separation grazing, where min delta/b falls from +1 fast
+    once the teeth part, stopped 2.8e-5 short in omega_h after 60 trials (min delta/b =
+    1.00008; k = 0.15, n1 = 2)."""
     def value(sigma):
         step = _correct(prob, pt.u + sigma * pt.t, pt.t, pt.u, sigma, cfg.tol, pt.J)
         if step is None:
@@ -529,6 +554,9 @@ def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
     fb, at = value(b)
     if fb is None:
         return None
+    kept = None  # the end retained by the last trial
+    best = fb
+    value_at = {a: fa, b: fb}  # the test function at each trial (the ends' unhalved values)
     for _ in range(60):
         c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
         if not min(a, b) < c < max(a, b):
@@ -536,14 +564,29 @@ def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
         fc, pc = value(c)
         if fc is None:
             return None
-        at = pc
+        value_at[c] = fc
+        if abs(fc) <= abs(best):  # the trial nearest the root is the located point
+            at, best = pc, fc
         if fc * fa < 0:
             b, fb = c, fc
+            if kept == "a":
+                fa *= 0.5
+            kept = "a"
         else:
             a, fa = c, fc
+            if kept == "b":
+                fb *= 0.5
+            kept = "b"
         if abs(b - a) * prob.width * max(abs(pt.t[-1]), 1e-3) < cfg.loc_tol or fc == 0.0 \
                 or abs(b - a) < 1e-14:
             break
+    if best != 0.0:  # one secant step across the final bracket, with the true end values
+        fa0, fb0 = value_at[a], value_at[b]
+        c = b - fb0 * (b - a) / (fb0 - fa0) if fb0 != fa0 else 0.5 * (a + b)
+        if min(a, b) < c < max(a, b):
+            fc, pc = value(c)
+            if fc is not None and abs(fc) < abs(best):
+                at = pc
     n = pt.u.size - 1
     smooth = floquet.crossing_multiplier_at(kind, at.mu) if kind in floquet.KINDS else True
     if kind == NEIMARK_SACKER and not smooth:

@@ -25,6 +25,7 @@ special step.  ``g`` itself is smooth there.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import numpy as np
@@ -73,6 +74,10 @@ __all__ = ["LEVELS", "REVERSE_GRAZING", "SEPARATION_GRAZING", "grazing_values",
 
 
 SWEEP_PERIOD_DEPTH = 4  # the limit follows switched branches up to period 4, then the sweep
+WALK_GRID_SCALE = 4.0  # the walk's grid: a step of at most 0.24 in tau instead of 0.06
+POLISH_MOVE = 1e-4  # a grazing that moves more than this (omega_h) from walk to default grid,
+BIFURCATION_MARGIN = 1e-3  # or a fold/doubling/torus point this close: the walk is redone on
+# the default grid
 
 
 def _walk(branch, kind, direction):
@@ -115,8 +120,16 @@ def _walk(branch, kind, direction):
     return None, None, None
 
 
+def _near_bifurcation(branch, w: float, margin: float) -> bool:
+    """Whether a fold, period doubling or Neimark-Sacker point of ``branch`` or of a branch
+    switched from it lies within ``margin`` of ``w``."""
+    return any(sp.kind in KINDS and abs(sp.parameter - w) <= margin
+               for _, b in branch.tree() for sp in b.special)
+
+
 def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
-                   fallback: bool = True, transient: int = 40, record: int = 20, **options):
+                   fallback: bool = True, transient: int = 40, record: int = 20,
+                   walk_grid_scale: float | None = None, **options):
     """The reverse-contact limit and the separation onset as grazing points of the continued
     period-1 orbit (``cfdyn limit --method grazing``): a ``LimitResult`` like the sweep's, each
     boundary located to ``loc_tol`` in omega_h.
@@ -128,7 +141,15 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
     the orbit loses stability (or the branch folds) before it grazes, the grazing belongs to no
     attractor the sweep would see: the boundary is then taken from the sweep method
     (``fallback``, with ``transient`` and ``record`` forcing periods a trial) and the result
-    says so."""
+    says so.
+
+    Two grids: the walk runs on a grid ``walk_grid_scale`` times coarser than the default
+    (``WALK_GRID_SCALE``, unless a grid is given), where stability and the order of events
+    are decided; each boundary found is then solved again on the default grid of its
+    frequency (``limit_curve.polished_grazing``), which gives the reported value and the
+    stability there.  Where that moves the boundary by more than ``POLISH_MOVE``, leaves the
+    orbit unstable, or a bifurcation point of the walk lies within ``BIFURCATION_MARGIN``, the
+    whole walk is redone on the default grid."""
     from .. import validate
     from ..analysis.limit import DOUBLE, SEPARATION, Boundary, LimitResult, find_limits
     from ..errors import ParameterError
@@ -139,8 +160,11 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
         raise ParameterError(f"option '--range' = {a:g} {b:g} is not allowed: allowed is "
                              "0 < A < B")
     loc_tol = validate.number("--tol", loc_tol, 1e-12, 1e-3)
+    if walk_grid_scale is None:
+        walk_grid_scale = 1.0 if options.get("steps_per_mesh") else WALK_GRID_SCALE
     branch = continuation(instance, "omega_h", a, b, loc_tol=loc_tol, switch=True,
-                          max_period=SWEEP_PERIOD_DEPTH, **options)
+                          max_period=SWEEP_PERIOD_DEPTH, grid_scale=walk_grid_scale,
+                          **options)
     first = instance.at(a)
     rpm_per = None if first.scales is None else first.scales.rpm_per_omega_h
     res = LimitResult(instance.name, (a, b), loc_tol, rpm_per_omega_h=rpm_per, method="grazing")
@@ -152,6 +176,19 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
         for direction in ("up", "down"):
             bnd = Boundary(kind, direction, None, None, None, None)
             sp, on, why = _walk(branch, gkind, direction)
+            if sp is not None and walk_grid_scale != 1.0:
+                from .floquet import is_stable
+                from .limit_curve import polished_grazing
+
+                fine = polished_grazing(instance, sp, LEVELS[gkind]) if on.period == 1 \
+                    else None
+                if fine is None or abs(fine[0] - sp.parameter) > POLISH_MOVE or \
+                        not is_stable(fine[1]) or \
+                        _near_bifurcation(branch, fine[0], BIFURCATION_MARGIN):
+                    return grazing_limits(instance, omega_range, loc_tol, fallback, transient,
+                                          record, walk_grid_scale=1.0, **options)
+                sp = dataclasses.replace(sp, parameter=float(fine[0]), multipliers=fine[1],
+                                         steps_per_mesh=fine[2])
             if sp is not None:
                 w = sp.parameter
                 bnd.omega_h, bnd.uncertainty, bnd.bracket = w, loc_tol, (w - loc_tol,

@@ -84,6 +84,8 @@ class _Family:
         self.needs_monodromy = needs_monodromy  # condition(s, y, M) reads the monodromy
 
     def system(self, w, q):
+        if self.name is None:  # one gear: the orbits over omega_h alone
+            return self.instance.at(w, self.steps)
         return self.instance.with_values(**{self.name: q}).at(w, self.steps)
 
     def residual(self, y, w, q):
@@ -162,14 +164,11 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
     """The ``kind`` grazing (reverse contact by default) of the period-1 orbit followed in
     ``name`` from ``start`` to ``stop``, reported at ``points`` equally spaced values (and at
     the intermediate values that the step control needed)."""
-    from .continuation import continuation
-
     if kind not in LEVELS:
         raise ParameterError(f"option 'kind' = {kind!r} is not allowed: allowed is "
                              + " or ".join(LEVELS))
     start, stop, points = _checked(instance, name, start, stop, points)
     curve = LimitCurve(instance.name, kind, name)
-    level = LEVELS[kind]
     width = abs(stop - start)
     history: list[tuple[float, np.ndarray, float]] = []
     fam = None
@@ -191,25 +190,13 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
         if sol is None:  # (re)start from a continued branch at this value
             history = []
             try:
-                branch = continuation(instance.with_values(**{name: target}), "omega_h",
-                                      *omega_range, switch=True, max_period=SWEEP_PERIOD_DEPTH,
-                                      steps_per_mesh=steps_per_mesh)
+                sol, fam, why = _start(instance, name, float(target), kind, omega_range,
+                                       steps_per_mesh, tol)
             except ParameterError as exc:  # a value outside the model's range
                 curve.gaps.append((target, str(exc)))
                 continue
-            found, _, why = _walk(branch, kind, "up")
-            if found is None:
-                curve.gaps.append((float(target), why or f"no {kind} in omega_h "
-                                   f"{omega_range[0]:g}-{omega_range[1]:g}"))
-                continue
-            fam = _Family(instance, name, steps_per_mesh or default_steps_per_mesh(
-                found.parameter / 1.5), grazing_condition(level))
-            try:
-                sol = _solve(fam, found.state.copy(), found.parameter, float(target), tol)
-            except (CfdynError, np.linalg.LinAlgError):
-                sol = None
             if sol is None:
-                curve.gaps.append((float(target), "Newton failed on the grazing orbit"))
+                curve.gaps.append((float(target), why))
                 continue
             segment += 1
         history.append((target, sol[0], sol[1]))
@@ -218,6 +205,37 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
     if not curve.values:
         curve.stop_reason = f"no {kind} anywhere in {name} {start:g}-{stop:g}"
     return curve
+
+
+def _start(instance, name, target, kind, omega_range, steps_per_mesh, tol, walk_scale=None):
+    """The grazing orbit at ``name = target`` that a slow upward sweep meets first: the
+    branch continued in omega_h on the walk grid (``grazing.WALK_GRID_SCALE``, as the
+    one-parameter limit), the grazing then solved on the curve's grid; the walk is redone on
+    the default grid where the two differ by more than ``POLISH_MOVE`` or a bifurcation point
+    is that close.  ``(solution, family, None)`` or ``(None, None, why)``."""
+    from .continuation import continuation
+    from .grazing import BIFURCATION_MARGIN, POLISH_MOVE, WALK_GRID_SCALE, _near_bifurcation
+
+    if walk_scale is None:
+        walk_scale = 1.0 if steps_per_mesh else WALK_GRID_SCALE
+    branch = continuation(instance.with_values(**{name: target}), "omega_h", *omega_range,
+                          switch=True, max_period=SWEEP_PERIOD_DEPTH,
+                          steps_per_mesh=steps_per_mesh, grid_scale=walk_scale)
+    found, _, why = _walk(branch, kind, "up")
+    if found is None:
+        return None, None, why or f"no {kind} in omega_h {omega_range[0]:g}-{omega_range[1]:g}"
+    fam = _Family(instance, name, steps_per_mesh or default_steps_per_mesh(
+        found.parameter / 1.5), grazing_condition(LEVELS[kind]))
+    try:
+        sol = _solve(fam, found.state.copy(), found.parameter, target, tol)
+    except (CfdynError, np.linalg.LinAlgError):
+        sol = None
+    if walk_scale != 1.0 and (sol is None or abs(sol[1] - found.parameter) > POLISH_MOVE or
+                              _near_bifurcation(branch, sol[1], BIFURCATION_MARGIN)):
+        return _start(instance, name, target, kind, omega_range, steps_per_mesh, tol, 1.0)
+    if sol is None:
+        return None, None, "Newton failed on the grazing orbit"
+    return sol, fam, None
 
 
 def _checked(instance, name, start, stop, points):
@@ -328,3 +346,18 @@ def fold_curves(instance, name: str, start: float, stop: float, omega_range=(0.0
 
 __all__ = ["LimitCurve", "fold_condition", "fold_curves", "grazing_condition",
            "grazing_curve"]
+
+
+def polished_grazing(instance, found, level: float, tol: float = 1e-10):
+    """The grazing orbit of one gear near ``found`` (a grazing point located on a walk grid,
+    ``continuation(grid_scale=...)``), solved on the default grid of its frequency by Newton
+    on ``(y, omega_h)``: ``(omega_h, multipliers, steps per mesh period)`` or None."""
+    steps = default_steps_per_mesh(found.parameter)
+    fam = _Family(instance, None, steps, grazing_condition(level))
+    try:
+        sol = _solve(fam, found.state.copy(), found.parameter, None, tol)
+    except (CfdynError, np.linalg.LinAlgError):
+        return None
+    if sol is None:
+        return None
+    return sol[1], floquet.multipliers(sol[2]), steps
