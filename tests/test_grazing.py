@@ -260,3 +260,20 @@ def test_a_bifurcation_near_the_grazing_sends_the_walk_to_the_default_grid():
     b.switched.append(child)
     assert _near_bifurcation(b, 0.5005, 1e-3) and _near_bifurcation(b, 0.6995, 1e-3)
     assert not _near_bifurcation(b, 0.49, 1e-3) and not _near_bifurcation(b, 0.6, 1e-3)
+
+
+def test_the_default_grid_solve_follows_the_period_of_the_orbit():
+    """The second solve of a boundary found on a switched (period-2n) branch is done for an
+    orbit of that period: a period-1 grazing orbit is also a period-2 orbit, and solved as one
+    it gives the same grazing point, with the squared multipliers."""
+    from cfdyn.orbits.grazing import grazing_limits
+    from cfdyn.orbits.limit_curve import polished_grazing
+
+    m = cfdyn.model("bending-torsion")
+    walk = grazing_limits(m).branch
+    sp = next(p for p in walk.special if p.kind == REVERSE_GRAZING)
+    one, two = polished_grazing(m, sp, -1.0, 1), polished_grazing(m, sp, -1.0, 2)
+    assert abs(one.parameter - two.parameter) < 1e-9 and abs(one.min_delta + 1.0) < 1e-9
+    np.testing.assert_allclose(np.sort(np.abs(two.multipliers)),
+                               np.sort(np.abs(one.multipliers) ** 2), atol=1e-9)
+    assert one.steps_per_mesh == two.steps_per_mesh > walk.steps_per_mesh[0] // 4

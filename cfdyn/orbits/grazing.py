@@ -25,7 +25,6 @@ special step.  ``g`` itself is smooth there.
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 
 import numpy as np
@@ -127,6 +126,40 @@ def _near_bifurcation(branch, w: float, margin: float) -> bool:
                for _, b in branch.tree() for sp in b.special)
 
 
+def _close_call(branch, kind: str, margin: float) -> bool:
+    """Whether a grazing of ``kind`` and a bifurcation point lie within ``margin`` of each
+    other anywhere on the branch tree: their order, which decides the limit, is then left to
+    the default grid."""
+    return any(sp.kind == kind and _near_bifurcation(branch, sp.parameter, margin)
+               for _, b in branch.tree() for sp in b.special)
+
+
+def _walk_on_default_grid_needed(instance, branch, walked, margin):
+    """The two-grid check of ``grazing_limits``: each boundary found on the walk grid solved
+    again on the default grid (in place, in ``walked``); True where one of them fails, moves
+    by more than ``POLISH_MOVE``, turns unstable or lies near a bifurcation, or a boundary not
+    found rests on an order of events closer than ``margin``."""
+    from .floquet import is_stable
+    from .limit_curve import polished_grazing
+
+    polished = {}
+    for key, (sp, on, why) in walked.items():
+        gkind = key[0]
+        if sp is None:
+            if why and _close_call(branch, gkind, margin):
+                return True
+            continue
+        if id(sp) not in polished:  # up and down often meet the same point
+            polished[id(sp)] = polished_grazing(instance, sp, LEVELS[gkind], on.period)
+        fine = polished[id(sp)]
+        if fine is None or abs(fine.parameter - sp.parameter) > POLISH_MOVE or \
+                not is_stable(fine.multipliers) or \
+                _near_bifurcation(branch, fine.parameter, margin):
+            return True
+        walked[key] = (fine, on, why)
+    return False
+
+
 def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
                    fallback: bool = True, transient: int = 40, record: int = 20,
                    walk_grid_scale: float | None = None, **options):
@@ -144,12 +177,13 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
     says so.
 
     Two grids: the walk runs on a grid ``walk_grid_scale`` times coarser than the default
-    (``WALK_GRID_SCALE``, unless a grid is given), where stability and the order of events
-    are decided; each boundary found is then solved again on the default grid of its
-    frequency (``limit_curve.polished_grazing``), which gives the reported value and the
-    stability there.  Where that moves the boundary by more than ``POLISH_MOVE``, leaves the
-    orbit unstable, or a bifurcation point of the walk lies within ``BIFURCATION_MARGIN``, the
-    whole walk is redone on the default grid."""
+    (``WALK_GRID_SCALE``; 1 when a grid is given), where stability and the order of events are
+    decided; each boundary found is then solved again on the default grid of its frequency
+    (``limit_curve.polished_grazing``), which gives the reported value and the stability
+    there.  Where that fails, moves the boundary by more than ``POLISH_MOVE``, finds the orbit
+    unstable, or a bifurcation point lies within ``BIFURCATION_MARGIN`` of a boundary (or of
+    a grazing whose order against it decided that there is none), the whole walk is redone on
+    the default grid.  ``.branch`` is the walk's branch (on its grid)."""
     from .. import validate
     from ..analysis.limit import DOUBLE, SEPARATION, Boundary, LimitResult, find_limits
     from ..errors import ParameterError
@@ -160,11 +194,20 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
         raise ParameterError(f"option '--range' = {a:g} {b:g} is not allowed: allowed is "
                              "0 < A < B")
     loc_tol = validate.number("--tol", loc_tol, 1e-12, 1e-3)
-    if walk_grid_scale is None:
-        walk_grid_scale = 1.0 if options.get("steps_per_mesh") else WALK_GRID_SCALE
+    if options.get("steps_per_mesh"):
+        walk_grid_scale = 1.0  # the grid asked for, throughout
+    elif walk_grid_scale is None:
+        walk_grid_scale = WALK_GRID_SCALE
     branch = continuation(instance, "omega_h", a, b, loc_tol=loc_tol, switch=True,
                           max_period=SWEEP_PERIOD_DEPTH, grid_scale=walk_grid_scale,
                           **options)
+    kinds = ((SEPARATION, SEPARATION_GRAZING), (DOUBLE, REVERSE_GRAZING))
+    walked = {(gkind, direction): _walk(branch, gkind, direction)
+              for _, gkind in kinds for direction in ("up", "down")}
+    if walk_grid_scale != 1.0 and _walk_on_default_grid_needed(instance, branch, walked,
+                                                               BIFURCATION_MARGIN):
+        return grazing_limits(instance, omega_range, loc_tol, fallback, transient, record,
+                              walk_grid_scale=1.0, **options)
     first = instance.at(a)
     rpm_per = None if first.scales is None else first.scales.rpm_per_omega_h
     res = LimitResult(instance.name, (a, b), loc_tol, rpm_per_omega_h=rpm_per, method="grazing")
@@ -172,23 +215,10 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
     if branch.failed:
         res.messages.append(f"continuation: {branch.stop_reason}")
     sweep = None
-    for kind, gkind in ((SEPARATION, SEPARATION_GRAZING), (DOUBLE, REVERSE_GRAZING)):
+    for kind, gkind in kinds:
         for direction in ("up", "down"):
             bnd = Boundary(kind, direction, None, None, None, None)
-            sp, on, why = _walk(branch, gkind, direction)
-            if sp is not None and walk_grid_scale != 1.0:
-                from .floquet import is_stable
-                from .limit_curve import polished_grazing
-
-                fine = polished_grazing(instance, sp, LEVELS[gkind]) if on.period == 1 \
-                    else None
-                if fine is None or abs(fine[0] - sp.parameter) > POLISH_MOVE or \
-                        not is_stable(fine[1]) or \
-                        _near_bifurcation(branch, fine[0], BIFURCATION_MARGIN):
-                    return grazing_limits(instance, omega_range, loc_tol, fallback, transient,
-                                          record, walk_grid_scale=1.0, **options)
-                sp = dataclasses.replace(sp, parameter=float(fine[0]), multipliers=fine[1],
-                                         steps_per_mesh=fine[2])
+            sp, on, why = walked[(gkind, direction)]
             if sp is not None:
                 w = sp.parameter
                 bnd.omega_h, bnd.uncertainty, bnd.bracket = w, loc_tol, (w - loc_tol,

@@ -79,9 +79,10 @@ class _Family:
     """The orbits over (omega_h, ``name``) and the scalar ``condition(system, y)`` whose zero
     defines the point followed (grazing: min delta/b - level; fold: det(M - I))."""
 
-    def __init__(self, instance, name, steps, condition, needs_monodromy=False):
+    def __init__(self, instance, name, steps, condition, needs_monodromy=False, period=1):
         self.instance, self.name, self.steps, self.condition = instance, name, steps, condition
         self.needs_monodromy = needs_monodromy  # condition(s, y, M) reads the monodromy
+        self.period = period  # forcing periods of the orbits (a switched branch's: 2, 4)
 
     def system(self, w, q):
         if self.name is None:  # one gear: the orbits over omega_h alone
@@ -93,16 +94,16 @@ class _Family:
         monodromy run gives the map too when the condition needs it)."""
         s = self.system(w, q)
         if self.needs_monodromy:
-            yT, M, status = monodromy(s, y, 1)
+            yT, M, status = monodromy(s, y, self.period)
         else:
-            (yT, status), M = stroboscopic_map(s, y, 1), None
+            (yT, status), M = stroboscopic_map(s, y, self.period), None
         if status != STATUS_OK:
             raise RunFailed("the orbit diverged")
         return yT - y, self.condition(s, y, M), s
 
     def jacobian(self, y, w, q):
         s = self.system(w, q)
-        _, M, status = monodromy(s, y, 1)
+        _, M, status = monodromy(s, y, self.period)
         if status != STATUS_OK:
             raise RunFailed("the orbit diverged")
         n = y.size
@@ -122,9 +123,10 @@ class _Family:
         return J, M, s
 
 
-def grazing_condition(level):
-    """min delta/b over the orbit minus ``level`` (+1 separation, -1 reverse contact)."""
-    return lambda s, y, M: orbit_extent(s, y, 1)[0] - level
+def grazing_condition(level, period=1):
+    """min delta/b over the orbit (of ``period`` forcing periods) minus ``level`` (+1
+    separation, -1 reverse contact)."""
+    return lambda s, y, M: orbit_extent(s, y, period)[0] - level
 
 
 def fold_condition(s, y, M=None):
@@ -144,7 +146,7 @@ def _solve(fam, y, w, q, tol):
         G, g, s = fam.residual(y, w, q)
         size = max(np.max(np.abs(G)) / s.scale, abs(g))
         if size <= tol:
-            _, M, _ = monodromy(s, y, 1)
+            _, M, _ = monodromy(s, y, fam.period)
             return y, w, M, s
         if J is None or size > 0.3 * last:
             J, _, _ = fam.jacobian(y, w, q)
@@ -210,28 +212,40 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
 def _start(instance, name, target, kind, omega_range, steps_per_mesh, tol, walk_scale=None):
     """The grazing orbit at ``name = target`` that a slow upward sweep meets first: the
     branch continued in omega_h on the walk grid (``grazing.WALK_GRID_SCALE``, as the
-    one-parameter limit), the grazing then solved on the curve's grid; the walk is redone on
-    the default grid where the two differ by more than ``POLISH_MOVE`` or a bifurcation point
-    is that close.  ``(solution, family, None)`` or ``(None, None, why)``."""
+    one-parameter limit), the grazing then solved on the curve's grid (an orbit of the period
+    of the branch it lies on).  The walk is redone on the default grid where the solve fails,
+    moves the grazing by more than ``POLISH_MOVE``, finds the orbit unstable, or the walk's
+    decision rests on a bifurcation point that close (``grazing._close_call``).
+    ``(solution, family, None)`` or ``(None, None, why)``."""
     from .continuation import continuation
-    from .grazing import BIFURCATION_MARGIN, POLISH_MOVE, WALK_GRID_SCALE, _near_bifurcation
+    from .grazing import (
+        BIFURCATION_MARGIN,
+        POLISH_MOVE,
+        WALK_GRID_SCALE,
+        _close_call,
+        _near_bifurcation,
+    )
 
     if walk_scale is None:
         walk_scale = 1.0 if steps_per_mesh else WALK_GRID_SCALE
     branch = continuation(instance.with_values(**{name: target}), "omega_h", *omega_range,
                           switch=True, max_period=SWEEP_PERIOD_DEPTH,
                           steps_per_mesh=steps_per_mesh, grid_scale=walk_scale)
-    found, _, why = _walk(branch, kind, "up")
+    coarse = walk_scale != 1.0
+    found, on, why = _walk(branch, kind, "up")
     if found is None:
+        if coarse and _close_call(branch, kind, BIFURCATION_MARGIN):
+            return _start(instance, name, target, kind, omega_range, steps_per_mesh, tol, 1.0)
         return None, None, why or f"no {kind} in omega_h {omega_range[0]:g}-{omega_range[1]:g}"
     fam = _Family(instance, name, steps_per_mesh or default_steps_per_mesh(
-        found.parameter / 1.5), grazing_condition(LEVELS[kind]))
+        found.parameter / 1.5), grazing_condition(LEVELS[kind], on.period), period=on.period)
     try:
         sol = _solve(fam, found.state.copy(), found.parameter, target, tol)
     except (CfdynError, np.linalg.LinAlgError):
         sol = None
-    if walk_scale != 1.0 and (sol is None or abs(sol[1] - found.parameter) > POLISH_MOVE or
-                              _near_bifurcation(branch, sol[1], BIFURCATION_MARGIN)):
+    if coarse and (sol is None or abs(sol[1] - found.parameter) > POLISH_MOVE or
+                   not floquet.is_stable(floquet.multipliers(sol[2])) or
+                   _near_bifurcation(branch, sol[1], BIFURCATION_MARGIN)):
         return _start(instance, name, target, kind, omega_range, steps_per_mesh, tol, 1.0)
     if sol is None:
         return None, None, "Newton failed on the grazing orbit"
@@ -344,20 +358,28 @@ def fold_curves(instance, name: str, start: float, stop: float, omega_range=(0.0
     return curves
 
 
-__all__ = ["LimitCurve", "fold_condition", "fold_curves", "grazing_condition",
-           "grazing_curve"]
-
-
-def polished_grazing(instance, found, level: float, tol: float = 1e-10):
+def polished_grazing(instance, found, level: float, period: int = 1, tol: float = 1e-10):
     """The grazing orbit of one gear near ``found`` (a grazing point located on a walk grid,
-    ``continuation(grid_scale=...)``), solved on the default grid of its frequency by Newton
-    on ``(y, omega_h)``: ``(omega_h, multipliers, steps per mesh period)`` or None."""
+    ``continuation(grid_scale=...)``; an orbit of ``period`` forcing periods), solved on the
+    default grid of its frequency by Newton on ``(y, omega_h)``: the extended system of a
+    grazing orbit.  ``found`` with the solution's parameter, state, multipliers, extent and
+    grid, or None where Newton fails."""
+    import dataclasses
+
     steps = default_steps_per_mesh(found.parameter)
-    fam = _Family(instance, None, steps, grazing_condition(level))
+    fam = _Family(instance, None, steps, grazing_condition(level, period), period=period)
     try:
         sol = _solve(fam, found.state.copy(), found.parameter, None, tol)
     except (CfdynError, np.linalg.LinAlgError):
         return None
     if sol is None:
         return None
-    return sol[1], floquet.multipliers(sol[2]), steps
+    y, w, M, s = sol
+    lo, hi, _ = orbit_extent(s, y, period)
+    return dataclasses.replace(found, parameter=float(w), state=y.copy(),
+                               multipliers=floquet.multipliers(M), min_delta=lo, max_delta=hi,
+                               steps_per_mesh=steps)
+
+
+__all__ = ["LimitCurve", "fold_condition", "fold_curves", "grazing_condition",
+           "grazing_curve", "polished_grazing"]
