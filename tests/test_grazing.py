@@ -277,3 +277,19 @@ def test_the_default_grid_solve_follows_the_period_of_the_orbit():
     np.testing.assert_allclose(np.sort(np.abs(two.multipliers)),
                                np.sort(np.abs(one.multipliers) ** 2), atol=1e-9)
     assert one.steps_per_mesh == two.steps_per_mesh > walk.steps_per_mesh[0] // 4
+
+
+def test_a_boundary_that_moves_on_the_default_grid_sends_the_walk_there(monkeypatch):
+    """End to end: with the allowed move set to zero, every boundary found on the walk grid
+    'moves' in its second solve, and the limit is the walk on the default grids, value for
+    value (the method before the two grids)."""
+    import cfdyn.orbits.grazing as grazing
+
+    m = cfdyn.model("bending-torsion")
+    fine = grazing.grazing_limits(m, omega_range=(0.35, 0.5), walk_grid_scale=1.0)
+    monkeypatch.setattr(grazing, "POLISH_MOVE", 0.0)
+    redone = grazing.grazing_limits(m, omega_range=(0.35, 0.5))
+    assert redone.branch.steps_per_mesh == fine.branch.steps_per_mesh
+    for kind in ("double-sided impact", "separation"):
+        for d in ("up", "down"):
+            assert redone.get(kind, d).omega_h == fine.get(kind, d).omega_h is not None
