@@ -139,21 +139,27 @@ def _worker_ping(spec) -> int:
     return os.getpid()
 
 
-def sweep_throughput(points: int = 200) -> dict:
-    """Wall time of an omega_h sweep (``points`` values, up and down, 200 forcing periods per
-    point) on 1 and on 2 worker processes, and what starting the 2 workers costs."""
-    from .campaign import build_spec, new_campaign, run_campaign
+def _pool_start_seconds(spec) -> tuple[float, int]:
+    """Seconds to start a 2-worker process pool whose workers have loaded the kernels, and
+    the number of distinct workers seen."""
     from .campaign.runner import ProcessExecutor
 
-    spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.2, "stop": 1.0,
-                                           "points": points}], {}, transient=100, record=100)
-    out = {"points": 2 * points, "forcing_periods_per_point": 200}
     t0 = time.perf_counter()
     ex = ProcessExecutor(2)
     pids = {f.result() for f in [ex.submit(_worker_ping, spec) for _ in range(4)]}
     ex.shutdown()
-    out["worker_startup_seconds"] = time.perf_counter() - t0
-    out["workers_seen"] = len(pids)
+    return time.perf_counter() - t0, len(pids)
+
+
+def sweep_throughput(points: int = 200) -> dict:
+    """Wall time of an omega_h sweep (``points`` values, up and down, 200 forcing periods per
+    point) on 1 and on 2 worker processes, and what starting the 2 workers costs."""
+    from .campaign import build_spec, new_campaign, run_campaign
+
+    spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.2, "stop": 1.0,
+                                           "points": points}], {}, transient=100, record=100)
+    out = {"points": 2 * points, "forcing_periods_per_point": 200}
+    out["worker_startup_seconds"], out["workers_seen"] = _pool_start_seconds(spec)
     with tempfile.TemporaryDirectory() as d:
         for workers in (1, 2):
             path = os.path.join(d, f"w{workers}.h5")
@@ -287,16 +293,11 @@ def segmented_branch(points: int = 1000, segments: tuple[int, ...] = (2, 4)) -> 
     import json
 
     from .campaign import build_spec, new_campaign, open_campaign, run_campaign
-    from .campaign.runner import ProcessExecutor
     from .campaign.seams import section_set_distance
 
     out = {"points": points}
-    t0 = time.perf_counter()
-    ping = ProcessExecutor(2)
     probe = build_spec("bending-torsion", [{"name": "omega_h", "values": [0.5]}], {})
-    [f.result() for f in [ping.submit(_worker_ping, probe) for _ in range(2)]]
-    ping.shutdown()
-    out["pool_start_seconds"] = time.perf_counter() - t0
+    out["pool_start_seconds"] = _pool_start_seconds(probe)[0]
     runs = {}
     with tempfile.TemporaryDirectory() as d:
         for n in (1, *segments):

@@ -378,28 +378,36 @@ class _Writer:
             self.last = time.monotonic()
 
 
-def _start_tag(task: PointTask) -> str:
-    """What a task starts from, for its key: a point computed again from another state (a
-    segment's first point at its seam, a recomputed segment) is another task, and the same
-    inputs give the same key (a resubmitted task is the same task)."""
-    if task.y0 is None:
-        return "rest"
-    import hashlib
+def _submit(executor, point_spec, tag: str, tasks: list[PointTask]):
+    """Hand ``tasks`` (one point, or consecutive points of a lane) to ``executor`` under their
+    deterministic key ``cfdyn-<spec digest>-<branch>-<first point>[-<points>]-<start>``:
+    ``<start>`` is "rest" or a hash of the first point's start state, so that a point computed
+    again from another state (a segment's first point at its seam, a recomputed segment) is
+    another task, and the same inputs give the same key (a resubmitted task is the same
+    task)."""
+    first = tasks[0]
+    start = "rest"
+    if first.y0 is not None:
+        import hashlib
 
-    return hashlib.sha1(np.ascontiguousarray(task.y0, dtype=float).tobytes()).hexdigest()[:12]
+        start = hashlib.sha1(np.ascontiguousarray(first.y0, dtype=float).tobytes()).hexdigest()
+    key = (f"cfdyn-{tag}-{first.branch}-{first.index}"
+           + (f"-{len(tasks)}" if len(tasks) > 1 else "") + f"-{start[:12]}")
+    if len(tasks) == 1:
+        return executor.submit(compute_point, point_spec, first, key=key)
+    return executor.submit(compute_points, point_spec, tasks, key=key)
 
 
-def _point_spec(spec):
-    # a point needs the spec's settings, not the axes (its values travel in its task):
-    # without them every submission pickles a few bytes instead of the whole axis
-    return dataclasses.replace(spec, axes=())
+def _submission(spec, data):
+    """``(point spec, key tag)`` for ``_submit``: a point needs the spec's settings, not the
+    axes (its values travel in its task: without them every submission pickles a few bytes
+    instead of the whole axis); the tag is the campaign's digest."""
+    return dataclasses.replace(spec, axes=()), spec_digest(data.spec_text)[:16]
 
 
 def _drive(spec, data, path, executor, lanes: list[_Lane], writer: _Writer):
     """Hand out points (one in flight per lane), journal each result, checkpoint."""
-    point_spec = _point_spec(spec)
-    # deterministic task keys (campaign, branch, point): a resubmitted task is the same task
-    tag = spec_digest(data.spec_text)[:16]
+    point_spec, tag = _submission(spec, data)
     # a limit search takes seconds: one a task balances the load and loses least on Ctrl-C
     per_task = 1 if spec.task == "limit" else max(1, int(getattr(executor, "points_per_task",
                                                                  1)))
@@ -424,14 +432,7 @@ def _drive(spec, data, path, executor, lanes: list[_Lane], writer: _Writer):
                 tasks.append(_task(spec, data, path, b, nxt))
                 nxt = next(queues[k], None)
             upcoming[k] = nxt
-            start = _start_tag(tasks[0])
-            if len(tasks) == 1:
-                fut = executor.submit(compute_point, point_spec, tasks[0],
-                                      key=f"cfdyn-{tag}-{b}-{i}-{start}")
-            else:
-                fut = executor.submit(compute_points, point_spec, tasks,
-                                      key=f"cfdyn-{tag}-{b}-{i}-{len(tasks)}-{start}")
-            in_flight[fut] = k
+            in_flight[_submit(executor, point_spec, tag, tasks)] = k
         if not in_flight:
             break
         finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
@@ -454,8 +455,7 @@ def _check_seams(spec, data, path, executor, lanes: list[_Lane], writer: _Writer
     for lane in lanes:
         by_branch.setdefault(lane.branch, []).append(lane)
     todo = [(b, k) for b, ls in by_branch.items() for k in range(1, len(ls)) if ls[k].fresh]
-    point_spec = _point_spec(spec)
-    tag = spec_digest(data.spec_text)[:16]
+    point_spec, tag = _submission(spec, data)
     while todo:
         checks = {}
         for b, k in todo:
@@ -463,8 +463,7 @@ def _check_seams(spec, data, path, executor, lanes: list[_Lane], writer: _Writer
             if data.status[b, before] != STATUS_DONE:
                 continue  # the sequential branch restarts from rest there too: no seam
             task = _task(spec, data, path, b, first)
-            checks[executor.submit(compute_point, point_spec, task,
-                                   key=f"cfdyn-{tag}-{b}-{first}-{_start_tag(task)}")] = (b, k)
+            checks[_submit(executor, point_spec, tag, [task])] = (b, k)
         carried = {checks[f]: f.result() for f in cf.as_completed(checks)}
         redo, again = [], set()
         for b in sorted({b for b, _ in carried}):

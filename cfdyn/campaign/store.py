@@ -118,6 +118,18 @@ def _put(arr: np.ndarray, idx: tuple, value) -> None:
         arr[idx] = value
 
 
+def _took_seam(holder, r: dict) -> bool:
+    """A journal record of a seam check (``seams.py``) taken into ``holder.attrs["seams"]``
+    (a runner's state or a reader's data); False for a point's record."""
+    if r.get("kind") != "seam":
+        return False
+    from .seams import seam_log
+
+    holder.attrs["seams"] = seam_log(holder.attrs.get("seams"), holder.spec, holder.branches,
+                                     check=r)
+    return True
+
+
 # ------------------------------------------------------------------ the runner's state
 class CampaignState:
     """What a run keeps in memory: the header, one status byte per point, the final state of
@@ -135,20 +147,23 @@ class CampaignState:
         self.status = np.zeros((len(branches), spec.axes[0].size), np.int8)
         self.tail: dict[int, tuple[int, np.ndarray | None]] = {}
         self.pending: list[dict] = []
+        self._latest: dict[tuple[int, int], dict] = {}  # of pending, the last one per point
 
     def apply(self, r: dict) -> None:
         """Take in one finished point (not yet in the file: it goes with the next checkpoint),
         or one seam check (``seams.py``: into the ``seams`` attribute, written with it)."""
-        if r.get("kind") == "seam":
-            from .seams import seam_log
-
-            self.attrs["seams"] = seam_log(self.attrs.get("seams"), self.spec, self.branches,
-                                           check=r)
+        if _took_seam(self, r):
             return
         b, i = r["branch"], r["index"]
         self.status[b, i] = r["status"]
         self.tail[b] = (i, r.get("final_state"))
         self.pending.append(r)
+        self._latest[(b, i)] = r
+
+    def checkpointed(self) -> None:
+        """The pending results are in the file now: let them go."""
+        self.pending = []
+        self._latest = {}
 
     def final_state(self, path: Path, b: int, i: int) -> np.ndarray | None:
         """The state point ``(b, i)`` ended in: from memory if it is the branch's last finished
@@ -156,7 +171,7 @@ class CampaignState:
         if b in self.tail and self.tail[b][0] == i:
             fs = self.tail[b][1]
             return None if fs is None else np.asarray(fs, dtype=float).copy()
-        r = self._since_checkpoint(b, i)  # a branch in segments has several last points
+        r = self._latest.get((b, i))  # a branch in segments has several last points
         if r is not None:
             fs = r.get("final_state")
             return None if fs is None else np.asarray(fs, dtype=float).copy()
@@ -165,16 +180,10 @@ class CampaignState:
         fs = fs[np.isfinite(fs)]
         return fs if fs.size else None
 
-    def _since_checkpoint(self, b: int, i: int) -> dict | None:
-        for r in reversed(self.pending):
-            if r["branch"] == b and r["index"] == i:
-                return r
-        return None
-
     def point_result(self, path: Path, b: int, i: int) -> dict:
         """What the seam check compares of point ``(b, i)``: status, label, period, regime,
         extent of delta/b and sections, from memory or from the file."""
-        r = self._since_checkpoint(b, i)
+        r = self._latest.get((b, i))
         if r is not None:
             return r
         with h5py.File(path, "r") as f:
@@ -301,7 +310,7 @@ def checkpoint(path: Path, state: CampaignState) -> None:
 
     _replace_atomically(path, fill)
     reset_journal(path)
-    state.pending = []
+    state.checkpointed()
 
 
 # ------------------------------------------------------------------ readers
@@ -317,11 +326,7 @@ class CampaignData:
         self.attrs = attrs
 
     def apply(self, r: dict) -> None:
-        if r.get("kind") == "seam":
-            from .seams import seam_log
-
-            self.attrs["seams"] = seam_log(self.attrs.get("seams"), self.spec, self.branches,
-                                           check=r)
+        if _took_seam(self, r):
             return
         b, i = r["branch"], r["index"]
         for name, v in point_values(r).items():

@@ -54,13 +54,16 @@ def divergence_bound(*scales: float) -> float:
     return DIVERGENCE_FACTOR * natural_scale(*scales)
 
 
-def default_steps_per_mesh(omega_h: float) -> int:
-    """Steps per mesh period: at least 64, and a step of at most ``DEFAULT_MAX_DTAU`` in tau.
+def default_steps_per_mesh(omega_h: float, max_dtau: float = DEFAULT_MAX_DTAU,
+                           min_steps: int = DEFAULT_MIN_STEPS_PER_MESH) -> int:
+    """Steps per mesh period: at least ``min_steps`` (64), and a step of at most ``max_dtau``
+    in tau (``DEFAULT_MAX_DTAU``; a coarser grid, e.g. a continuation's walk grid, passes its
+    own).
 
     Rounded up to a multiple of 10 so that the jumps of the rectangular stiffness wave at the
     default contact ratio (fraction 0.6 of a mesh cycle) fall on step boundaries.
     """
-    n = max(DEFAULT_MIN_STEPS_PER_MESH, math.ceil(2.0 * math.pi / (omega_h * DEFAULT_MAX_DTAU)))
+    n = max(min_steps, math.ceil(2.0 * math.pi / (omega_h * max_dtau)))
     return int(10 * math.ceil(n / 10))
 
 

@@ -45,7 +45,6 @@ recursively, so a cascade can be followed.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -359,8 +358,7 @@ def default_grid(p, scale=1.0):
     like the default (the stiffness jumps on step boundaries)."""
     if scale == 1.0:
         return default_steps_per_mesh(p)
-    n = max(WALK_MIN_STEPS, math.ceil(2.0 * math.pi / (p * DEFAULT_MAX_DTAU * scale)))
-    return int(10 * math.ceil(n / 10))
+    return default_steps_per_mesh(p, DEFAULT_MAX_DTAU * scale, WALK_MIN_STEPS)
 
 
 def _grid_for(p, heading, scale=1.0):

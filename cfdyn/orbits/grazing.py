@@ -134,12 +134,22 @@ def _close_call(branch, kind: str, margin: float) -> bool:
                for _, b in branch.tree() for sp in b.special)
 
 
+def _second_solve_disagrees(branch, found, fine, margin: float) -> bool:
+    """The two-grid rule: the walk is redone on the default grid where the second solve of a
+    grazing ``found`` on the walk grid failed (``fine`` None; else ``(omega_h,
+    multipliers)``), moved it by more than ``POLISH_MOVE``, found its orbit unstable, or
+    lies within ``margin`` of a bifurcation point of the walk."""
+    from .floquet import is_stable
+
+    return fine is None or abs(fine[0] - found.parameter) > POLISH_MOVE or \
+        not is_stable(fine[1]) or _near_bifurcation(branch, fine[0], margin)
+
+
 def _walk_on_default_grid_needed(instance, branch, walked, margin):
     """The two-grid check of ``grazing_limits``: each boundary found on the walk grid solved
     again on the default grid (in place, in ``walked``); True where one of them fails, moves
     by more than ``POLISH_MOVE``, turns unstable or lies near a bifurcation, or a boundary not
     found rests on an order of events closer than ``margin``."""
-    from .floquet import is_stable
     from .limit_curve import polished_grazing
 
     polished = {}
@@ -152,9 +162,8 @@ def _walk_on_default_grid_needed(instance, branch, walked, margin):
         if id(sp) not in polished:  # up and down often meet the same point
             polished[id(sp)] = polished_grazing(instance, sp, LEVELS[gkind], on.period)
         fine = polished[id(sp)]
-        if fine is None or abs(fine.parameter - sp.parameter) > POLISH_MOVE or \
-                not is_stable(fine.multipliers) or \
-                _near_bifurcation(branch, fine.parameter, margin):
+        if _second_solve_disagrees(branch, sp, fine and (fine.parameter, fine.multipliers),
+                                   margin):
             return True
         walked[key] = (fine, on, why)
     return False

@@ -215,16 +215,11 @@ def _start(instance, name, target, kind, omega_range, steps_per_mesh, tol, walk_
     one-parameter limit), the grazing then solved on the curve's grid (an orbit of the period
     of the branch it lies on).  The walk is redone on the default grid where the solve fails,
     moves the grazing by more than ``POLISH_MOVE``, finds the orbit unstable, or the walk's
-    decision rests on a bifurcation point that close (``grazing._close_call``).
+    decision rests on a bifurcation point that close (``grazing._second_solve_disagrees``,
+    ``grazing._close_call``).
     ``(solution, family, None)`` or ``(None, None, why)``."""
     from .continuation import continuation
-    from .grazing import (
-        BIFURCATION_MARGIN,
-        POLISH_MOVE,
-        WALK_GRID_SCALE,
-        _close_call,
-        _near_bifurcation,
-    )
+    from .grazing import BIFURCATION_MARGIN, WALK_GRID_SCALE, _close_call, _second_solve_disagrees
 
     if walk_scale is None:
         walk_scale = 1.0 if steps_per_mesh else WALK_GRID_SCALE
@@ -243,9 +238,8 @@ def _start(instance, name, target, kind, omega_range, steps_per_mesh, tol, walk_
         sol = _solve(fam, found.state.copy(), found.parameter, target, tol)
     except (CfdynError, np.linalg.LinAlgError):
         sol = None
-    if coarse and (sol is None or abs(sol[1] - found.parameter) > POLISH_MOVE or
-                   not floquet.is_stable(floquet.multipliers(sol[2])) or
-                   _near_bifurcation(branch, sol[1], BIFURCATION_MARGIN)):
+    if coarse and _second_solve_disagrees(
+            branch, found, sol and (sol[1], floquet.multipliers(sol[2])), BIFURCATION_MARGIN):
         return _start(instance, name, target, kind, omega_range, steps_per_mesh, tol, 1.0)
     if sol is None:
         return None, None, "Newton failed on the grazing orbit"
