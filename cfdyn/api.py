@@ -258,7 +258,8 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
     stability, extent of delta/b and contact regime, its folds, period doublings and
     Neimark-Sacker points, and why it stopped; with ``switch=True`` also the period-doubled
     branches (``Branch.switched``).  ``options``: ``switch``, ``ds``, ``ds_min``, ``ds_max``,
-    ``max_points``, ``tol``, ``loc_tol``, ``settle``, ``steps_per_mesh``, ``y0``."""
+    ``max_points``, ``tol``, ``loc_tol``, ``settle``, ``steps_per_mesh``, ``y0``, ``fast``
+    (contracting stretches by natural-parameter steps, ``cfdyn.orbits.contracting``)."""
     from .orbits.continuation import continuation as run
 
     return run(_instance(target), parameter, start, stop, omega_h=omega_h, period=period,

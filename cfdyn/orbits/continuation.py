@@ -36,6 +36,11 @@ fall below the default for that frequency (accuracy), or exceed it by ``REGRID_F
 (waste), the point is re-solved on the default grid and the branch goes on from there.  Each
 point stores its grid (``steps_per_mesh``).
 
+Contracting stretches (``fast=True``, ``cfdyn.orbits.contracting``): where every multiplier
+lies within ``RHO_ENTER`` of zero and the branch heads towards the end of the range, it is
+followed by natural-parameter steps (a map and a Newton step with a fresh monodromy a point)
+until max |mu| would pass ``contracting.RHO_FAST``; then the arclength goes on from there.
+
 Special points (``floquet``) are detected by a sign change between neighbouring points of a
 test function and located by the secant method along the arclength (each trial a corrected
 point) to ``loc_tol`` in the parameter.  At a period doubling, ``switch`` starts the branch of
@@ -267,7 +272,7 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
                  ds_max: float | None = None, max_points: int = 2000, tol: float = 1e-10,
                  loc_tol: float = 1e-8, settle: int = 200, steps_per_mesh: int | None = None,
                  switch: bool = False, max_period: int = MAX_SWITCH_PERIOD,
-                 grid_scale: float = 1.0) -> Branch:
+                 grid_scale: float = 1.0, fast: bool = False) -> Branch:
     """Continue the period-``period`` orbit from ``parameter = start`` towards ``stop``
     (either direction), around folds, labelling each point stable or unstable and locating
     folds, period doublings and Neimark-Sacker points; with ``switch``, also the period-2n
@@ -307,7 +312,8 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
                     grid_scale=grid_scale if frequency and steps_per_mesh is None else 1.0)
     max_period = validate.integer("max_period", max_period, period, 1024, "forcing periods")
     settings = _Settings(start / width, stop / width, direction, ds or 0.01, ds_min,
-                         ds_max or 0.05, max_points, tol, loc_tol, switch, (), max_period)
+                         ds_max or 0.05, max_points, tol, loc_tol, switch, (), max_period,
+                         fast=bool(fast))
     branch = Branch(model.name, parameter, period)
     try:
         orbit = periodic_orbit(prob.system(start / width), period=period, y0=y0, tol=tol,
@@ -346,6 +352,7 @@ class _Settings:
     rejoin: tuple = ()  # period doublings of the parent branch (a switched branch ends there)
     max_period: int = MAX_SWITCH_PERIOD
     switched: bool = False  # a branch started by switching (it may collapse onto its parent)
+    fast: bool = False  # contracting stretches by natural-parameter steps (``contracting``)
 
     @property
     def q_range(self):
@@ -398,8 +405,17 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
     name = branch.parameter_name
     lo_q, hi_q = cfg.q_range
     ds = cfg.ds
+    cooldown = 0  # arclength points to take after a stretch ended before another may start
     try:
         while True:
+            if cfg.fast and not cfg.switched and cooldown == 0 and _may_stretch(pt, cfg):
+                pt, finished = _stretch(prob, branch, pt, cfg)
+                if finished:
+                    break
+                if pt is None:
+                    branch.failed = True
+                    break
+                cooldown = STRETCH_COOLDOWN
             if len(branch) >= cfg.max_points:
                 branch.stop_reason = f"reached {cfg.max_points} points"
                 break
@@ -447,6 +463,7 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
                 break
             _record(prob, branch, new)
             pt = new
+            cooldown = max(cooldown - 1, 0)
             if refreshes == 0 and iters <= 5:
                 ds = min(cfg.ds_max, 1.5 * ds)
             if prob.regrid:
@@ -473,6 +490,45 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
                 reached.append(child.rejoined_at)
             if child.stop_reason.startswith("interrupted"):
                 break
+
+
+RHO_ENTER = 0.25  # a stretch starts where max |mu| is below this (ends above contracting.RHO_FAST)
+STRETCH_COOLDOWN = 3  # and not within this many arclength points of the end of the last one
+
+
+def _may_stretch(pt: _Point, cfg: _Settings) -> bool:
+    """Whether the branch can go on from ``pt`` by natural-parameter steps: all multipliers
+    within ``RHO_ENTER`` of zero and the branch heading towards the end of the range."""
+    heading = pt.t is None or pt.t[-1] * cfg.direction > 0
+    return heading and bool(np.max(np.abs(pt.mu)) < RHO_ENTER)
+
+
+def _stretch(prob, branch, pt: _Point, cfg: _Settings):
+    """A contracting stretch from ``pt`` (``contracting.stretch``); returns ``(point,
+    finished)``, the point a full branch point (tangent, bordered Jacobian) from which the
+    arclength goes on, or ``(None, False)`` with the reason where it has none."""
+    from . import contracting
+
+    def make(u, M, s, extent):
+        mu = floquet.multipliers(M)
+        return _Point(u, M, s, None, None, None, mu,
+                      _indicators(s, mu, cfg.direction, extent), extent)
+
+    def record(point):
+        _record(prob, branch, point)
+
+    last, finished = contracting.stretch(prob, branch, pt, cfg, make, record)
+    if finished or last.t is not None:
+        return last, finished
+    try:
+        full = _point(prob, last.u, last.M, last.system, None, last.extent)
+    except CfdynError as exc:
+        branch.stop_reason = (f"no tangent at {branch.parameter_name} = "
+                              f"{last.u[-1] * prob.width:.8g}: {exc}")
+        return None, False
+    if full.t[-1] * cfg.direction < 0:
+        full = _reoriented(full)
+    return full, False
 
 
 def _collapsed(prob, pt: _Point, cfg: _Settings):

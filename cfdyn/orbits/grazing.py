@@ -31,6 +31,7 @@ import numpy as np
 
 from ..analysis.contact import contact_regime
 from ..analysis.poincare import observables_at
+from ..integrate.rk4 import STATUS_OK
 from ..response import advance, stride_for
 from .floquet import KINDS, PERIOD_DOUBLING
 
@@ -44,6 +45,42 @@ def orbit_extent(system, y, periods: int):
     """``(min, max, regime)`` of delta/b over the orbit through ``y`` (a state at tau = 0) of
     ``periods`` forcing periods: the extrema located inside their steps, the contact regime
     from them (None for a model without backlash)."""
+    return orbit_extent_and_end(system, y, periods)[:3]
+
+
+def orbit_extent_and_end(system, y, periods: int):
+    """``orbit_extent`` and the state it ends at, ``P^n(y)`` (the shooting residual of ``y``
+    for free), or None there when the run failed."""
+    lo, hi, regime, end, _ = _extrema(system, y, periods)
+    return lo, hi, regime, end
+
+
+def minimum_gradient(system, y, periods: int):
+    """``d(min delta/b)/dy0`` for the orbit through ``y``.  The minimum is a stationary point
+    of delta/b, so its time's dependence on ``y0`` drops out (envelope theorem): the gradient
+    is ``grad_y delta`` there times the state transition matrix from ``tau = 0``, both taken
+    at the step boundary nearest the minimum (a relative error of the order of the step: a
+    Jacobian row good enough for Newton).  One tangent run to the minimum instead of the
+    ``2 N`` extent runs of central differences.  None where the minimum lies on a step end
+    (no stationary point located) or the run fails."""
+    from .shooting import transition_matrix
+
+    *_, end, t_lo = _extrema(system, y, periods)
+    if t_lo is None or end is None:
+        return None
+    j = min(round(t_lo), periods * system.steps_per_period)
+    y_j, phi, status = transition_matrix(system, y, 0, j)
+    if status != STATUS_OK:
+        return None
+    n = y_j.size
+    h = 1e-3 * system.scale  # delta is affine in the state: exact to rounding for any h
+    states = np.vstack([y_j + h * np.eye(n), y_j - h * np.eye(n)])
+    delta = observables_at(system, np.full(2 * n, j * system.dt), states)[:, 0]
+    return ((delta[:n] - delta[n:]) / (2.0 * h)) @ phi
+
+
+def _extrema(system, y, periods: int):
+    """``(min, max, regime, end state or None, step time of the minimum or None)``."""
     z = np.ascontiguousarray(y, dtype=float).copy()
     n_steps = periods * system.steps_per_period
     seg = advance(system, z, 0, n_steps, 1, section=("ddelta", 0.0, 0),
@@ -51,16 +88,19 @@ def orbit_extent(system, y, periods: int):
     samples = seg.obs[:, 0]
     lo, hi = seg.delta_range
     sec = seg.sections
+    t_lo = None
     if sec.shape[0]:
         step = np.minimum(sec[:, 0].astype(np.int64), samples.size - 1)
         approx = samples[step]
         order = np.argsort(approx)
         pick = np.unique(np.concatenate([order[:CANDIDATES], order[-CANDIDATES:]]))
         exact = observables_at(system, sec[pick, 0] * system.dt, sec[pick, 1:])[:, 0]
+        if exact.min() <= lo:
+            t_lo = float(sec[pick[int(np.argmin(exact))], 0])
         lo, hi = min(lo, float(exact.min())), max(hi, float(exact.max()))
     regime = contact_regime(samples[::stride_for(system, 32)], (lo, hi)).regime \
         if system.has_backlash else None
-    return lo, hi, regime
+    return lo, hi, regime, (z if seg.status == STATUS_OK else None), t_lo
 
 
 def grazing_values(lo: float) -> dict[str, float]:
@@ -69,11 +109,13 @@ def grazing_values(lo: float) -> dict[str, float]:
 
 
 __all__ = ["LEVELS", "REVERSE_GRAZING", "SEPARATION_GRAZING", "grazing_values",
-           "orbit_extent"]
+           "minimum_gradient", "orbit_extent", "orbit_extent_and_end"]
 
 
 SWEEP_PERIOD_DEPTH = 4  # the limit follows switched branches up to period 4, then the sweep
 WALK_GRID_SCALE = 4.0  # the walk's grid: a step of at most 0.24 in tau instead of 0.06
+WALK_SETTLE = 40  # forcing periods from rest before the walk's first orbit: the sweep's
+# transient (cfdyn limit --method sweep), so both start on the same attractor
 POLISH_MOVE = 1e-4  # a grazing that moves more than this (omega_h) from walk to default grid,
 BIFURCATION_MARGIN = 1e-3  # or a fold/doubling/torus point this close: the walk is redone on
 # the default grid
@@ -192,7 +234,11 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
     there.  Where that fails, moves the boundary by more than ``POLISH_MOVE``, finds the orbit
     unstable, or a bifurcation point lies within ``BIFURCATION_MARGIN`` of a boundary (or of
     a grazing whose order against it decided that there is none), the whole walk is redone on
-    the default grid.  ``.branch`` is the walk's branch (on its grid)."""
+    the default grid.  ``.branch`` is the walk's branch (on its grid).
+
+    The walk starts from the state after ``transient`` forcing periods from rest (as the
+    sweep does), and follows contracting stretches of the branch by natural-parameter steps
+    (``continuation(fast=True)``, ``cfdyn.orbits.contracting``)."""
     from .. import validate
     from ..analysis.limit import DOUBLE, SEPARATION, Boundary, LimitResult, find_limits
     from ..errors import ParameterError
@@ -209,7 +255,7 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
         walk_grid_scale = WALK_GRID_SCALE
     branch = continuation(instance, "omega_h", a, b, loc_tol=loc_tol, switch=True,
                           max_period=SWEEP_PERIOD_DEPTH, grid_scale=walk_grid_scale,
-                          **options)
+                          fast=True, settle=transient, **options)
     kinds = ((SEPARATION, SEPARATION_GRAZING), (DOUBLE, REVERSE_GRAZING))
     walked = {(gkind, direction): _walk(branch, gkind, direction)
               for _, gkind in kinds for direction in ("up", "down")}

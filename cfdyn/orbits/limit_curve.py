@@ -8,8 +8,9 @@ A grazing orbit of the family over ``(omega_h, Q)`` solves (``cfdyn.orbits.grazi
 N + 1 equations in the N + 2 unknowns ``(y, omega_h, Q)``: a curve.  It is followed in ``Q``
 (natural-parameter continuation): at each ``Q`` Newton solves for ``(y, omega_h)`` from the
 secant extrapolation of the last two points, with the Jacobian
-``[[M - I, dG/domega_h], [dg/dy, dg/domega_h]]`` (``M`` from the variational equations, the
-rest by central differences of the map and of the orbit's exact minimum).  A ``Q`` step that
+``[[M - I, dG/domega_h], [dg/dy, dg/domega_h]]`` (``M`` from the variational equations,
+``dg/dy`` by the envelope theorem, ``grazing.minimum_gradient``, the parameter column by
+central differences of the map and of the orbit's exact minimum).  A ``Q`` step that
 fails is halved, down to ``1e-4`` of the range; the curve is then started again from a branch
 continued in omega_h at the next value (a new ``segment``: a fold of the curve in ``Q`` is not
 passed, that would need arclength in ``Q`` too).  Values where the sweep meets no such grazing,
@@ -32,7 +33,14 @@ from ..errors import CfdynError, ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK
 from ..models.base import default_steps_per_mesh
 from . import floquet
-from .grazing import LEVELS, REVERSE_GRAZING, SWEEP_PERIOD_DEPTH, _walk, orbit_extent
+from .grazing import (
+    LEVELS,
+    REVERSE_GRAZING,
+    SWEEP_PERIOD_DEPTH,
+    _walk,
+    minimum_gradient,
+    orbit_extent,
+)
 from .shooting import monodromy, stroboscopic_map
 
 MAX_NEWTON = 12
@@ -114,6 +122,11 @@ class _Family:
         Gm, gm, _ = self.residual(y, w - h, q)
         J[:n, n] = (Gp - Gm) / (2 * h)
         J[n, n] = (gp - gm) / (2 * h)
+        gradient = getattr(self.condition, "gradient", None)
+        row = None if gradient is None else gradient(s, y)
+        if row is not None:
+            J[n, :n] = row
+            return J, M, s
         hy = 1e-7 * s.scale
         for i in range(n):
             e = np.zeros(n)
@@ -123,10 +136,24 @@ class _Family:
         return J, M, s
 
 
-def grazing_condition(level, period=1):
+class GrazingCondition:
     """min delta/b over the orbit (of ``period`` forcing periods) minus ``level`` (+1
-    separation, -1 reverse contact)."""
-    return lambda s, y, M: orbit_extent(s, y, period)[0] - level
+    separation, -1 reverse contact), with its gradient in the start state
+    (``grazing.minimum_gradient``; None falls back to central differences)."""
+
+    def __init__(self, level: float, period: int = 1):
+        self.level, self.period = level, period
+
+    def __call__(self, s, y, M=None):
+        return orbit_extent(s, y, self.period)[0] - self.level
+
+    def gradient(self, s, y):
+        return minimum_gradient(s, y, self.period)
+
+
+def grazing_condition(level, period=1):
+    """The grazing condition of ``level`` for orbits of ``period`` forcing periods."""
+    return GrazingCondition(level, period)
 
 
 def fold_condition(s, y, M=None):
@@ -219,13 +246,20 @@ def _start(instance, name, target, kind, omega_range, steps_per_mesh, tol, walk_
     ``grazing._close_call``).
     ``(solution, family, None)`` or ``(None, None, why)``."""
     from .continuation import continuation
-    from .grazing import BIFURCATION_MARGIN, WALK_GRID_SCALE, _close_call, _second_solve_disagrees
+    from .grazing import (
+        BIFURCATION_MARGIN,
+        WALK_GRID_SCALE,
+        WALK_SETTLE,
+        _close_call,
+        _second_solve_disagrees,
+    )
 
     if walk_scale is None:
         walk_scale = 1.0 if steps_per_mesh else WALK_GRID_SCALE
     branch = continuation(instance.with_values(**{name: target}), "omega_h", *omega_range,
                           switch=True, max_period=SWEEP_PERIOD_DEPTH,
-                          steps_per_mesh=steps_per_mesh, grid_scale=walk_scale)
+                          steps_per_mesh=steps_per_mesh, grid_scale=walk_scale, fast=True,
+                          settle=WALK_SETTLE)
     coarse = walk_scale != 1.0
     found, on, why = _walk(branch, kind, "up")
     if found is None:

@@ -1,0 +1,239 @@
+"""Stretches of a branch where the orbit contracts strongly: natural-parameter steps.
+
+Where every Floquet multiplier lies within ``RHO_FAST`` of zero, ``M - I`` is far from
+singular: the branch is a graph over the parameter (no fold: that needs a multiplier +1) and
+no period doubling or torus point lies on it (a multiplier at -1 or on the circle).  There a
+step needs neither the arclength nor the tangent, and the corrector is cheaper than the chord
+Newton of ``continuation._correct``:
+
+    y1 = P(y_pred)                       one map: the predictor's error times max |mu|
+    y  = y1 + (I - M(y1))^-1 (P(y1) - y1)   one Newton step, M from the variational equations
+    P(y) - y <= tol * scale              checked by the run that locates min and max of delta/b
+
+so a point costs a map, a monodromy and the extent run, instead of about five maps, a
+monodromy, the two maps of ``dG/dq`` and the extent run (and no step is rejected for turning:
+the parameter is the arclength).  For the gear drives of the paper the forcing period spans
+many mesh periods, and ``max |mu|`` stays below 0.06 over the whole range 0.05-1.5 of the
+default gear (below 1e-9 under omega_h = 0.2): the whole branch is such a stretch.
+
+The multipliers recorded at a point are those of ``M(y1)``, one map after the predictor: within
+``max |mu|`` times the predictor's error of the orbit (they label stability, which is never in
+doubt here).  A stretch ends, handing the branch back to pseudo-arclength at its last point,
+where ``max |mu|`` would pass ``RHO_FAST``; a step on which it moves by more than
+``RHO_JUMP`` is halved first, so the growth towards a bifurcation is seen.  Grazing points
+are located on the stretch by the Illinois variant of regula falsi in the parameter, each
+trial such a point (the same test function ``min delta/b - level`` as on the arclength).
+
+Step control: the step (in the scaled parameter ``q``) grows by 1.5 after a point that
+converged with at most one Newton step, up to ``ds_max``; it is capped so that min delta/b
+moves by at most ``LO_STEP`` near a contact boundary (within ``NEAR_LEVEL``), or a fifth of
+its distance to the nearest one farther away: two grazings closer than that could otherwise
+fall inside one step.  A step that fails is halved, down to ``ds_min``, then the branch is
+handed back.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import CfdynError
+from ..integrate.rk4 import STATUS_OK
+from . import floquet
+from .branch import SpecialPoint
+from .grazing import LEVELS, orbit_extent_and_end
+from .shooting import monodromy, stroboscopic_map
+
+RHO_FAST = 0.5  # a stretch holds while max |mu| stays below this
+RHO_JUMP = 0.2  # a step on which max |mu| moves by more than this is halved
+LO_STEP = 0.05  # the most min delta/b may move in one step near a contact boundary
+NEAR_LEVEL = 0.25  # "near": min delta/b within this of +1 or -1
+STATE_STEP = 2.0  # a step may move the state by at most this times ds_max (Euclidean)
+MAX_NEWTON = 3
+
+
+def contracting(pt) -> bool:
+    """Whether the point's multipliers all lie within ``RHO_FAST`` of zero."""
+    return bool(np.max(np.abs(pt.mu)) < RHO_FAST)
+
+
+def solve(prob, y_pred, q, tol):
+    """The orbit at ``q`` from the predicted state ``y_pred``: one map, then Newton with the
+    monodromy there (module docstring).  ``(y, M, system, extent, newton_steps)`` or None
+    where the run fails or Newton does not converge in ``MAX_NEWTON`` steps."""
+    try:
+        s = prob.system(q)
+        n = prob.period
+        y, status = stroboscopic_map(s, y_pred, n)
+        prob.cost += n
+        if status != STATUS_OK:
+            return None
+        yT, M, status = monodromy(s, y, n)
+        prob.cost += n
+        if status != STATUS_OK:
+            return None
+        lhs = np.eye(y.size) - M
+        r = yT - y
+        for steps in range(MAX_NEWTON + 1):
+            if steps:
+                lo, hi, regime, yT = orbit_extent_and_end(s, y, n)
+                prob.cost += n
+                if yT is None:
+                    return None
+                r = yT - y
+            size = float(np.max(np.abs(r))) / s.scale
+            if not np.isfinite(size):
+                return None
+            if size <= tol:
+                if not steps:
+                    lo, hi, regime, _ = orbit_extent_and_end(s, y, n)
+                    prob.cost += n
+                return y, M, s, (lo, hi, regime), steps
+            y = y + np.linalg.solve(lhs, r)
+    except (CfdynError, np.linalg.LinAlgError):
+        return None
+    return None
+
+
+def stretch(prob, branch, pt, cfg, make_point, record):
+    """Follow the branch from ``pt`` (a contracting point heading towards ``cfg.q_stop``) by
+    natural-parameter steps; record every point and the grazing points between them.
+    ``make_point(u, M, system, extent)`` builds a branch point, ``record(point)`` stores it.
+    Returns ``(last point, finished)``: finished where the range's end, ``max_points`` or an
+    interrupt ended the branch (``branch.stop_reason`` then says so), else the branch goes on
+    from the last point by pseudo-arclength."""
+    q_end = cfg.q_stop
+    direction = cfg.direction
+    h = cfg.ds
+    previous = None  # the point before pt, for the secant predictor
+    while True:
+        if len(branch) >= cfg.max_points:
+            branch.stop_reason = f"reached {cfg.max_points} points"
+            return pt, True
+        q0 = float(pt.u[-1])
+        new = None
+        while h >= cfg.ds_min:
+            q1 = q0 + direction * h
+            last = direction * (q1 - q_end) >= 0
+            if last:
+                q1 = q_end
+            y_pred = pt.u[:-1]
+            if previous is not None:
+                f = (q1 - q0) / (q0 - float(previous.u[-1]))
+                y_pred = pt.u[:-1] + f * (pt.u[:-1] - previous.u[:-1])
+            sol = solve(prob, y_pred, q1, cfg.tol)
+            if sol is not None:
+                y, M, s, extent, steps = sol
+                cand = make_point(np.concatenate([y, [q1]]), M, s, extent)
+                rho0, rho1 = float(np.max(np.abs(pt.mu))), float(np.max(np.abs(cand.mu)))
+                if rho1 >= RHO_FAST:
+                    return pt, False  # towards a bifurcation: the arclength takes over here
+                if abs(rho1 - rho0) <= RHO_JUMP and _resolved(pt, cand, cfg):
+                    new = cand
+                    break
+            h *= 0.5
+        if new is None:
+            return pt, False
+        for kind, level in LEVELS.items():
+            if kind in pt.tests and pt.tests[kind] * new.tests[kind] < 0:
+                sp = _locate(prob, kind, level, pt, new, cfg)
+                if sp is not None:
+                    sp.after = len(branch) - 1
+                    sp.slope = float(np.sign((new.extent[0] - pt.extent[0])
+                                             * (new.u[-1] - pt.u[-1])))
+                    branch.special.append(sp)
+        record(new)
+        new = _regridded(prob, new, cfg, make_point)
+        if last:
+            width = prob.width
+            branch.stop_reason = (f"reached the end of the range ({branch.parameter_name} = "
+                                  f"{q_end * width:g})")
+            return new, True
+        h = _next_step(h, steps, pt.extent[0], new.extent[0], cfg.ds_max)
+        previous, pt = pt, new
+
+
+def _regridded(prob, pt, cfg, make_point):
+    """``pt`` solved again on the default grid of its frequency where the current one is too
+    coarse or wasteful there (the rule of ``continuation._regridded``); else ``pt``."""
+    from .continuation import REGRID_FACTOR, _grid_for, default_grid
+
+    if not prob.regrid:
+        return pt
+    p = float(pt.u[-1] * prob.width)
+    need = default_grid(p, prob.grid_scale)
+    if need <= prob.steps <= REGRID_FACTOR * need:
+        return pt
+    old = prob.steps
+    prob.steps = _grid_for(p, cfg.direction, prob.grid_scale)
+    sol = solve(prob, pt.u[:-1], float(pt.u[-1]), cfg.tol)
+    if sol is None:
+        prob.steps = old  # keep the grid that works
+        return pt
+    y, M, s, extent, _ = sol
+    return make_point(np.concatenate([y, [pt.u[-1]]]), M, s, extent)
+
+
+def _allowed_motion(lo):
+    """The most min delta/b may move in a step from a point where it is ``lo``."""
+    dist = min(abs(lo - level) for level in LEVELS.values())
+    return LO_STEP if dist < NEAR_LEVEL else 0.2 * dist
+
+
+def _resolved(a, b, cfg) -> bool:
+    """Whether the step from ``a`` to ``b`` is short enough to be taken: min delta/b moved
+    by at most twice the allowed motion, the state by at most ``STATE_STEP`` times
+    ``cfg.ds_max`` (in the arclength's units)."""
+    return (abs(b.extent[0] - a.extent[0]) <= 2.0 * _allowed_motion(a.extent[0])
+            and float(np.linalg.norm(b.u[:-1] - a.u[:-1])) <= STATE_STEP * cfg.ds_max)
+
+
+def _next_step(h, newton_steps, lo0, lo1, h_max):
+    """The next step from the last one (module docstring: growth, and the cap from the
+    motion of min delta/b)."""
+    grow = 1.5 * h if newton_steps <= 1 else h
+    allowed = _allowed_motion(lo1)
+    moved = abs(lo1 - lo0)
+    if moved > 0:
+        grow = min(grow, h * allowed / moved)
+    return min(max(grow, 0.25 * h), h_max)
+
+
+def _locate(prob, kind, level, a_pt, b_pt, cfg):
+    """The grazing of ``kind`` between two points of a stretch: the root in ``q`` of min
+    delta/b - ``level`` by the Illinois variant of regula falsi to ``cfg.loc_tol`` in the
+    parameter, each trial a point solved from the state interpolated between the ends."""
+    qa, qb = float(a_pt.u[-1]), float(b_pt.u[-1])
+    fa, fb = a_pt.extent[0] - level, b_pt.extent[0] - level
+    ya, yb = a_pt.u[:-1], b_pt.u[:-1]
+    best = None
+    kept = None
+    for _ in range(60):
+        qc = qb - fb * (qb - qa) / (fb - fa) if fb != fa else 0.5 * (qa + qb)
+        if not min(qa, qb) < qc < max(qa, qb):
+            qc = 0.5 * (qa + qb)
+        w = (qc - float(a_pt.u[-1])) / (float(b_pt.u[-1]) - float(a_pt.u[-1]))
+        sol = solve(prob, ya + w * (yb - ya), qc, cfg.tol)
+        if sol is None:
+            return None
+        y, M, _, extent, _ = sol
+        fc = extent[0] - level
+        if best is None or abs(fc) <= abs(best[0]):
+            best = (fc, qc, y, M, extent)
+        if fc * fa < 0:
+            qb, fb = qc, fc
+            if kept == "a":
+                fa *= 0.5
+            kept = "a"
+        else:
+            qa, fa = qc, fc
+            if kept == "b":
+                fb *= 0.5
+            kept = "b"
+        if abs(qb - qa) * prob.width < cfg.loc_tol or fc == 0.0:
+            break
+    _, qc, y, M, (lo, hi, _) = best
+    return SpecialPoint(kind, float(qc * prob.width), floquet.multipliers(M), y.copy(), lo, hi,
+                        prob.steps)
+
+
+__all__ = ["RHO_FAST", "contracting", "solve", "stretch"]
