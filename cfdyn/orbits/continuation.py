@@ -68,6 +68,9 @@ from .shooting import monodromy, periodic_orbit, stroboscopic_map
 CHORD_RATE = 0.3  # refresh the chord Jacobian when a step shrinks the residual less than this
 MAX_CHORD_ITERATIONS = 16
 MAX_REFRESHES = 3
+GRAZING_ITERATIONS = 64  # a located trial's second try: Newton at a grazing orbit converges
+# only linearly there (the map's derivative jumps with the contact pattern; rate 1/2 measured
+# on the face gear's separation grazing)
 MAX_CORRECTION = 0.5  # the corrector may move the predicted point by at most this times ds
 MIN_TANGENT_COS = 0.9  # and the tangent may turn by at most 26 degrees in one step
 REGRID_FACTOR = 1.6
@@ -203,7 +206,8 @@ def _indicators(system, mu, tangent_q, extent):
     return tests
 
 
-def _correct(prob, u_pred, t, u_prev, ds, tol, A):
+def _correct(prob, u_pred, t, u_prev, ds, tol, A, iterations=MAX_CHORD_ITERATIONS,
+             refreshes_allowed=MAX_REFRESHES):
     """Newton on the orbit and the arclength condition from the predicted point, with the
     bordered Jacobian ``A`` of the previous point (None: computed at the predicted point)
     updated by Broyden's rank-one formula after each step, and recomputed where the
@@ -215,7 +219,7 @@ def _correct(prob, u_pred, t, u_prev, ds, tol, A):
     A = None if A is None else A.copy()
     F_prev = du = None
     try:
-        for it in range(MAX_CHORD_ITERATIONS + 1):
+        for it in range(iterations + 1):
             if A is None:
                 r, M, s = prob.with_monodromy(u)
             else:
@@ -225,10 +229,10 @@ def _correct(prob, u_pred, t, u_prev, ds, tol, A):
             if size <= tol:
                 _, M, s = prob.with_monodromy(u)
                 return u, M, s, it, refreshes
-            if it == MAX_CHORD_ITERATIONS or not np.isfinite(size):
+            if it == iterations or not np.isfinite(size):
                 return None
             if A is None or size > CHORD_RATE * last:
-                if refreshes == MAX_REFRESHES:
+                if refreshes == refreshes_allowed:
                     return None
                 if A is not None:
                     _, M, s = prob.with_monodromy(u)
@@ -593,7 +597,11 @@ def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
     once the teeth part, stopped 2.8e-5 short in omega_h after 60 trials (min delta/b =
     1.00008; k = 0.15, n1 = 2)."""
     def value(sigma):
-        step = _correct(prob, pt.u + sigma * pt.t, pt.t, pt.u, sigma, cfg.tol, pt.J)
+        u_pred = pt.u + sigma * pt.t
+        step = _correct(prob, u_pred, pt.t, pt.u, sigma, cfg.tol, pt.J)
+        if step is None:  # at a grazing Newton converges only linearly (rate about 1/2)
+            step = _correct(prob, u_pred, pt.t, pt.u, sigma, cfg.tol, None,
+                            GRAZING_ITERATIONS, GRAZING_ITERATIONS)
         if step is None:
             return None, None
         u, M, s, _, _ = step

@@ -48,7 +48,10 @@ RHO_JUMP = 0.2  # a step on which max |mu| moves by more than this is halved
 LO_STEP = 0.05  # the most min delta/b may move in one step near a contact boundary
 NEAR_LEVEL = 0.25  # "near": min delta/b within this of +1 or -1
 STATE_STEP = 2.0  # a step may move the state by at most this times ds_max (Euclidean)
-MAX_NEWTON = 3
+MAX_NEWTON = 8
+LOCATE_NEWTON = 64  # near a grazing Newton converges only linearly (rate about 1/2)
+CHORD_RATE = 0.3  # the monodromy is integrated again where a step shrinks less than this,
+MAX_REFRESHES = 3  # at most this many times a point
 
 
 def contracting(pt) -> bool:
@@ -56,10 +59,14 @@ def contracting(pt) -> bool:
     return bool(np.max(np.abs(pt.mu)) < RHO_FAST)
 
 
-def solve(prob, y_pred, q, tol):
+def solve(prob, y_pred, q, tol, max_newton=MAX_NEWTON):
     """The orbit at ``q`` from the predicted state ``y_pred``: one map, then Newton with the
-    monodromy there (module docstring).  ``(y, M, system, extent, newton_steps)`` or None
-    where the run fails or Newton does not converge in ``MAX_NEWTON`` steps."""
+    monodromy there (module docstring), the matrix kept while each step shrinks the residual
+    by ``CHORD_RATE`` at least and integrated again at the current state where one does not
+    (near a grazing the contact pattern, and with it ``M``, changes with the state), up to
+    ``MAX_REFRESHES`` times.
+    ``(y, M, system, extent, newton_steps)`` or None where the run fails or Newton does not
+    converge in ``max_newton`` steps."""
     try:
         s = prob.system(q)
         n = prob.period
@@ -73,7 +80,9 @@ def solve(prob, y_pred, q, tol):
             return None
         lhs = np.eye(y.size) - M
         r = yT - y
-        for steps in range(MAX_NEWTON + 1):
+        last = np.inf
+        refreshes = 0
+        for steps in range(max_newton + 1):
             if steps:
                 lo, hi, regime, yT = orbit_extent_and_end(s, y, n)
                 prob.cost += n
@@ -88,6 +97,14 @@ def solve(prob, y_pred, q, tol):
                     lo, hi, regime, _ = orbit_extent_and_end(s, y, n)
                     prob.cost += n
                 return y, M, s, (lo, hi, regime), steps
+            if steps and size > CHORD_RATE * last and refreshes < MAX_REFRESHES:
+                refreshes += 1
+                yT, M, status = monodromy(s, y, n)
+                prob.cost += n
+                if status != STATUS_OK:
+                    return None
+                lhs = np.eye(y.size) - M
+            last = size
             y = y + np.linalg.solve(lhs, r)
     except (CfdynError, np.linalg.LinAlgError):
         return None
@@ -133,14 +150,17 @@ def stretch(prob, branch, pt, cfg, make_point, record):
             h *= 0.5
         if new is None:
             return pt, False
+        found = []
         for kind, level in LEVELS.items():
             if kind in pt.tests and pt.tests[kind] * new.tests[kind] < 0:
                 sp = _locate(prob, kind, level, pt, new, cfg)
-                if sp is not None:
-                    sp.after = len(branch) - 1
-                    sp.slope = float(np.sign((new.extent[0] - pt.extent[0])
-                                             * (new.u[-1] - pt.u[-1])))
-                    branch.special.append(sp)
+                if sp is None:  # never a grazing left out: the arclength takes the step
+                    return pt, False
+                sp.after = len(branch) - 1
+                sp.slope = float(np.sign((new.extent[0] - pt.extent[0])
+                                         * (new.u[-1] - pt.u[-1])))
+                found.append(sp)
+        branch.special.extend(found)
         record(new)
         new = _regridded(prob, new, cfg, make_point)
         if last:
@@ -212,7 +232,7 @@ def _locate(prob, kind, level, a_pt, b_pt, cfg):
         if not min(qa, qb) < qc < max(qa, qb):
             qc = 0.5 * (qa + qb)
         w = (qc - float(a_pt.u[-1])) / (float(b_pt.u[-1]) - float(a_pt.u[-1]))
-        sol = solve(prob, ya + w * (yb - ya), qc, cfg.tol)
+        sol = solve(prob, ya + w * (yb - ya), qc, cfg.tol, LOCATE_NEWTON)
         if sol is None:
             return None
         y, M, _, extent, _ = sol
