@@ -96,6 +96,21 @@ def test_default_gear_grazing_limit_lies_in_the_sweep_bracket(default_limits):
     assert len(sp) == 1 and sp[0].stable and abs(sp[0].min_delta + 1.0) < 1e-9
 
 
+def test_face_gear_separation_where_newton_is_slow_at_the_grazing_is_found():
+    """The face gear (k = 0) separates near omega_h 1.058 on a weakly contracting orbit
+    (max |mu| 0.8), where Newton converges only linearly at the grazing orbit (rate 1/2:
+    the map's derivative jumps with the contact pattern).  A crossing of the level was once
+    dropped there because one trial of its location did not converge; now the separation
+    onset by grazing is found and lies inside the sweep method's 1e-3 bracket."""
+    m = cfdyn.model("bending-torsion", k=0.0)
+    grazing, sweep = cfdyn.limit(m), cfdyn.limit(m, method="sweep")
+    for d in ("up", "down"):
+        g, s = grazing.get("separation", d), sweep.get("separation", d)
+        assert g.omega_h is not None and s.bracket is not None
+        assert s.bracket[0] <= g.omega_h <= s.bracket[1], (d, g.omega_h, s.bracket)
+    assert grazing.limit_up is None and sweep.limit_up is None
+
+
 def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
     """sdof, zeta 0.1, F_m 0.1, e_r 0.5, constant stiffness, over 0.3-1.0: the period-1 orbit
     period-doubles, and the period-2 orbit folds, before reverse contact.  The grazing of

@@ -115,9 +115,9 @@ def stretch(prob, branch, pt, cfg, make_point, record):
     """Follow the branch from ``pt`` (a contracting point heading towards ``cfg.q_stop``) by
     natural-parameter steps; record every point and the grazing points between them.
     ``make_point(u, M, system, extent)`` builds a branch point, ``record(point)`` stores it.
-    Returns ``(last point, finished)``: finished where the range's end, ``max_points`` or an
-    interrupt ended the branch (``branch.stop_reason`` then says so), else the branch goes on
-    from the last point by pseudo-arclength."""
+    Returns ``(last point, finished)``: finished where the range's end or ``max_points``
+    ended the branch (``branch.stop_reason`` then says so), else the branch goes on from the
+    last point by pseudo-arclength (an interrupt is the caller's to catch)."""
     q_end = cfg.q_stop
     direction = cfg.direction
     h = cfg.ds
