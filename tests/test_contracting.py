@@ -19,20 +19,41 @@ from cfdyn.orbits.shooting import monodromy, stroboscopic_map
 GRID = 160  # steps per mesh period, fixed: both methods follow the same discrete map
 
 
+def _counting_stretches(monkeypatch):
+    """Record ``(points recorded, finished)`` of every stretch run."""
+    from cfdyn.orbits import contracting
+
+    runs = []
+    original = contracting.stretch
+
+    def counted(prob, branch, pt, cfg, make_point, record):
+        before = len(branch)
+        last, finished = original(prob, branch, pt, cfg, make_point, record)
+        runs.append((len(branch) - before, finished))
+        return last, finished
+
+    monkeypatch.setattr(contracting, "stretch", counted)
+    return runs
+
+
 @pytest.fixture(scope="module")
 def default_gear_walks():
     m = cfdyn.model("bending-torsion")
     kw = dict(steps_per_mesh=GRID, loc_tol=1e-10)
-    return (m, cfdyn.continuation(m, "omega_h", 0.3, 0.6, fast=True, **kw),
-            cfdyn.continuation(m, "omega_h", 0.3, 0.6, **kw))
+    with pytest.MonkeyPatch.context() as mp:
+        runs = _counting_stretches(mp)
+        fast = cfdyn.continuation(m, "omega_h", 0.3, 0.6, fast=True, **kw)
+    return m, fast, cfdyn.continuation(m, "omega_h", 0.3, 0.6, **kw), runs
 
 
 def test_stretch_grazings_equal_the_arclength_ones(default_gear_walks):
     """The default gear contracts strongly over 0.3-0.6 (max |mu| < 1e-2): the whole branch
     is one stretch, and its separation and reverse-contact grazings equal those located on
     the pseudo-arclength branch of the same discrete map to 1e-8."""
-    _, fast, slow = default_gear_walks
+    _, fast, slow, runs = default_gear_walks
     assert fast.stop_reason.startswith("reached the end") and not fast.failed
+    assert runs == [(len(fast) - 1, True)]  # one stretch from the first point to the end
+    assert max(np.max(np.abs(mu)) for mu in fast.multipliers) < 1e-2
     for kind in (SEPARATION_GRAZING, REVERSE_GRAZING):
         a = [sp.parameter for sp in fast.special if sp.kind == kind]
         b = [sp.parameter for sp in slow.special if sp.kind == kind]
@@ -45,7 +66,7 @@ def test_every_stretch_point_is_an_orbit_with_its_multipliers(default_gear_walks
     """Each recorded point closes: ``|P(y) - y| <= 1e-10`` times the scale by a map run here,
     and its multipliers agree with those of a monodromy matrix integrated here at the point
     to 1e-6 of the largest (they come from the monodromy one map before convergence)."""
-    m, fast, _ = default_gear_walks
+    m, fast, _, _ = default_gear_walks
     for w, y, mu in list(zip(fast.parameter, fast.states, fast.multipliers, strict=True))[::4]:
         s = m.at(w, GRID)
         yT, status = stroboscopic_map(s, y, 1)
@@ -56,7 +77,7 @@ def test_every_stretch_point_is_an_orbit_with_its_multipliers(default_gear_walks
         assert np.max(np.abs(mu)) < RHO_FAST
 
 
-def test_stretch_hands_over_before_bifurcations_and_finds_the_same_ones():
+def test_stretch_hands_over_before_bifurcations_and_finds_the_same_ones(monkeypatch):
     """The sdof gear pair of the issue (zeta 0.1, F_m 0.1, e_r 0.5, constant stiffness)
     contracts at the low end of 0.3-1.0 (max |mu| 0.12) and loses stability by period
     doublings and folds further up: the stretch ends before them (max |mu| would pass
@@ -64,8 +85,11 @@ def test_stretch_hands_over_before_bifurcations_and_finds_the_same_ones():
     separation grazing, period doublings and folds as the branch without, to 1e-8."""
     m = cfdyn.model("sdof", zeta=0.1, F_m=0.1, e_r=0.5, kappa="", psi="")
     kw = dict(steps_per_mesh=400)
+    runs = _counting_stretches(monkeypatch)
     fast = cfdyn.continuation(m, "omega_h", 0.3, 1.0, fast=True, **kw)
+    monkeypatch.undo()
     slow = cfdyn.continuation(m, "omega_h", 0.3, 1.0, **kw)
+    assert any(n > 0 and not done for n, done in runs)  # a stretch that handed over
 
     def located(b):
         return sorted((sp.kind, sp.parameter) for sp in b.special)

@@ -71,6 +71,7 @@ MAX_REFRESHES = 3
 GRAZING_ITERATIONS = 64  # a located trial's second try: Newton at a grazing orbit converges
 # only linearly there (the map's derivative jumps with the contact pattern; rate 1/2 measured
 # on the face gear's separation grazing)
+GRAZING_REFRESHES = 8  # (a refreshed Jacobian does not make it faster there)
 MAX_CORRECTION = 0.5  # the corrector may move the predicted point by at most this times ds
 MIN_TANGENT_COS = 0.9  # and the tangent may turn by at most 26 degrees in one step
 REGRID_FACTOR = 1.6
@@ -473,7 +474,8 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
             if prob.regrid:
                 pt = _regridded(prob, pt, cfg.tol)
     except KeyboardInterrupt:
-        branch.stop_reason = (f"interrupted at {name} = {pt.u[-1] * prob.width:.8g} "
+        where = branch.parameter[-1] if len(branch) else pt.u[-1] * prob.width
+        branch.stop_reason = (f"interrupted at {name} = {where:.8g} "
                               f"(the {len(branch)} points before are kept)")
         branch.failed = True
         branch.forcing_periods = prob.cost
@@ -496,7 +498,7 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
                 break
 
 
-RHO_ENTER = 0.25  # a stretch starts where max |mu| is below this (ends above contracting.RHO_FAST)
+RHO_ENTER = 0.2  # a stretch starts where max |mu| is below this (ends above contracting.RHO_FAST)
 STRETCH_COOLDOWN = 3  # and not within this many arclength points of the end of the last one
 
 
@@ -601,7 +603,7 @@ def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
         step = _correct(prob, u_pred, pt.t, pt.u, sigma, cfg.tol, pt.J)
         if step is None:  # at a grazing Newton converges only linearly (rate about 1/2)
             step = _correct(prob, u_pred, pt.t, pt.u, sigma, cfg.tol, None,
-                            GRAZING_ITERATIONS, GRAZING_ITERATIONS)
+                            GRAZING_ITERATIONS, GRAZING_REFRESHES)
         if step is None:
             return None, None
         u, M, s, _, _ = step

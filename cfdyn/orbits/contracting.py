@@ -10,26 +10,34 @@ Newton of ``continuation._correct``:
     y  = y1 + (I - M(y1))^-1 (P(y1) - y1)   one Newton step, M from the variational equations
     P(y) - y <= tol * scale              checked by the run that locates min and max of delta/b
 
+(up to ``MAX_NEWTON`` Newton steps, ``M`` integrated again, at most ``MAX_REFRESHES`` times,
+where a step shrinks the residual by less than ``CHORD_RATE``; the predictor is the secant
+through the last two points, the tangent at a stretch's first point)
+
 so a point costs a map, a monodromy and the extent run, instead of about five maps, a
 monodromy, the two maps of ``dG/dq`` and the extent run (and no step is rejected for turning:
 the parameter is the arclength).  For the gear drives of the paper the forcing period spans
 many mesh periods, and ``max |mu|`` stays below 0.06 over the whole range 0.05-1.5 of the
 default gear (below 1e-9 under omega_h = 0.2): the whole branch is such a stretch.
 
-The multipliers recorded at a point are those of ``M(y1)``, one map after the predictor: within
-``max |mu|`` times the predictor's error of the orbit (they label stability, which is never in
-doubt here).  A stretch ends, handing the branch back to pseudo-arclength at its last point,
-where ``max |mu|`` would pass ``RHO_FAST``; a step on which it moves by more than
-``RHO_JUMP`` is halved first, so the growth towards a bifurcation is seen.  Grazing points
-are located on the stretch by the Illinois variant of regula falsi in the parameter, each
-trial such a point (the same test function ``min delta/b - level`` as on the arclength).
+The multipliers recorded at a point are those of the last monodromy integrated, ``M(y1)`` one
+map after the predictor (or at a later Newton iterate where the matrix was integrated again):
+within ``max |mu|`` times the predictor's error of the orbit (they label stability, which is
+never in doubt here). A stretch ends, handing the branch back to pseudo-arclength at its last
+point, where ``max |mu|`` would pass ``RHO_FAST`` (after ``PAST_TRIES`` halvings of the step);
+a step on which it moves by more than ``RHO_JUMP`` is halved, so the growth towards a
+bifurcation is seen. Grazing points are located on the stretch by the Illinois variant of
+regula falsi in the parameter, each trial such a point (the same test function ``min delta/b -
+level`` as on the arclength).
 
 Step control: the step (in the scaled parameter ``q``) grows by 1.5 after a point that
 converged with at most one Newton step, up to ``ds_max``; it is capped so that min delta/b
 moves by at most ``LO_STEP`` near a contact boundary (within ``NEAR_LEVEL``), or a fifth of
 its distance to the nearest one farther away: two grazings closer than that could otherwise
-fall inside one step.  A step that fails is halved, down to ``ds_min``, then the branch is
-handed back.
+fall inside one step.  A step is halved where min delta/b moved by more than twice that, the
+state by more than ``STATE_STEP`` times ``ds_max``, or the corrector moved the predicted state
+by more than ``MAX_CORRECTION`` times the step (it may have landed on another orbit, past a
+fold); a step that fails is halved too, down to ``ds_min``, then the branch is handed back.
 """
 
 from __future__ import annotations
@@ -43,12 +51,14 @@ from .branch import SpecialPoint
 from .grazing import LEVELS, orbit_extent_and_end
 from .shooting import monodromy, stroboscopic_map
 
-RHO_FAST = 0.5  # a stretch holds while max |mu| stays below this
+RHO_FAST = 0.4  # a stretch holds while max |mu| stays below this
 RHO_JUMP = 0.2  # a step on which max |mu| moves by more than this is halved
 LO_STEP = 0.05  # the most min delta/b may move in one step near a contact boundary
 NEAR_LEVEL = 0.25  # "near": min delta/b within this of +1 or -1
 STATE_STEP = 2.0  # a step may move the state by at most this times ds_max (Euclidean)
 MAX_NEWTON = 8
+MAX_CORRECTION = 0.5  # the corrector may move the predicted state by this times the step
+PAST_TRIES = 2  # a step past RHO_FAST is halved this many times before the hand-over
 LOCATE_NEWTON = 64  # near a grazing Newton converges only linearly (rate about 1/2)
 CHORD_RATE = 0.3  # the monodromy is integrated again where a step shrinks less than this,
 MAX_REFRESHES = 3  # at most this many times a point
@@ -86,8 +96,6 @@ def solve(prob, y_pred, q, tol, max_newton=MAX_NEWTON):
             if steps:
                 lo, hi, regime, yT = orbit_extent_and_end(s, y, n)
                 prob.cost += n
-                if yT is None:
-                    return None
                 r = yT - y
             size = float(np.max(np.abs(r))) / s.scale
             if not np.isfinite(size):
@@ -128,23 +136,23 @@ def stretch(prob, branch, pt, cfg, make_point, record):
             return pt, True
         q0 = float(pt.u[-1])
         new = None
+        past = 0  # candidates beyond RHO_FAST so far
         while h >= cfg.ds_min:
             q1 = q0 + direction * h
             last = direction * (q1 - q_end) >= 0
             if last:
                 q1 = q_end
-            y_pred = pt.u[:-1]
-            if previous is not None:
-                f = (q1 - q0) / (q0 - float(previous.u[-1]))
-                y_pred = pt.u[:-1] + f * (pt.u[:-1] - previous.u[:-1])
+            y_pred = _predicted(pt, previous, q1)
             sol = solve(prob, y_pred, q1, cfg.tol)
             if sol is not None:
                 y, M, s, extent, steps = sol
                 cand = make_point(np.concatenate([y, [q1]]), M, s, extent)
                 rho0, rho1 = float(np.max(np.abs(pt.mu))), float(np.max(np.abs(cand.mu)))
                 if rho1 >= RHO_FAST:
-                    return pt, False  # towards a bifurcation: the arclength takes over here
-                if abs(rho1 - rho0) <= RHO_JUMP and _resolved(pt, cand, cfg):
+                    past += 1
+                    if past > PAST_TRIES:  # towards a bifurcation: the arclength takes over
+                        return pt, False
+                elif abs(rho1 - rho0) <= RHO_JUMP and _resolved(pt, cand, y_pred, cfg):
                     new = cand
                     break
             h *= 0.5
@@ -199,12 +207,29 @@ def _allowed_motion(lo):
     return LO_STEP if dist < NEAR_LEVEL else 0.2 * dist
 
 
-def _resolved(a, b, cfg) -> bool:
+def _predicted(pt, previous, q1):
+    """The predicted state at ``q1``: the secant through the last two points of the stretch,
+    the tangent at its first point (a point of the arclength has one; a start without a
+    tangent keeps its state)."""
+    q0 = float(pt.u[-1])
+    if previous is not None:
+        f = (q1 - q0) / (q0 - float(previous.u[-1]))
+        return pt.u[:-1] + f * (pt.u[:-1] - previous.u[:-1])
+    if pt.t is not None and abs(pt.t[-1]) > 1e-12:
+        return pt.u[:-1] + (q1 - q0) / pt.t[-1] * pt.t[:-1]
+    return pt.u[:-1].copy()
+
+
+def _resolved(a, b, y_pred, cfg) -> bool:
     """Whether the step from ``a`` to ``b`` is short enough to be taken: min delta/b moved
     by at most twice the allowed motion, the state by at most ``STATE_STEP`` times
-    ``cfg.ds_max`` (in the arclength's units)."""
+    ``cfg.ds_max`` (in the arclength's units), and the corrector moved the predicted state by
+    at most ``MAX_CORRECTION`` times the step in ``(y, q)`` (as on the arclength: a longer
+    correction may have landed on another orbit, past a fold)."""
+    step = float(np.linalg.norm(b.u - a.u))
     return (abs(b.extent[0] - a.extent[0]) <= 2.0 * _allowed_motion(a.extent[0])
-            and float(np.linalg.norm(b.u[:-1] - a.u[:-1])) <= STATE_STEP * cfg.ds_max)
+            and float(np.linalg.norm(b.u[:-1] - a.u[:-1])) <= STATE_STEP * cfg.ds_max
+            and float(np.linalg.norm(b.u[:-1] - y_pred)) <= MAX_CORRECTION * step)
 
 
 def _next_step(h, newton_steps, lo0, lo1, h_max):
@@ -221,24 +246,35 @@ def _next_step(h, newton_steps, lo0, lo1, h_max):
 def _locate(prob, kind, level, a_pt, b_pt, cfg):
     """The grazing of ``kind`` between two points of a stretch: the root in ``q`` of min
     delta/b - ``level`` by the Illinois variant of regula falsi to ``cfg.loc_tol`` in the
-    parameter, each trial a point solved from the state interpolated between the ends."""
-    qa, qb = float(a_pt.u[-1]), float(b_pt.u[-1])
+    parameter, then one secant step across the final bracket with its ends' true values (as
+    ``continuation._locate``); each trial a point solved from the state interpolated between
+    the ends.  The trial nearest the level is the located point; None where a trial fails."""
+    q_a0, q_b0 = float(a_pt.u[-1]), float(b_pt.u[-1])
+    y_a0, y_b0 = a_pt.u[:-1], b_pt.u[:-1]
+
+    def trial(q):
+        w = (q - q_a0) / (q_b0 - q_a0)
+        sol = solve(prob, y_a0 + w * (y_b0 - y_a0), q, cfg.tol, LOCATE_NEWTON)
+        if sol is None:
+            return None, None
+        y, M, _, extent, _ = sol
+        return extent[0] - level, (q, y, M, extent)
+
+    qa, qb = q_a0, q_b0
     fa, fb = a_pt.extent[0] - level, b_pt.extent[0] - level
-    ya, yb = a_pt.u[:-1], b_pt.u[:-1]
-    best = None
+    value_at = {qa: fa, qb: fb}  # the ends' true values (the Illinois rule halves fa, fb)
+    best, best_f = None, np.inf
     kept = None
     for _ in range(60):
         qc = qb - fb * (qb - qa) / (fb - fa) if fb != fa else 0.5 * (qa + qb)
         if not min(qa, qb) < qc < max(qa, qb):
             qc = 0.5 * (qa + qb)
-        w = (qc - float(a_pt.u[-1])) / (float(b_pt.u[-1]) - float(a_pt.u[-1]))
-        sol = solve(prob, ya + w * (yb - ya), qc, cfg.tol, LOCATE_NEWTON)
-        if sol is None:
+        fc, at = trial(qc)
+        if fc is None:
             return None
-        y, M, _, extent, _ = sol
-        fc = extent[0] - level
-        if best is None or abs(fc) <= abs(best[0]):
-            best = (fc, qc, y, M, extent)
+        value_at[qc] = fc
+        if abs(fc) <= best_f:
+            best, best_f = at, abs(fc)
         if fc * fa < 0:
             qb, fb = qc, fc
             if kept == "a":
@@ -251,7 +287,14 @@ def _locate(prob, kind, level, a_pt, b_pt, cfg):
             kept = "b"
         if abs(qb - qa) * prob.width < cfg.loc_tol or fc == 0.0:
             break
-    _, qc, y, M, (lo, hi, _) = best
+    if best_f != 0.0:
+        fa0, fb0 = value_at[qa], value_at[qb]
+        qc = qb - fb0 * (qb - qa) / (fb0 - fa0) if fb0 != fa0 else 0.5 * (qa + qb)
+        if min(qa, qb) < qc < max(qa, qb):
+            fc, at = trial(qc)
+            if fc is not None and abs(fc) < best_f:
+                best = at
+    qc, y, M, (lo, hi, _) = best
     return SpecialPoint(kind, float(qc * prob.width), floquet.multipliers(M), y.copy(), lo, hi,
                         prob.steps)
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..analysis.contact import contact_regime
 from ..analysis.poincare import observables_at
+from ..errors import RunFailed
 from ..integrate.rk4 import STATUS_OK
 from ..response import advance, stride_for
 from .floquet import KINDS, PERIOD_DOUBLING
@@ -50,7 +51,7 @@ def orbit_extent(system, y, periods: int):
 
 def orbit_extent_and_end(system, y, periods: int):
     """``orbit_extent`` and the state it ends at, ``P^n(y)`` (the shooting residual of ``y``
-    for free), or None there when the run failed."""
+    for free).  Both raise ``RunFailed`` where the orbit diverges."""
     lo, hi, regime, end, _ = _extrema(system, y, periods)
     return lo, hi, regime, end
 
@@ -65,8 +66,8 @@ def minimum_gradient(system, y, periods: int):
     (no stationary point located) or the run fails."""
     from .shooting import transition_matrix
 
-    *_, end, t_lo = _extrema(system, y, periods)
-    if t_lo is None or end is None:
+    *_, t_lo = _extrema(system, y, periods)
+    if t_lo is None:
         return None
     j = min(round(t_lo), periods * system.steps_per_period)
     y_j, phi, status = transition_matrix(system, y, 0, j)
@@ -85,6 +86,8 @@ def _extrema(system, y, periods: int):
     n_steps = periods * system.steps_per_period
     seg = advance(system, z, 0, n_steps, 1, section=("ddelta", 0.0, 0),
                   max_sections=min(n_steps, 200_000))
+    if seg.status != STATUS_OK:
+        raise RunFailed(f"the orbit diverged after {seg.steps} of {n_steps} steps")
     samples = seg.obs[:, 0]
     lo, hi = seg.delta_range
     sec = seg.sections
@@ -100,7 +103,7 @@ def _extrema(system, y, periods: int):
         lo, hi = min(lo, float(exact.min())), max(hi, float(exact.max()))
     regime = contact_regime(samples[::stride_for(system, 32)], (lo, hi)).regime \
         if system.has_backlash else None
-    return lo, hi, regime, (z if seg.status == STATUS_OK else None), t_lo
+    return lo, hi, regime, z, t_lo
 
 
 def grazing_values(lo: float) -> dict[str, float]:
@@ -255,7 +258,7 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
         walk_grid_scale = WALK_GRID_SCALE
     branch = continuation(instance, "omega_h", a, b, loc_tol=loc_tol, switch=True,
                           max_period=SWEEP_PERIOD_DEPTH, grid_scale=walk_grid_scale,
-                          fast=True, settle=transient, **options)
+                          fast=True, **{"settle": transient, **options})
     kinds = ((SEPARATION, SEPARATION_GRAZING), (DOUBLE, REVERSE_GRAZING))
     walked = {(gkind, direction): _walk(branch, gkind, direction)
               for _, gkind in kinds for direction in ("up", "down")}
