@@ -208,15 +208,20 @@ def _indicators(system, mu, tangent_q, extent):
 
 
 def _correct(prob, u_pred, t, u_prev, ds, tol, A, iterations=MAX_CHORD_ITERATIONS,
-             refreshes_allowed=MAX_REFRESHES):
+             refreshes_allowed=MAX_REFRESHES, linear_ok=False):
     """Newton on the orbit and the arclength condition from the predicted point, with the
     bordered Jacobian ``A`` of the previous point (None: computed at the predicted point)
     updated by Broyden's rank-one formula after each step, and recomputed where the
-    residual falls by less than ``CHORD_RATE``.  Returns ``(u, M, system, iterations,
+    residual falls by less than ``CHORD_RATE``, at most ``refreshes_allowed`` times; then it
+    fails, or with ``linear_ok`` (a located trial's second try, where Newton converges only
+    linearly or cycles between the two sides of a grazing, the Jacobian jumping between them)
+    goes on with Broyden's updates, the step halved each time the residual does not fall by
+    a tenth.  Returns ``(u, M, system, iterations,
     refreshes)`` or None when it fails."""
     u = u_pred.copy()
     last = np.inf
     refreshes = 0
+    damping = 1.0
     A = None if A is None else A.copy()
     F_prev = du = None
     try:
@@ -232,17 +237,20 @@ def _correct(prob, u_pred, t, u_prev, ds, tol, A, iterations=MAX_CHORD_ITERATION
                 return u, M, s, it, refreshes
             if it == iterations or not np.isfinite(size):
                 return None
-            if A is None or size > CHORD_RATE * last:
-                if refreshes == refreshes_allowed:
-                    return None
+            slow = A is not None and size > CHORD_RATE * last
+            if A is None or (slow and refreshes < refreshes_allowed):
                 if A is not None:
                     _, M, s = prob.with_monodromy(u)
                 A = _bordered(M, prob.dG_dq(u), t)
                 refreshes += 1
+            elif slow and not linear_ok:
+                return None
             elif du is not None:  # Broyden: A du = F - F_prev along the last step
                 A += np.outer(F - F_prev - A @ du, du) / float(np.dot(du, du))
+            if linear_ok and size >= 0.9 * last:  # Newton cycles across the kink: damp it
+                damping *= 0.5
             last, F_prev = size, F
-            du = np.linalg.solve(A, -F)
+            du = damping * np.linalg.solve(A, -F)
             if not np.all(np.isfinite(du)) or np.max(np.abs(du)) > 10.0 * max(ds, 1e-3):
                 return None  # Newton left the neighbourhood of the predicted point
             u = u + du
@@ -603,7 +611,7 @@ def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
         step = _correct(prob, u_pred, pt.t, pt.u, sigma, cfg.tol, pt.J)
         if step is None:  # at a grazing Newton converges only linearly (rate about 1/2)
             step = _correct(prob, u_pred, pt.t, pt.u, sigma, cfg.tol, None,
-                            GRAZING_ITERATIONS, GRAZING_REFRESHES)
+                            GRAZING_ITERATIONS, GRAZING_REFRESHES, linear_ok=True)
         if step is None:
             return None, None
         u, M, s, _, _ = step
@@ -626,6 +634,9 @@ def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
         if not min(a, b) < c < max(a, b):
             c = 0.5 * (a + b)
         fc, pc = value(c)
+        if fc is None:  # Newton can cycle at the grazing orbit itself: a trial off it instead
+            c = 0.5 * (c + (a if abs(c - a) > abs(c - b) else b))
+            fc, pc = value(c)
         if fc is None:
             return None
         value_at[c] = fc

@@ -35,9 +35,8 @@ converged with at most one Newton step, up to ``ds_max``; it is capped so that m
 moves by at most ``LO_STEP`` near a contact boundary (within ``NEAR_LEVEL``), or a fifth of
 its distance to the nearest one farther away: two grazings closer than that could otherwise
 fall inside one step.  A step is halved where min delta/b moved by more than twice that, the
-state by more than ``STATE_STEP`` times ``ds_max``, or the corrector moved the predicted state
-by more than ``MAX_CORRECTION`` times the step (it may have landed on another orbit, past a
-fold); a step that fails is halved too, down to ``ds_min``, then the branch is handed back.
+state by more than ``STATE_STEP`` times ``ds_max`` (``_resolved``); a step that fails is halved
+too, down to ``ds_min``, then the branch is handed back.
 """
 
 from __future__ import annotations
@@ -57,7 +56,6 @@ LO_STEP = 0.05  # the most min delta/b may move in one step near a contact bound
 NEAR_LEVEL = 0.25  # "near": min delta/b within this of +1 or -1
 STATE_STEP = 2.0  # a step may move the state by at most this times ds_max (Euclidean)
 MAX_NEWTON = 8
-MAX_CORRECTION = 0.5  # the corrector may move the predicted state by this times the step
 PAST_TRIES = 2  # a step past RHO_FAST is halved this many times before the hand-over
 LOCATE_NEWTON = 64  # near a grazing Newton converges only linearly (rate about 1/2)
 CHORD_RATE = 0.3  # the monodromy is integrated again where a step shrinks less than this,
@@ -152,7 +150,7 @@ def stretch(prob, branch, pt, cfg, make_point, record):
                     past += 1
                     if past > PAST_TRIES:  # towards a bifurcation: the arclength takes over
                         return pt, False
-                elif abs(rho1 - rho0) <= RHO_JUMP and _resolved(pt, cand, y_pred, cfg):
+                elif abs(rho1 - rho0) <= RHO_JUMP and _resolved(pt, cand, cfg):
                     new = cand
                     break
             h *= 0.5
@@ -220,16 +218,16 @@ def _predicted(pt, previous, q1):
     return pt.u[:-1].copy()
 
 
-def _resolved(a, b, y_pred, cfg) -> bool:
+def _resolved(a, b, cfg) -> bool:
     """Whether the step from ``a`` to ``b`` is short enough to be taken: min delta/b moved
     by at most twice the allowed motion, the state by at most ``STATE_STEP`` times
-    ``cfg.ds_max`` (in the arclength's units), and the corrector moved the predicted state by
-    at most ``MAX_CORRECTION`` times the step in ``(y, q)`` (as on the arclength: a longer
-    correction may have landed on another orbit, past a fold)."""
-    step = float(np.linalg.norm(b.u - a.u))
+    ``cfg.ds_max`` (in the arclength's units).  There is no bound on the corrector's move,
+    unlike the arclength's ``MAX_CORRECTION``: the map's contraction makes a poor prediction
+    harmless (on the default gear the corrections reach 2.4 times the step, the median 0.2),
+    and a landing on another orbit past a fold is kept out by the multipliers (below
+    ``RHO_FAST`` at both ends, moving by at most ``RHO_JUMP``) and these two bounds."""
     return (abs(b.extent[0] - a.extent[0]) <= 2.0 * _allowed_motion(a.extent[0])
-            and float(np.linalg.norm(b.u[:-1] - a.u[:-1])) <= STATE_STEP * cfg.ds_max
-            and float(np.linalg.norm(b.u[:-1] - y_pred)) <= MAX_CORRECTION * step)
+            and float(np.linalg.norm(b.u[:-1] - a.u[:-1])) <= STATE_STEP * cfg.ds_max)
 
 
 def _next_step(h, newton_steps, lo0, lo1, h_max):
@@ -270,6 +268,9 @@ def _locate(prob, kind, level, a_pt, b_pt, cfg):
         if not min(qa, qb) < qc < max(qa, qb):
             qc = 0.5 * (qa + qb)
         fc, at = trial(qc)
+        if fc is None:  # Newton can cycle at the grazing orbit itself: a trial off it instead
+            qc = 0.5 * (qc + (qa if abs(qc - qa) > abs(qc - qb) else qb))
+            fc, at = trial(qc)
         if fc is None:
             return None
         value_at[qc] = fc
