@@ -19,8 +19,11 @@ Smoothness at grazing: the force has a kink at ``delta/b = +-1``, so when the or
 cross the boundary the right-hand side is continuous with a jump in its derivative, and the
 stroboscopic map stays continuously differentiable (its correction at a grazing of this degree
 grows like the 5/2 power of the penetration; di Bernardo et al., *Piecewise-smooth Dynamical
-Systems*, ch. 7), so Newton and the tangent predictor go through a grazing point without a
-special step.  ``g`` itself is smooth there.
+Systems*, ch. 7), so the steps of a branch and the tangent predictor go through a grazing
+point without a special step.  A trial sitting on the grazing orbit itself is another matter:
+there Newton converges only linearly or cycles between the two sides of the kink (measured on
+the face gear), and the locations solve such a trial again with more and damped iterations
+(``continuation.GRAZING_ITERATIONS``) or move it off the orbit (docs/orbits.md).
 """
 
 from __future__ import annotations
