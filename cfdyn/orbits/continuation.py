@@ -63,6 +63,7 @@ from . import floquet
 from .branch import Branch, SpecialPoint
 from .floquet import FOLD, NEIMARK_SACKER, PERIOD_DOUBLING
 from .grazing import LEVELS, grazing_values, orbit_extent
+from .roots import illinois
 from .shooting import monodromy, periodic_orbit, stroboscopic_map
 
 CHORD_RATE = 0.3  # refresh the chord Jacobian when a step shrinks the residual less than this
@@ -600,12 +601,11 @@ def _finish_at(prob, branch, pt: _Point, new: _Point, q_end, tol):
 
 def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
     """The root of the test function of ``kind`` on the arclength between ``pt`` and the next
-    point ``u1``, where it changes sign: regula falsi with the Illinois modification (the
-    value kept at an end retained twice in a row is halved), bisection where the secant
-    leaves the bracket.  Without the modification the method stalls on a strongly curved
-    test function, one end fixed: a separation grazing, where min delta/b falls from +1 fast
-    once the teeth part, stopped 2.8e-5 short in omega_h after 60 trials (min delta/b =
-    1.00008; k = 0.15, n1 = 2)."""
+    point ``u1``, where it changes sign (``roots.illinois``, each trial a corrected point).
+    Without the Illinois modification regula falsi stalls on a strongly curved test
+    function, one end fixed: a separation grazing, where min delta/b falls from +1 fast once
+    the teeth part, stopped 2.8e-5 short in omega_h after 60 trials (min delta/b = 1.00008;
+    k = 0.15, n1 = 2)."""
     def value(sigma):
         u_pred = pt.u + sigma * pt.t
         step = _correct(prob, u_pred, pt.t, pt.u, sigma, cfg.tol, pt.J)
@@ -621,47 +621,19 @@ def _locate(prob, kind, pt: _Point, u1, ds1, cfg: _Settings):
             return None, None
         return p.tests[kind], p
 
-    a, fa = 0.0, pt.tests[kind]
     b = float(np.dot(pt.t, u1 - pt.u)) or ds1
-    fb, at = value(b)
+    fb, end = value(b)
     if fb is None:
         return None
-    kept = None  # the end retained by the last trial
-    best = fb
-    value_at = {a: fa, b: fb}  # the test function at each trial (the ends' unhalved values)
-    for _ in range(60):
-        c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
-        if not min(a, b) < c < max(a, b):
-            c = 0.5 * (a + b)
-        fc, pc = value(c)
-        if fc is None:  # Newton can cycle at the grazing orbit itself: a trial off it instead
-            c = 0.5 * (c + (a if abs(c - a) > abs(c - b) else b))
-            fc, pc = value(c)
-        if fc is None:
-            return None
-        value_at[c] = fc
-        if abs(fc) <= abs(best):  # the trial nearest the root is the located point
-            at, best = pc, fc
-        if fc * fa < 0:
-            b, fb = c, fc
-            if kept == "a":
-                fa *= 0.5
-            kept = "a"
-        else:
-            a, fa = c, fc
-            if kept == "b":
-                fb *= 0.5
-            kept = "b"
-        if abs(b - a) * prob.width * max(abs(pt.t[-1]), 1e-3) < cfg.loc_tol or fc == 0.0 \
-                or abs(b - a) < 1e-14:
-            break
-    if best != 0.0:  # one secant step across the final bracket, with the true end values
-        fa0, fb0 = value_at[a], value_at[b]
-        c = b - fb0 * (b - a) / (fb0 - fa0) if fb0 != fa0 else 0.5 * (a + b)
-        if min(a, b) < c < max(a, b):
-            fc, pc = value(c)
-            if fc is not None and abs(fc) < abs(best):
-                at = pc
+
+    def converged(lo, hi, fc):
+        width = abs(hi - lo)
+        return (width * prob.width * max(abs(pt.t[-1]), 1e-3) < cfg.loc_tol or fc == 0.0
+                or width < 1e-14)
+
+    at = illinois(value, 0.0, pt.tests[kind], b, fb, converged, best=(fb, end))
+    if at is None:
+        return None
     n = pt.u.size - 1
     smooth = floquet.crossing_multiplier_at(kind, at.mu) if kind in floquet.KINDS else True
     if kind == NEIMARK_SACKER and not smooth:

@@ -48,6 +48,7 @@ from ..integrate.rk4 import STATUS_OK
 from . import floquet
 from .branch import SpecialPoint
 from .grazing import LEVELS, orbit_extent_and_end
+from .roots import illinois
 from .shooting import monodromy, stroboscopic_map
 
 RHO_FAST = 0.4  # a stretch holds while max |mu| stays below this
@@ -243,10 +244,9 @@ def _next_step(h, newton_steps, lo0, lo1, h_max):
 
 def _locate(prob, kind, level, a_pt, b_pt, cfg):
     """The grazing of ``kind`` between two points of a stretch: the root in ``q`` of min
-    delta/b - ``level`` by the Illinois variant of regula falsi to ``cfg.loc_tol`` in the
-    parameter, then one secant step across the final bracket with its ends' true values (as
-    ``continuation._locate``); each trial a point solved from the state interpolated between
-    the ends.  The trial nearest the level is the located point; None where a trial fails."""
+    delta/b - ``level`` (``roots.illinois``) to ``cfg.loc_tol`` in the parameter, each trial
+    a point solved from the state interpolated between the ends; None where the trials
+    fail."""
     q_a0, q_b0 = float(a_pt.u[-1]), float(b_pt.u[-1])
     y_a0, y_b0 = a_pt.u[:-1], b_pt.u[:-1]
 
@@ -258,43 +258,10 @@ def _locate(prob, kind, level, a_pt, b_pt, cfg):
         y, M, _, extent, _ = sol
         return extent[0] - level, (q, y, M, extent)
 
-    qa, qb = q_a0, q_b0
-    fa, fb = a_pt.extent[0] - level, b_pt.extent[0] - level
-    value_at = {qa: fa, qb: fb}  # the ends' true values (the Illinois rule halves fa, fb)
-    best, best_f = None, np.inf
-    kept = None
-    for _ in range(60):
-        qc = qb - fb * (qb - qa) / (fb - fa) if fb != fa else 0.5 * (qa + qb)
-        if not min(qa, qb) < qc < max(qa, qb):
-            qc = 0.5 * (qa + qb)
-        fc, at = trial(qc)
-        if fc is None:  # Newton can cycle at the grazing orbit itself: a trial off it instead
-            qc = 0.5 * (qc + (qa if abs(qc - qa) > abs(qc - qb) else qb))
-            fc, at = trial(qc)
-        if fc is None:
-            return None
-        value_at[qc] = fc
-        if abs(fc) <= best_f:
-            best, best_f = at, abs(fc)
-        if fc * fa < 0:
-            qb, fb = qc, fc
-            if kept == "a":
-                fa *= 0.5
-            kept = "a"
-        else:
-            qa, fa = qc, fc
-            if kept == "b":
-                fb *= 0.5
-            kept = "b"
-        if abs(qb - qa) * prob.width < cfg.loc_tol or fc == 0.0:
-            break
-    if best_f != 0.0:
-        fa0, fb0 = value_at[qa], value_at[qb]
-        qc = qb - fb0 * (qb - qa) / (fb0 - fa0) if fb0 != fa0 else 0.5 * (qa + qb)
-        if min(qa, qb) < qc < max(qa, qb):
-            fc, at = trial(qc)
-            if fc is not None and abs(fc) < best_f:
-                best = at
+    best = illinois(trial, q_a0, a_pt.extent[0] - level, q_b0, b_pt.extent[0] - level,
+                    lambda qa, qb, fc: abs(qb - qa) * prob.width < cfg.loc_tol or fc == 0.0)
+    if best is None:
+        return None
     qc, y, M, (lo, hi, _) = best
     return SpecialPoint(kind, float(qc * prob.width), floquet.multipliers(M), y.copy(), lo, hi,
                         prob.steps)
