@@ -107,10 +107,12 @@ def test_stretch_hands_over_before_bifurcations_and_finds_the_same_ones(monkeypa
 def test_minimum_gradient_equals_central_differences(name, w):
     """The envelope gradient of min delta/b (one tangent run to the minimum) agrees with
     central differences of the located minimum (2 N runs, computed here) to 1e-2 relative
-    (measured 1e-5 to 1.5e-3: the row is taken at the step boundary nearest the minimum)."""
+    (measured 1e-5 to 1.5e-3: the row is taken at the step boundary nearest the minimum); the
+    monodromy of the split tangent run equals the orbit's, one run, to 1e-9."""
     m = cfdyn.model(name)
     o = cfdyn.periodic_orbit(m, omega_h=w)
-    g = minimum_gradient(o.system, o.state, 1)
+    g, M = minimum_gradient(o.system, o.state, 1)
+    np.testing.assert_allclose(M, o.monodromy, rtol=0, atol=1e-9 * np.max(np.abs(M)))
     h = 1e-6 * o.system.scale
     fd = np.array([(orbit_extent(o.system, o.state + h * e, 1)[0]
                     - orbit_extent(o.system, o.state - h * e, 1)[0]) / (2 * h)

@@ -563,15 +563,24 @@ def _collapsed(prob, pt: _Point, cfg: _Settings):
     return where, f" at its period doubling at {prob.name} = {where:.8g}"
 
 
-def _regridded(prob, pt: _Point, tol) -> _Point:
-    """``pt`` re-solved on the default grid of its frequency when the current one is too
-    coarse or wasteful there (see the module docstring); ``pt`` unchanged otherwise."""
-    p = float(pt.u[-1] * prob.width)
+def regrid_steps(prob, q, heading):
+    """The grid a block of the branch should switch to at ``q``, heading up (+1) or down (-1)
+    in the frequency, where the current one is too coarse or wasteful there (see the module
+    docstring); None where it is kept."""
+    p = float(q * prob.width)
     need = default_grid(p, prob.grid_scale)
     if need <= prob.steps <= REGRID_FACTOR * need:
+        return None
+    return _grid_for(p, heading, prob.grid_scale)
+
+
+def _regridded(prob, pt: _Point, tol) -> _Point:
+    """``pt`` re-solved on the grid of ``regrid_steps``; ``pt`` unchanged where the grid is
+    kept or the new one fails."""
+    steps = regrid_steps(prob, pt.u[-1], np.sign(pt.t[-1]))
+    if steps is None:
         return pt
-    old = prob.steps
-    prob.steps = _grid_for(p, np.sign(pt.t[-1]), prob.grid_scale)
+    old, prob.steps = prob.steps, steps
     try:
         orbit = periodic_orbit(prob.system(pt.u[-1]), period=prob.period, y0=pt.u[:-1],
                                tol=tol)

@@ -104,6 +104,8 @@ def solve(prob, y_pred, q, tol, max_newton=MAX_NEWTON):
                     lo, hi, regime, _ = orbit_extent_and_end(s, y, n)
                     prob.cost += n
                 return y, M, s, (lo, hi, regime), steps
+            if steps == max_newton:
+                return None
             if steps and size > CHORD_RATE * last and refreshes < MAX_REFRESHES:
                 refreshes += 1
                 yT, M, status = monodromy(s, y, n)
@@ -115,7 +117,6 @@ def solve(prob, y_pred, q, tol, max_newton=MAX_NEWTON):
             y = y + np.linalg.solve(lhs, r)
     except (CfdynError, np.linalg.LinAlgError):
         return None
-    return None
 
 
 def stretch(prob, branch, pt, cfg, make_point, record):
@@ -180,18 +181,14 @@ def stretch(prob, branch, pt, cfg, make_point, record):
 
 
 def _regridded(prob, pt, cfg, make_point):
-    """``pt`` solved again on the default grid of its frequency where the current one is too
-    coarse or wasteful there (the rule of ``continuation._regridded``); else ``pt``."""
-    from .continuation import REGRID_FACTOR, _grid_for, default_grid
+    """``pt`` solved again on the grid of ``continuation.regrid_steps`` (the arclength's
+    rule); ``pt`` where the grid is kept or the new one fails."""
+    from .continuation import regrid_steps
 
-    if not prob.regrid:
+    steps = regrid_steps(prob, pt.u[-1], cfg.direction) if prob.regrid else None
+    if steps is None:
         return pt
-    p = float(pt.u[-1] * prob.width)
-    need = default_grid(p, prob.grid_scale)
-    if need <= prob.steps <= REGRID_FACTOR * need:
-        return pt
-    old = prob.steps
-    prob.steps = _grid_for(p, cfg.direction, prob.grid_scale)
+    old, prob.steps = prob.steps, steps
     sol = solve(prob, pt.u[:-1], float(pt.u[-1]), cfg.tol)
     if sol is None:
         prob.steps = old  # keep the grid that works

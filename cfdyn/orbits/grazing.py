@@ -60,27 +60,34 @@ def orbit_extent_and_end(system, y, periods: int):
 
 
 def minimum_gradient(system, y, periods: int):
-    """``d(min delta/b)/dy0`` for the orbit through ``y``.  The minimum is a stationary point
-    of delta/b, so its time's dependence on ``y0`` drops out (envelope theorem): the gradient
-    is ``grad_y delta`` there times the state transition matrix from ``tau = 0``, both taken
-    at the step boundary nearest the minimum (a relative error of the order of the step: a
-    Jacobian row good enough for Newton).  One tangent run to the minimum instead of the
-    ``2 N`` extent runs of central differences.  None where the minimum lies on a step end
-    (no stationary point located) or the run fails."""
+    """``(d(min delta/b)/dy0, M)`` for the orbit through ``y``, ``M`` its monodromy matrix.
+    The minimum is a stationary point of delta/b, so its time's dependence on ``y0`` drops out
+    (envelope theorem): the gradient is ``grad_y delta`` there times the state transition
+    matrix from ``tau = 0``, both taken at the step boundary nearest the minimum (a relative
+    error of the order of the step: a Jacobian row good enough for Newton).  The tangent run
+    is split there, so the same run gives ``M`` (one run instead of a monodromy and the ``2 N``
+    extent runs of central differences).  The gradient is None where the minimum lies on a
+    step end (no stationary point located); ``RunFailed`` where the orbit diverges."""
     from .shooting import transition_matrix
 
     *_, t_lo = _extrema(system, y, periods)
-    if t_lo is None:
-        return None
-    j = min(round(t_lo), periods * system.steps_per_period)
+    n_steps = periods * system.steps_per_period
+    j = n_steps if t_lo is None else min(round(t_lo), n_steps)
     y_j, phi, status = transition_matrix(system, y, 0, j)
+    if status == STATUS_OK and j < n_steps:
+        _, rest, status = transition_matrix(system, y_j, j, n_steps - j)
+        M = rest @ phi
+    else:
+        M = phi
     if status != STATUS_OK:
-        return None
+        raise RunFailed("the orbit diverged")
+    if t_lo is None:
+        return None, M
     n = y_j.size
     h = 1e-3 * system.scale  # delta is affine in the state: exact to rounding for any h
     states = np.vstack([y_j + h * np.eye(n), y_j - h * np.eye(n)])
     delta = observables_at(system, np.full(2 * n, j * system.dt), states)[:, 0]
-    return ((delta[:n] - delta[n:]) / (2.0 * h)) @ phi
+    return ((delta[:n] - delta[n:]) / (2.0 * h)) @ phi, M
 
 
 def _extrema(system, y, periods: int):

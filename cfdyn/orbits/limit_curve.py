@@ -111,9 +111,14 @@ class _Family:
 
     def jacobian(self, y, w, q):
         s = self.system(w, q)
-        _, M, status = monodromy(s, y, self.period)
-        if status != STATUS_OK:
-            raise RunFailed("the orbit diverged")
+        gradient = getattr(self.condition, "gradient", None)
+        if gradient is None:
+            row = None
+            _, M, status = monodromy(s, y, self.period)
+            if status != STATUS_OK:
+                raise RunFailed("the orbit diverged")
+        else:
+            row, M = gradient(s, y)
         n = y.size
         J = np.zeros((n + 1, n + 1))
         J[:n, :n] = M - np.eye(n)
@@ -122,8 +127,6 @@ class _Family:
         Gm, gm, _ = self.residual(y, w - h, q)
         J[:n, n] = (Gp - Gm) / (2 * h)
         J[n, n] = (gp - gm) / (2 * h)
-        gradient = getattr(self.condition, "gradient", None)
-        row = None if gradient is None else gradient(s, y)
         if row is not None:
             J[n, :n] = row
             return J, M, s
@@ -138,8 +141,9 @@ class _Family:
 
 class GrazingCondition:
     """min delta/b over the orbit (of ``period`` forcing periods) minus ``level`` (+1
-    separation, -1 reverse contact), with its gradient in the start state
-    (``grazing.minimum_gradient``; None falls back to central differences)."""
+    separation, -1 reverse contact), with its gradient in the start state and the monodromy
+    from the same tangent run (``grazing.minimum_gradient``; a gradient None falls back to
+    central differences)."""
 
     def __init__(self, level: float, period: int = 1):
         self.level, self.period = level, period
