@@ -35,6 +35,17 @@ def _best(fn, repeats: int) -> float:
     return best
 
 
+def _timed_campaign(folder, name: str, spec, **run) -> float:
+    """Wall seconds of a new campaign ``name`` of ``spec`` run in ``folder`` (``run``: the
+    keywords of ``run_campaign``, workers or executor)."""
+    from .campaign import new_campaign, run_campaign
+
+    path = os.path.join(folder, name)
+    t0 = time.perf_counter()
+    run_campaign(path, new_campaign(path, spec), **run)
+    return time.perf_counter() - t0
+
+
 def kernel_step_times(omega_h: float = 0.3, periods: int = 20, repeats: int = 5) -> dict:
     """Seconds per RK4 step of each model's driver, warm (compiled) and without recording."""
     from .models import REGISTRY, build_system
@@ -154,7 +165,7 @@ def _pool_start_seconds(spec) -> tuple[float, int]:
 def sweep_throughput(points: int = 200) -> dict:
     """Wall time of an omega_h sweep (``points`` values, up and down, 200 forcing periods per
     point) on 1 and on 2 worker processes, and what starting the 2 workers costs."""
-    from .campaign import build_spec, new_campaign, run_campaign
+    from .campaign import build_spec
 
     spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.2, "stop": 1.0,
                                            "points": points}], {}, transient=100, record=100)
@@ -162,10 +173,8 @@ def sweep_throughput(points: int = 200) -> dict:
     out["worker_startup_seconds"], out["workers_seen"] = _pool_start_seconds(spec)
     with tempfile.TemporaryDirectory() as d:
         for workers in (1, 2):
-            path = os.path.join(d, f"w{workers}.h5")
-            t0 = time.perf_counter()
-            run_campaign(path, new_campaign(path, spec), workers=workers)
-            out[f"seconds_{workers}_worker"] = time.perf_counter() - t0
+            out[f"seconds_{workers}_worker"] = _timed_campaign(d, f"w{workers}.h5", spec,
+                                                               workers=workers)
     out["speedup_2_workers"] = out["seconds_1_worker"] / out["seconds_2_worker"]
     out["speedup_2_workers_after_startup"] = out["seconds_1_worker"] / (
         out["seconds_2_worker"] - out["worker_startup_seconds"])
@@ -211,7 +220,7 @@ def limit_speed() -> dict:
     chart over k = 0-0.3 (4 values) for n1 = 1, 2, 3 by grazing curves and by the sweep
     chart's campaign on one worker: wall seconds of each, in the same run."""
     from .api import limit, model
-    from .campaign import build_spec, new_campaign, run_campaign
+    from .campaign import build_spec
     from .orbits.limit_curve import grazing_curve
 
     m = model("bending-torsion")
@@ -230,10 +239,7 @@ def limit_speed() -> dict:
                       task="limit", direction="up", transient=40, record=20,
                       limit_range=(0.05, 1.5), limit_tol=1e-3, name="limit chart")
     with tempfile.TemporaryDirectory() as d:
-        path = os.path.join(d, "chart.h5")
-        t0 = time.perf_counter()
-        run_campaign(path, new_campaign(path, spec), workers=1)
-        out["chart_sweep_seconds"] = time.perf_counter() - t0
+        out["chart_sweep_seconds"] = _timed_campaign(d, "chart.h5", spec, workers=1)
     out["limit_speedup"] = out["limit_sweep_seconds"] / out["limit_grazing_seconds"]
     out["chart_speedup"] = out["chart_sweep_seconds"] / out["chart_grazing_seconds"]
     return out
@@ -247,7 +253,7 @@ def dask_overhead(points: int = 200) -> dict:
         from .campaign.dask_executor import DaskExecutor
     except ImportError:  # pragma: no cover - the extra is not installed
         return {"skipped": "dask is not installed (pip install 'cfdyn[dask]')"}
-    from .campaign import build_spec, new_campaign, run_campaign
+    from .campaign import build_spec
     from .campaign.runner import ProcessExecutor
 
     spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.2, "stop": 1.0,
@@ -258,26 +264,17 @@ def dask_overhead(points: int = 200) -> dict:
         ex = DaskExecutor.connect(local_workers=2)
         out["dask_cluster_start_seconds"] = time.perf_counter() - t0
         try:
-            first = os.path.join(d, "first.h5")
             one = build_spec("bending-torsion", [{"name": "omega_h", "values": [0.5]}], {},
                              transient=1, record=1, direction="up")
-            t0 = time.perf_counter()
-            run_campaign(first, new_campaign(first, one), executor=ex)
-            out["dask_first_result_seconds"] = time.perf_counter() - t0
-            path = os.path.join(d, "dask.h5")
-            t0 = time.perf_counter()
-            run_campaign(path, new_campaign(path, spec), executor=ex)
-            out["dask_seconds"] = time.perf_counter() - t0
+            out["dask_first_result_seconds"] = _timed_campaign(d, "first.h5", one,
+                                                               executor=ex)
+            out["dask_seconds"] = _timed_campaign(d, "dask.h5", spec, executor=ex)
         finally:
             ex.shutdown()
         pool = ProcessExecutor(2)
         try:
-            warm = os.path.join(d, "warm.h5")  # the pool's workers load the kernels here
-            run_campaign(warm, new_campaign(warm, one), executor=pool)
-            path = os.path.join(d, "pool.h5")
-            t0 = time.perf_counter()
-            run_campaign(path, new_campaign(path, spec), executor=pool)
-            out["pool_seconds"] = time.perf_counter() - t0
+            _timed_campaign(d, "warm.h5", one, executor=pool)  # the workers load the kernels
+            out["pool_seconds"] = _timed_campaign(d, "pool.h5", spec, executor=pool)
         finally:
             pool.shutdown()
     out["dask_overhead"] = out["dask_seconds"] / out["pool_seconds"] - 1.0
@@ -290,10 +287,8 @@ def segmented_branch(points: int = 1000, segments: tuple[int, ...] = (2, 4)) -> 
     number of ``segments`` on 2 worker processes (their start included, and timed apart),
     with the agreement of each with the sequential branch by the rule of docs/campaigns.md:
     label mismatches, the largest section difference relative to the extent, failed seams."""
-    import json
-
-    from .campaign import build_spec, new_campaign, open_campaign, run_campaign
-    from .campaign.seams import section_set_distance
+    from .campaign import build_spec, open_campaign
+    from .campaign.seams import seam_record, section_set_distance
 
     out = {"points": points}
     probe = build_spec("bending-torsion", [{"name": "omega_h", "values": [0.5]}], {})
@@ -304,16 +299,14 @@ def segmented_branch(points: int = 1000, segments: tuple[int, ...] = (2, 4)) -> 
             spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.2,
                                                    "stop": 1.0, "points": points}], {},
                               transient=40, record=20, direction="up", segments=n)
-            path = os.path.join(d, f"s{n}.h5")
-            t0 = time.perf_counter()
-            run_campaign(path, new_campaign(path, spec), workers=2)
-            runs[n] = (time.perf_counter() - t0, open_campaign(path))
+            seconds = _timed_campaign(d, f"s{n}.h5", spec, workers=2)
+            runs[n] = (seconds, open_campaign(os.path.join(d, f"s{n}.h5")))
         seconds, a = runs[1]
         out["sequential_seconds"] = seconds
         extent = a["max_delta"][0] - a["min_delta"][0]
         for n in segments:
             t, b = runs[n]
-            seams = json.loads(b.attrs["seams"])
+            seams = seam_record(b.attrs)
             out[f"segments_{n}"] = {
                 "seconds": t, "speedup": seconds / t,
                 "label_mismatches": int(np.count_nonzero(a["label"] != b["label"])),

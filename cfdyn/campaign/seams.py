@@ -117,7 +117,14 @@ def seam_log(previous: str | None, spec, branches: list[dict], check: dict | Non
     return json.dumps(log)
 
 
+def seam_record(attrs: dict) -> dict | None:
+    """The ``seams`` attribute of a campaign file read back (``seam_log``); None where the
+    campaign is not segmented."""
+    text = attrs.get("seams")
+    return json.loads(text) if text else None
+
+
 def seams_settled(attrs: dict) -> bool:
     """Whether the seam phase of a segmented campaign has finished (``seam_log``)."""
-    text = attrs.get("seams")
-    return bool(text) and bool(json.loads(text).get("settled"))
+    record = seam_record(attrs)
+    return record is not None and bool(record.get("settled"))

@@ -284,6 +284,8 @@ def _check_type(key: str, value) -> None:
 
 
 def _validate_options(spec: CampaignSpec) -> None:
+    from ..analysis.limit import DEFAULT_TOL
+
     def bad(name, value, allowed):
         raise ParameterError(f"campaign option '{name}' = {value!r} is not allowed: allowed is "
                              f"{allowed}")
@@ -316,8 +318,8 @@ def _validate_options(spec: CampaignSpec) -> None:
     lo, hi = spec.limit_range
     if not 0 < lo < hi:
         bad("limit_range", spec.limit_range, "[A, B] with 0 < A < B")
-    if spec.limit_method not in ("sweep", "grazing"):
-        bad("limit_method", spec.limit_method, "sweep or grazing")
+    if spec.limit_method not in DEFAULT_TOL:
+        bad("limit_method", spec.limit_method, " or ".join(DEFAULT_TOL))
     if spec.limit_method == "grazing" and not 1e-12 <= spec.limit_tol <= 1e-3:
         bad("limit_tol", spec.limit_tol, "a number from 1e-12 to 1e-3 with limit_method = "
             '"grazing" (the location tolerance of each grazing point; 1e-8 is usual)')

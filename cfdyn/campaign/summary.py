@@ -36,8 +36,9 @@ def campaign_summary(camp) -> dict:
         out["branches"].append({**br, "intervals": rows,
                                 "first_double_sided": float(camp.axis[back[0]])
                                 if back.size else None})
-    if camp.attrs.get("seams"):
-        import json
+    from .seams import seam_record
 
-        out["seams"] = json.loads(camp.attrs["seams"])
+    record = seam_record(camp.attrs)
+    if record is not None:
+        out["seams"] = record
     return out

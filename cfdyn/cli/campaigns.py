@@ -136,14 +136,14 @@ def campaign_status(file: Annotated[Path, typer.Argument(help="Campaign HDF5 fil
     camp = open_campaign(file)
     c = camp.counts()
     segmented = bool(camp.attrs.get("seams"))
+    settled = seams_settled(camp.attrs)
     if as_json:
-        print_json({"file": str(file), **c,
-                    **({"seams_settled": seams_settled(camp.attrs)} if segmented else {})})
+        print_json({"file": str(file), **c, **({"seams_settled": settled} if segmented else {})})
         return
     typer.echo(f"{file}: {c['done']} of {c['total']} done, {c['failed']} failed, "
                f"{c['pending']} pending" + ("; the seams between segments are not checked "
                                             "yet (campaign resume)" if segmented and
-                                            not seams_settled(camp.attrs) else ""))
+                                            not settled else ""))
 
 
 @campaign_app.command("show")

@@ -54,24 +54,18 @@ def gear_scales(params) -> GearScales:
     return GearScales(params)
 
 
-def coefficient_table(params, steps_per_mesh: int) -> np.ndarray:
-    """The coefficients at the 3 stage points of every step of one forcing period, shape
-    ``(rows, 3, N_TABLE)``, side-hint column 0 (``checked_table`` adds what a system needs of
-    it: whether it is finite, and its largest error excitation).
+def checked_table(params, steps_per_mesh: int) -> tuple[np.ndarray, bool, float]:
+    """``(table, finite, max |e|)``: the coefficients at the 3 stage points of every step of
+    one forcing period, shape ``(rows, 3, N_TABLE)``, side-hint column 0, with the two scans a
+    system needs of them (finiteness, the error column's size for the natural scale), done
+    once per table; at low omega_h the table is 10 MB, and the scans cost a fifth of a forcing
+    period's integration at every parameter value of a continuation.
 
     Speed enters only through the kernel scalars (``nu``, ``nu^2``), so the table depends on
-    the gear and the step count alone; it is cached (the last two), so that continuation in
-    omega_h and sweeps at a fixed step reuse it instead of re-evaluating 57 000 points per
+    the gear and the step count alone; it is cached (``CACHED_TABLES``), so that continuation
+    in omega_h and sweeps at a fixed step reuse it instead of re-evaluating 57 000 points per
     value.  Shared between systems: nothing may write into it (the kernels write side hints
     into their own scratch rows, not into the table)."""
-    return checked_table(params, steps_per_mesh)[0]
-
-
-def checked_table(params, steps_per_mesh: int) -> tuple[np.ndarray, bool, float]:
-    """``(table, finite, max |e|)``: the cached table with the two scans a system needs of it
-    (finiteness, the error column's size for the natural scale), done once per table; at low
-    omega_h the table is 10 MB, and the scans cost a fifth of a forcing period's integration
-    at every parameter value of a continuation."""
     key = (params, steps_per_mesh)
     if key in _TABLES:
         _TABLES.move_to_end(key)
