@@ -222,7 +222,9 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
     """The reverse-contact limit and the separation onset, up and down (``cfdyn limit``):
     ``method="grazing"`` (the default) locates them as grazing points of the continued orbit
     (``tol`` 1e-8; the sweep's value, with the reason, where the orbit loses stability
-    first), ``"sweep"`` brackets them by bisection over brute-force sweeps (``tol`` 1e-3)."""
+    first), ``"sweep"`` brackets them by bisection over brute-force sweeps (``tol`` 1e-3).
+    ``transient``: forcing periods from rest before the first point (both methods) and a
+    sweep's trial; ``record``: a sweep's recorded periods (the grazing method's fallback)."""
     from .analysis.limit import find_limits, limit_method
 
     inst = _instance(target)
@@ -232,7 +234,8 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
     if method == "grazing":
         from .orbits.grazing import grazing_limits
 
-        return grazing_limits(inst, omega_range, loc_tol=tol, steps_per_mesh=steps_per_mesh)
+        return grazing_limits(inst, omega_range, loc_tol=tol, transient=transient,
+                              record=record, steps_per_mesh=steps_per_mesh)
     return find_limits(inst.name, params=inst.params, omega_range=omega_range, tol=tol,
                        transient=transient, record=record, steps_per_mesh=steps_per_mesh)
 

@@ -308,3 +308,20 @@ def test_a_boundary_that_moves_on_the_default_grid_sends_the_walk_there(monkeypa
     for kind in ("double-sided impact", "separation"):
         for d in ("up", "down"):
             assert redone.get(kind, d).omega_h == fine.get(kind, d).omega_h is not None
+
+
+def test_limit_hands_its_transient_and_record_to_the_grazing_method(monkeypatch):
+    """`cfdyn.limit(..., transient=, record=)` (and `cfdyn limit --transient`) reach the
+    grazing method, the default: its walk settles that many periods from rest and its sweep
+    fallback uses both, as a limit-chart point of the same spec does."""
+    from cfdyn.orbits import grazing
+
+    seen = {}
+
+    def spy(instance, omega_range, **options):
+        seen.update(options)
+        return "walked"
+
+    monkeypatch.setattr(grazing, "grazing_limits", spy)
+    assert cfdyn.limit(cfdyn.model("bending-torsion"), transient=77, record=33) == "walked"
+    assert seen["transient"] == 77 and seen["record"] == 33
