@@ -309,8 +309,15 @@ def unfinished(state: CampaignState) -> bool:
     work to do."""
     if state.done < state.total:
         return True
-    return any(lane.fresh for lane in plan_lanes(state.spec, state)) and \
-        not seams_settled(state.attrs)
+    return _has_seams(state.spec, state.branches) and not seams_settled(state.attrs)
+
+
+def _has_seams(spec, branches: list[dict]) -> bool:
+    """Whether ``plan_lanes`` gives a lane that starts at a seam (``_Lane.fresh``), without
+    planning them: a branch that carries its state, cut into two pieces or more (``pieces``
+    cuts every axis of two values or more into at least two for ``segments`` > 1)."""
+    return spec.segments > 1 and spec.axes[0].size > 1 and any(
+        _carries_state(spec, br) for br in branches)
 
 
 def _carries_state(spec, branch: dict) -> bool:
@@ -520,7 +527,9 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
         owned = executor is None  # an executor handed in is the caller's to shut down
         try:  # from here on an interrupt saves what is done and names `campaign resume`
             if executor is None:
-                executor = _default_executor(spec, workers, sum(active) + seamed)
+                # the seam phase checks one seam of every fresh lane at a time
+                executor = _default_executor(spec, workers, sum(active) + (
+                    sum(lane.fresh for lane in lanes) if seamed else 0))
             elif hasattr(executor, "warm_up") and (any(active) or seamed):
                 executor.warm_up(load_kernels, spec)  # once per worker, not once per task
             if progress:
