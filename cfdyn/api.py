@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -80,9 +79,13 @@ def simulate(target, omega_h: float | None = None, transient: int = DEFAULT_TRAN
              y0=None, steps_per_mesh: int | None = None) -> Record:
     """Integrate from rest (or ``y0``), drop ``transient`` forcing periods, record ``periods``
     (``cfdyn simulate``).  Raises IntegrationError, with the partial record, on divergence."""
+    from . import validate
     from .response import simulate as run
 
-    return run(_system(target, omega_h, steps_per_mesh), transient=transient, periods=periods,
+    system = _system(target, omega_h, steps_per_mesh)
+    if y0 is not None:
+        y0 = validate.state("y0", y0, system.n_states, system.state_names)
+    return run(system, transient=transient, periods=periods,
                samples_per_mesh=samples_per_mesh, y0=y0)
 
 
@@ -91,9 +94,11 @@ def classify(target, omega_h: float | None = None, transient: int = 200, periods
              steps_per_mesh: int | None = None):
     """Motion type with its evidence, and the contact regime (``cfdyn classify``).  Given a
     ``Record``, classifies that record as it is (transient and periods do not apply)."""
+    from . import validate
     from .analysis.classify import Policy, classify_record
     from .analysis.classify import classify as run
 
+    lyapunov = validate.flag("lyapunov", lyapunov)
     if isinstance(target, Record):
         return classify_record(target, Policy(max_period=max_period, tol=tol),
                                lyapunov=lyapunov)
@@ -143,13 +148,37 @@ def lyapunov(target, omega_h: float | None = None, n_exponents: int | None = 1,
              transient: int = 50, periods: int = 200, steps_per_mesh: int | None = None):
     """The largest Lyapunov exponents from the variational equations (Benettin); given a
     ``Record``, started from its final state with no further transient."""
+    from . import validate
     from .analysis.lyapunov import lyapunov_spectrum
 
+    system = target.system if isinstance(target, Record) else _system(target, omega_h,
+                                                                      steps_per_mesh)
+    if n_exponents is not None:
+        n_exponents = validate.integer("n_exponents", n_exponents, 1, system.n_states,
+                                       "at most one per state")
+    transient, periods = validate.forcing_run(transient, periods, system.steps_per_period,
+                                              "the Lyapunov run")
     if isinstance(target, Record):
-        return lyapunov_spectrum(target.system, n_exponents, transient=0, periods=periods,
+        return lyapunov_spectrum(system, n_exponents, transient=0, periods=periods,
                                  y0=target.final_state)
-    return lyapunov_spectrum(_system(target, omega_h, steps_per_mesh), n_exponents,
-                             transient=transient, periods=periods)
+    return lyapunov_spectrum(system, n_exponents, transient=transient, periods=periods)
+
+
+def _omega_range(name: str, value) -> tuple[float, float]:
+    """A range of omega_h searched or continued over: ``(a, b)``, a < b, within the bounds of
+    ``validate.frequency``."""
+    from . import validate
+
+    return validate.interval(name, value, validate.OMEGA_H_MIN, validate.OMEGA_H_MAX,
+                             validate.OMEGA_H_WHY)
+
+
+def _steps_arg(name: str, value) -> int | None:
+    """RK4 steps per mesh period: None (the default grid) or an integer the models take."""
+    from . import validate
+    from .models.base import MAX_STEPS_PER_MESH
+
+    return None if value is None else validate.integer(name, value, 4, MAX_STEPS_PER_MESH)
 
 
 def _instance(target) -> ModelInstance:
@@ -168,6 +197,45 @@ def _fixed_values(inst: ModelInstance) -> dict:
     default = inst.model.params_class()
     return {f.name: getattr(inst.params, f.name) for f in dataclasses.fields(inst.params)
             if getattr(inst.params, f.name) != getattr(default, f.name)}
+
+
+def _campaign_args(out, workers, progress, executor, new: bool = True):
+    """The arguments of a campaign run (``sweep``, ``regime_map``, ``resume``), checked before
+    the spec is built: ``out`` an HDF5 file that can be written (or, for ``resume``, a file
+    name), ``workers`` a count, ``progress`` a callable, ``executor`` one with ``submit``.
+    ``new``: ``out`` is the file a new campaign is written to (else the caller checks it)."""
+    from . import validate
+
+    if new:
+        out = validate.output_path("out", out, validate.DATA_SUFFIXES)
+    workers = validate.workers("workers", workers)
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"argument 'progress' = {validate.shown(progress)} is not "
+                             "allowed: allowed is None or a function progress(done, total)")
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ParameterError(f"argument 'executor' = {validate.shown(executor)} is not "
+                             "allowed: allowed is None or an executor with submit() (e.g. "
+                             "cfdyn.campaign.dask_executor.DaskExecutor.connect(...))")
+    return out, workers
+
+
+def _axis_arg(name: str, axis, shown=None) -> dict:
+    """``regime_map``'s ``x`` or ``y``: a pair (parameter name, values); ``shown``: what
+    the message quotes (default ``axis``)."""
+    from . import validate
+
+    if isinstance(axis, (tuple, list)) and len(axis) == 2 and \
+            not isinstance(axis[1], (str, bytes, dict)):  # (the name: build_spec checks it)
+        try:
+            return {"name": axis[0], "values": list(np.ravel(axis[1]))}
+        except (TypeError, ValueError):
+            pass
+    if shown is not None:
+        raise ParameterError(f"argument '{name}' = {validate.shown(shown)} is not allowed: "
+                             "allowed is a sequence of numbers")
+    raise ParameterError(f"argument '{name}' = {validate.shown(axis)} is not allowed: allowed "
+                         "is (name, values), a parameter and a sequence of numbers, e.g. "
+                         "(\"omega_h\", numpy.linspace(0.3, 0.9, 61))")
 
 
 def _run_new_campaign(spec, out, workers, progress=None, executor=None):
@@ -190,10 +258,12 @@ def sweep(target, param: str, values, out, direction: str = "both", omega_h=None
     shut down by the caller)."""
     from .campaign import build_spec
 
+    out, workers = _campaign_args(out, workers, progress, executor)
     inst = _instance(target)
     if param == "omega_h":
         require(inst.model, "forced", "a sweep over omega_h")
-    spec = build_spec(inst.name, [{"name": param, "values": list(np.ravel(values))}],
+    axis = _axis_arg("values", (param, values), shown=values)
+    spec = build_spec(inst.name, [axis],
                       _fixed_values(inst), direction=direction, omega_h=omega_h,
                       initial_conditions=initial_conditions, transient=transient,
                       record=record, section=section, lyapunov=lyapunov,
@@ -208,9 +278,10 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
     ``y = (name, values)`` has one branch per value; returns the ``Campaign``."""
     from .campaign import build_spec
 
+    out, workers = _campaign_args(out, workers, progress, executor)
     inst = _instance(target)
     require(inst.model, "backlash", "a regime map")
-    axes = [{"name": n, "values": list(np.ravel(v))} for n, v in (x, y)]
+    axes = [_axis_arg("x", x), _axis_arg("y", y)]
     spec = build_spec(inst.name, axes, _fixed_values(inst), direction=direction,
                       transient=transient, record=record, name="regime map")
     return _run_new_campaign(spec, out, workers, progress, executor)
@@ -225,12 +296,20 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
     first), ``"sweep"`` brackets them by bisection over brute-force sweeps (``tol`` 1e-3).
     ``transient``: forcing periods from rest before the first point (both methods) and a
     sweep's trial; ``record``: a sweep's recorded periods (the grazing method's fallback)."""
+    from . import validate
     from .analysis.limit import find_limits, limit_method
 
     inst = _instance(target)
     require(inst.model, "backlash", "a reverse-contact limit")
     require(inst.model, "forced", "a reverse-contact limit")
-    tol = limit_method(method, tol)
+    omega_range = _omega_range("omega_range", omega_range)
+    tol = limit_method(method, tol, omega_range, name="tol")
+    transient = validate.integer("transient", transient, 0, validate.MAX_FORCING_PERIODS,
+                                 "forcing periods")
+    record = validate.integer("record", record, 1, validate.MAX_FORCING_PERIODS,
+                              "forcing periods")
+    steps_per_mesh = _steps_arg("steps_per_mesh", steps_per_mesh)
+    inst.at(omega_range[0], steps_per_mesh)  # the grid at the low end fits (or one line why)
     if method == "grazing":
         from .orbits.grazing import grazing_limits
 
@@ -245,13 +324,104 @@ def periodic_orbit(target, omega_h: float | None = None, period: int = 1, y0=Non
     """A period-``period`` orbit by shooting, with its Floquet multipliers (``cfdyn orbit``).
     ``y0``: a start state at tau = 0, or a previous ``Orbit`` (continuing from it); default
     the state after ``settle`` forcing periods from rest."""
+    from . import validate
     from .orbits.shooting import Orbit
     from .orbits.shooting import periodic_orbit as run
 
+    system = _system(target, omega_h, steps_per_mesh)
     if isinstance(y0, Orbit):
         y0 = y0.state
-    return run(_system(target, omega_h, steps_per_mesh), period=period, y0=y0, tol=tol,
-               settle=settle)
+    if y0 is not None:
+        y0 = validate.state("y0", y0, system.n_states, system.state_names)
+    settle = validate.integer("settle", settle, 0, 100_000, "forcing periods")
+    return run(system, period=period, y0=y0, tol=tol, settle=settle)
+
+
+CONTINUATION_OPTIONS = ("switch", "ds", "ds_min", "ds_max", "max_points", "tol", "loc_tol",
+                        "settle", "steps_per_mesh", "y0", "fast", "max_period", "grid_scale")
+
+
+def _continuation_args(inst: ModelInstance, parameter, start, stop, omega_h, period,
+                       options: dict) -> tuple[float, float, dict]:
+    """Every argument of ``continuation``, checked before the first orbit is sought (a bad
+    one is a ParameterError, never a failed branch): ``start`` and ``stop`` values of
+    ``parameter`` (omega_h within ``validate.frequency``), no fixed omega_h next to a
+    continued frequency, the step sizes, counts, tolerances, switches and the start state."""
+    from . import validate
+    from .orbits.shooting import Orbit
+    from .params import numeric_parameter, unknown_name_error
+
+    unknown = sorted(k for k in options if k not in CONTINUATION_OPTIONS)
+    if unknown:
+        raise unknown_name_error(unknown[0], CONTINUATION_OPTIONS,
+                                 what="option of continuation")
+    model = inst.model
+    require(model, "forced", "continuation of periodic orbits")
+    if not isinstance(parameter, str):
+        raise ParameterError(f"option '--param' = {validate.shown(parameter)} is not a "
+                             "parameter name")
+    frequency = parameter in ("omega_h", model.frequency)
+    if frequency:
+        if omega_h is not None:
+            raise ParameterError(f"option '--omega-h' = {validate.shown(omega_h)} conflicts "
+                                 f"with --param {parameter}: the frequency is the continued "
+                                 "parameter (from --start to --stop); leave --omega-h out")
+        start = validate.frequency("--start", start)
+        stop = validate.frequency("--stop", stop)
+    else:
+        numeric_parameter(model.params_class, parameter, also=("omega_h",))
+        start = validate.number("--start", start)
+        stop = validate.number("--stop", stop)
+        for opt, value in (("--start", start), ("--stop", stop)):
+            try:
+                inst.with_values(**{parameter: value})
+            except ParameterError as exc:
+                raise ParameterError(f"option '{opt}' = {value:g} is not a value of "
+                                     f"'{parameter}': {exc}") from None
+        if omega_h is not None:
+            from .models.base import check_omega_h
+
+            try:
+                check_omega_h(omega_h)
+            except ParameterError as exc:
+                raise ParameterError(f"option '--omega-h': {exc}") from None
+    if start == stop:
+        raise ParameterError(f"option '--start' = {start:g} equals '--stop': the range is empty")
+    validate.integer("--period", period, 1, 1000, "forcing periods")
+    opts = dict(options)
+    steps = opts["steps_per_mesh"] = _steps_arg("--steps-per-mesh", opts.get("steps_per_mesh"))
+    first = inst.at(start, steps) if frequency else \
+        inst.with_values(**{parameter: start}).at(omega_h, steps)  # the grid fits, omega_h valid
+    y0 = opts.get("y0")
+    if isinstance(y0, Orbit):
+        y0 = y0.state
+    if y0 is not None:
+        opts["y0"] = validate.state("y0", y0, first.n_states, first.state_names)
+    for key, lo, hi in (("ds", 1e-12, 1.0), ("ds_min", 1e-12, 1.0), ("ds_max", 1e-12, 1.0)):
+        if opts.get(key) is not None:  # arclength steps, in units of the range |stop - start|
+            opts[key] = validate.number(key, opts[key], lo, hi)
+    ds_min = opts.get("ds_min", 1e-5)
+    for key in ("ds", "ds_max"):
+        if opts.get(key) is not None and opts[key] < ds_min:
+            raise ParameterError(f"option '{key}' = {opts[key]:g} is below ds_min = "
+                                 f"{ds_min:g}: allowed is ds_min <= ds <= ds_max")
+    if opts.get("ds") is not None and opts.get("ds_max") is not None and \
+            opts["ds"] > opts["ds_max"]:
+        raise ParameterError(f"option 'ds' = {opts['ds']:g} is above ds_max = "
+                             f"{opts['ds_max']:g}: allowed is ds_min <= ds <= ds_max")
+    checks = {"max_points": lambda v: validate.integer("--max-points", v, 2, 100_000),
+              "tol": lambda v: validate.number("--tol", v, 1e-14, 1e-2),
+              "loc_tol": lambda v: validate.number("loc_tol", v, 1e-14, 1e-2),
+              "settle": lambda v: validate.integer("settle", v, 0, 100_000, "forcing periods"),
+              "switch": lambda v: validate.flag("switch", v),
+              "fast": lambda v: validate.flag("fast", v),
+              "max_period": lambda v: validate.integer("max_period", v, period, 1024,
+                                                       "forcing periods"),
+              "grid_scale": lambda v: validate.number("grid_scale", v, 1.0, 100.0)}
+    for key, check in checks.items():
+        if key in opts:
+            opts[key] = check(opts[key])
+    return start, stop, opts
 
 
 def continuation(target, parameter: str, start: float, stop: float, omega_h=None,
@@ -265,8 +435,10 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
     (contracting stretches by natural-parameter steps, ``cfdyn.orbits.contracting``)."""
     from .orbits.continuation import continuation as run
 
-    return run(_instance(target), parameter, start, stop, omega_h=omega_h, period=period,
-               **options)
+    inst = _instance(target)
+    start, stop, options = _continuation_args(inst, parameter, start, stop, omega_h, period,
+                                              options)
+    return run(inst, parameter, start, stop, omega_h=omega_h, period=period, **options)
 
 
 def limit_curves(target, name: str, start: float, stop: float, points: int = 11,
@@ -275,15 +447,53 @@ def limit_curves(target, name: str, start: float, stop: float, points: int = 11,
     """The limit (a grazing point of the period-1 orbit) followed in ``name`` from ``start``
     to ``stop`` (``cfdyn limit --method grazing --over``): a list of ``(label, LimitCurve)``,
     one curve per value of ``by = (name2, values)`` (one curve, label "", without it)."""
+    from . import validate
+    from .orbits.grazing import LEVELS
     from .orbits.limit_curve import grazing_curve
 
     inst = _instance(target)
+    start, stop, points, omega_range = _curve_args(inst, name, start, stop, points, omega_range)
+    if kind not in LEVELS:
+        raise ParameterError(f"option 'kind' = {validate.shown(kind)} is not allowed: allowed "
+                             "is " + " or ".join(LEVELS))
     groups = [("", inst)]
     if by is not None:
-        name2, values = by
-        groups = [(f"{name2} = {v:g}", inst.with_values(**{name2: v})) for v in values]
+        ok = isinstance(by, (tuple, list)) and len(by) == 2 and isinstance(by[0], str) and \
+            not isinstance(by[1], (str, bytes, dict))
+        try:
+            name2, values = (by[0], list(np.ravel(by[1]))) if ok else (None, [])
+        except (TypeError, ValueError):
+            name2, values = None, []
+        if not values:
+            raise ParameterError(f"argument 'by' = {validate.shown(by)} is not allowed: "
+                                 "allowed is (name, values) with at least one value")
+        if name2 == name:
+            raise ParameterError(f"argument 'by' names '{name}', the parameter followed: "
+                                 "allowed is another parameter (one curve per value of it)")
+        groups = [(f"{name2} = {v:g}" if isinstance(v, float | int) else
+                   f"{name2} = {validate.shown(v)}", inst.with_values(**{name2: v}))
+                  for v in values]
     return [(label, grazing_curve(m, name, start, stop, kind=kind, omega_range=omega_range,
                                   points=points)) for label, m in groups]
+
+
+def _curve_args(inst: ModelInstance, name, start, stop, points, omega_range):
+    """``limit_curves`` and ``fold_curves``: the followed ``name`` (a real-valued
+    parameter), ``start`` and ``stop`` (its values there; between them a value outside the
+    model's range ends a curve with the reason), the count ``points`` and the
+    ``omega_range``."""
+    from . import validate
+    from .params import numeric_parameter
+
+    if not isinstance(name, str):
+        raise ParameterError(f"argument 'name' = {validate.shown(name)} is not a parameter "
+                             "name")
+    numeric_parameter(inst.model.params_class, name)
+    start, stop = validate.number("start", start), validate.number("stop", stop)
+    if start == stop:
+        raise ParameterError(f"argument 'start' = {start:g} equals 'stop': the range is empty")
+    points = validate.integer("points", points, 2, 10_000)
+    return start, stop, points, _omega_range("omega_range", omega_range)
 
 
 def fold_curves(target, name: str, start: float, stop: float, points: int = 11,
@@ -294,23 +504,29 @@ def fold_curves(target, name: str, start: float, stop: float, points: int = 11,
     from .orbits.limit_curve import fold_curves as run
 
     inst = _instance(target)
+    start, stop, points, omega_range = _curve_args(inst, name, start, stop, points, omega_range)
+    steps_per_mesh = _steps_arg("steps_per_mesh", steps_per_mesh)
     return run(inst.with_values(**{name: start}), name, start, stop, omega_range=omega_range,
                points=points, steps_per_mesh=steps_per_mesh)
 
 
 def open_campaign(path):
     """Read a campaign's HDF5 file back (``Campaign``: labelled arrays, spec, provenance)."""
+    from . import validate
     from .campaign import open_campaign as _open
 
-    return _open(path)
+    return _open(validate.path_name("path", path))
 
 
 def resume(path, workers: int | None = None, progress=None, executor=None):
     """Finish an interrupted campaign (``cfdyn campaign resume``) and return it read back;
     ``executor``: e.g. ``cfdyn.campaign.dask_executor.DaskExecutor.connect(...)`` (shut down
     by the caller)."""
+    from . import validate
     from .campaign import load_campaign, open_campaign, run_campaign
 
-    run_campaign(Path(path), load_campaign(Path(path)), workers=workers, progress=progress,
+    path = validate.path_name("path", path)
+    _, workers = _campaign_args(path, workers, progress, executor, new=False)
+    run_campaign(path, load_campaign(path), workers=workers, progress=progress,
                  executor=executor)
     return open_campaign(path)

@@ -1,4 +1,5 @@
-"""Exceptions that the CLI turns into one clear line and exit status 2."""
+"""Exceptions that the CLI turns into one clear line: exit status 2 for bad input, 1 for a run
+that failed, 130 for an interrupt."""
 
 
 class CfdynError(Exception):
@@ -27,5 +28,18 @@ class RunFailed(CfdynError, RuntimeError):
     """A run that could not give its result (diverged, Newton failed, interrupted): exit 1."""
 
 
-class Interrupted(CfdynError):
-    """Ctrl-C or SIGTERM: what was computed is saved; the message says how to go on (exit 130)."""
+class ExecutorLost(RunFailed):
+    """The executor itself failed (a lost Dask scheduler, a cluster without workers, a broken
+    process pool), not a point: the runner saves what is done and names how to resume (exit
+    1)."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM stopped a computation (``cfdyn.interrupts``): the message says where
+    and how to go on, ``partial`` holds what was computed before (never a result).  A
+    ``KeyboardInterrupt``, so that no ``except Exception`` turns it into an answer; the CLI
+    exits with status 130."""
+
+    def __init__(self, message: str, partial=None):
+        super().__init__(message)
+        self.partial = partial

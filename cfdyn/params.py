@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ParameterError
+from .validate import shown
 
 MAX_MAGNITUDE = 1e15  # |value| of any numeric parameter: beyond it derived quantities overflow
 
@@ -248,7 +249,7 @@ def _coerce(name: str, spec: Spec, value: Any):
 
     def bad(what: str):
         return ParameterError(
-            f"parameter '{name}' = {value if isinstance(value, str) else repr(value)} is {what}: "
+            f"parameter '{name}' = {value if isinstance(value, str) else shown(value)} is {what}: "
             f"allowed is {spec.allowed()}"
         )
 
@@ -275,7 +276,7 @@ def _coerce(name: str, spec: Spec, value: Any):
             raise bad("not a list of numbers")
         try:
             out = tuple(float(x) for x in items)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise bad("not a list of numbers") from None
         if not all(math.isfinite(x) for x in out):
             raise bad("not finite")
@@ -291,7 +292,7 @@ def _coerce(name: str, spec: Spec, value: Any):
         else:
             try:
                 f = float(value)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise bad("not an integer") from None
             if not math.isfinite(f) or f != int(f):
                 raise bad("not an integer")
@@ -301,12 +302,15 @@ def _coerce(name: str, spec: Spec, value: Any):
             raise bad("not a number")
         try:
             out = float(value)
+        except OverflowError:
+            raise bad("out of range") from None
         except (TypeError, ValueError):
             raise bad("not a number") from None
         if not math.isfinite(out):
             raise bad("not finite")
     if abs(out) > MAX_MAGNITUDE:
-        raise ParameterError(f"parameter '{name}' = {value} is out of range: allowed is "
+        text = value if isinstance(value, str) else shown(value)
+        raise ParameterError(f"parameter '{name}' = {text} is out of range: allowed is "
                              f"{spec.allowed()} with |x| <= {MAX_MAGNITUDE:g} (larger values "
                              "overflow the derived quantities)")
     if spec.lo is not None and (out < spec.lo or (spec.lo_open and out == spec.lo)):

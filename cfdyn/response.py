@@ -140,12 +140,8 @@ def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
     Raises ``IntegrationError`` (with the partial ``Record`` as ``.partial``) if the response
     diverges, unless ``raise_on_divergence`` is False.
     """
-    transient = validate.integer("transient", transient, 0, validate.MAX_FORCING_PERIODS,
-                                 "forcing periods")
-    periods = validate.integer("periods", periods, 1, validate.MAX_FORCING_PERIODS,
-                               "forcing periods")
-    validate.work((transient + periods) * system.steps_per_period,
-                  f"{transient} + {periods} forcing periods")
+    transient, periods = validate.forcing_run(transient, periods, system.steps_per_period,
+                                              "the run")
     y = _as_state(system, y0)
     if stride is None:
         stride = stride_for(system, samples_per_mesh)

@@ -4,6 +4,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+# cfdyn never overwrites a file it did not make in this run: the old figures go first
+rm -f results/continuation_{sdof,gear,duffing,gear_pd}.png results/limit_curves_k_n1.png \
+    results/limit_curve_{T2,e_r}.png results/map_grazing.png
 sdof=(--model sdof --set zeta=0.02 --set kappa= --set psi=)
 cfdyn bifurcation "${sdof[@]}" --start 0.4 --stop 0.8 --points 41 --transient 300 --record 20 \
     --out "$tmp/sdof.h5" --plot "$tmp/sdof_sweep.png" -q

@@ -65,7 +65,14 @@ def test_serial_process_pool_and_local_cluster_give_identical_files(tmp_path, se
         else:
             ex = DaskExecutor.connect(local_workers=2)
             try:
-                assert ex.workers == 2 and ex.dashboard and "127.0.0.1" in ex.dashboard
+                assert ex.workers == 2
+                # a dashboard (loopback) only where one is served: Dask's needs bokeh
+                import importlib.util
+
+                if importlib.util.find_spec("bokeh") is None:
+                    assert ex.dashboard is None
+                else:
+                    assert "127.0.0.1" in ex.dashboard
                 run_campaign(path, data, executor=ex)
             finally:
                 ex.shutdown()
@@ -155,3 +162,94 @@ def test_client_killed_then_resumed_gives_the_same_results(tmp_path):
                          timeout=600)
     assert res.returncode == 0, res.stderr
     _same(_arrays(ref), _arrays(path))
+
+
+def _journaled(path, deadline_s=120.0):
+    """Wait (polling, not sleeping a fixed time) until the campaign at ``path`` has journaled
+    a point."""
+    journal = path.with_name(path.name + ".journal")
+    deadline = time.time() + deadline_s
+    while time.time() < deadline and not (journal.exists() and journal.stat().st_size > 0):
+        time.sleep(0.05)
+    assert journal.exists(), "no point was journaled"
+
+
+def _stderr_lines(text):
+    return [ln for ln in text.splitlines() if ln.strip()]
+
+
+SLOW_ARGS = ["bifurcation", "--model", "sdof", "--start", "0.5", "--stop", "0.9", "--points",
+             "24", "--transient", "6000", "--record", "10", "--set", "zeta=0.05", "-q"]
+
+
+def test_a_lost_scheduler_is_one_line_naming_resume_and_loses_nothing(tmp_path):
+    """The scheduler killed while a campaign runs on it: before, 37-48 lines of tracebacks and
+    'failed unexpectedly ... (a cfdyn defect)'; now one line naming the scheduler and
+    `cfdyn campaign resume FILE`, exit 1, every point journaled before kept; the scheduler has
+    no dashboard (bokeh is not installed, --no-dashboard), and none is named."""
+    env = dict(os.environ, MPLBACKEND="Agg")
+    sfile = tmp_path / "scheduler.json"
+    sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host",
+                              "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file",
+                              str(sfile)], stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL, start_new_session=True)
+    worker = None
+    try:
+        deadline = time.time() + 60
+        while time.time() < deadline and not (sfile.exists() and sfile.stat().st_size):
+            time.sleep(0.05)
+        import json
+
+        address = json.loads(sfile.read_text())["address"]
+        worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                                   "--nthreads", "1", "--nworkers", "1", "--no-dashboard",
+                                   "--host", "127.0.0.1"], stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL, start_new_session=True)
+        from distributed import Client
+
+        with Client(address, timeout=30) as client:
+            client.wait_for_workers(1, timeout=60)
+        path = tmp_path / "c.h5"
+        run = subprocess.Popen([sys.executable, "-m", "cfdyn.cli", *SLOW_ARGS, "--out",
+                                str(path), "--scheduler", address], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True,
+                               env=env)
+        _journaled(path)
+        os.killpg(sched.pid, signal.SIGKILL)
+        _out, err = run.communicate(timeout=180)
+    finally:
+        for p in (sched, worker):
+            if p is not None and p.poll() is None:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait(30)
+    lines = _stderr_lines(err)
+    assert "Traceback" not in err and run.returncode == 1, err
+    assert lines[:-1] == ["Dask: 1 workers"], err  # no dashboard named: there is none
+    assert lines[-1].startswith(f"Error: lost the Dask scheduler at {address}"), lines[-1]
+    assert f"cfdyn campaign resume {path}" in lines[-1], lines[-1]
+    from cfdyn.campaign import load_campaign
+
+    cut = load_campaign(path)
+    assert 0 < cut.done < cut.total and f"{cut.done} of {cut.total} points" in lines[-1]
+
+
+def test_ctrl_c_on_a_local_cluster_prints_no_worker_traceback(tmp_path):
+    """Before: 64 lines with 4 nanny tracebacks before the resume line."""
+    env = dict(os.environ, MPLBACKEND="Agg")
+    path = tmp_path / "c.h5"
+    run = subprocess.Popen([sys.executable, "-m", "cfdyn.cli", *SLOW_ARGS, "--out", str(path),
+                            "--cluster", "local", "--workers", "2"], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True, start_new_session=True, env=env,
+                           preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        _journaled(path)
+        os.killpg(run.pid, signal.SIGINT)  # what the terminal does: the whole group
+        _out, err = run.communicate(timeout=120)
+    finally:
+        if run.poll() is None:
+            os.killpg(run.pid, signal.SIGKILL)
+            run.wait(30)
+    lines = _stderr_lines(err)
+    assert run.returncode == 130 and "Traceback" not in err, err
+    assert len(lines) == 2 and lines[0].startswith("Dask: 2 workers"), err
+    assert f"cfdyn campaign resume {path}" in lines[1], err

@@ -1004,7 +1004,7 @@ def test_large_finite_sdof_response_is_not_diverged(tmp_path):
 
 
 # ----------------------------------------------------------------------------- interrupts
-def _interrupted(tmp_path, sig, group: bool, workers="2"):
+def _interrupted(tmp_path, sig, group: bool, workers="2", when="camp.h5.journal"):
     args = ["bifurcation", "--points", "40", "--transient", "800", "--workers", workers,
             "--out", "camp.h5", "-q"]
     env = dict(os.environ, MPLBACKEND="Agg")
@@ -1014,7 +1014,13 @@ def _interrupted(tmp_path, sig, group: bool, workers="2"):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             stdin=subprocess.DEVNULL, start_new_session=True, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(3.0)
+    # poll for state, not a fixed sleep (a loaded machine starts the workers late): the
+    # signal lands once the first point is journaled, the workers running
+    journal = tmp_path / when
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None and not (
+            journal.exists() and journal.stat().st_size > 0):
+        time.sleep(0.02)
     assert proc.poll() is None, f"finished before the signal: {proc.communicate()}"
     (os.killpg if group else os.kill)(proc.pid, sig)
     try:
@@ -1047,6 +1053,16 @@ def test_interrupt_names_resume(tmp_path, sig, group):
     res = cli(status, tmp_path)
     check(res, status)
     assert res.exit_code == 0
+
+
+def test_ctrl_c_while_the_workers_start_is_one_line(tmp_path):
+    """Ctrl-C to the process group as soon as the campaign file exists, while the pool's
+    workers are being spawned (issue: a multiprocessing/spawn.py traceback came first): one
+    line naming the resume, no traceback."""
+    rc, _out, err = _interrupted(tmp_path, signal.SIGINT, True, when="camp.h5")
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert rc == 130 and "Traceback" not in err, err[-3000:]
+    assert len(lines) == 1 and "cfdyn campaign resume" in lines[0], err
 
 
 def test_sigkill_leaks_no_semaphore(tmp_path):

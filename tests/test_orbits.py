@@ -248,7 +248,7 @@ def test_continue_command_draws_and_reports_the_folds(tmp_path, assert_png):
     for args, word in ((("--param", "zz"), "zz"), (("--start", "0.5", "--stop", "0.5"),
                                                    "empty"),
                        (("--param", "zeta", "--start", "0.02", "--stop", "0.05", "--over",
-                         str(camp), "--plot", str(over)), "--over")):
+                         str(camp), "--plot", str(tmp_path / "new.png")), "--over")):
         res = subprocess.run([*base, *args], capture_output=True, text=True, timeout=600)
         lines = res.stderr.strip().splitlines()
         assert res.returncode == 2 and len(lines) == 1 and word in lines[0], res.stderr

@@ -35,12 +35,20 @@ LEVEL = {DOUBLE: -1.0, SEPARATION: 1.0}
 DEFAULT_TOL = {"sweep": 1e-3, "grazing": 1e-8}  # of each method of cfdyn limit
 
 
-def limit_method(method: str, tol: float | None) -> float:
-    """The tolerance of ``method`` (its default when ``tol`` is None); the method checked."""
-    if method not in DEFAULT_TOL:
-        raise ParameterError(f"option '--method' = {method!r} is not allowed: allowed is "
-                             "sweep or grazing")
-    return DEFAULT_TOL[method] if tol is None else tol
+def limit_method(method: str, tol: float | None, omega_range=None, name: str = "--tol") -> float:
+    """The tolerance of ``method`` (its default when ``tol`` is None); the method checked, and
+    with ``omega_range`` (checked by the caller) the tolerance too, as the method will (so that
+    a limit chart refuses it up front rather than skip every point)."""
+    if not isinstance(method, str) or method not in DEFAULT_TOL:
+        raise ParameterError(f"option '--method' = {validate.shown(method)} is not allowed: "
+                             "allowed is sweep or grazing")
+    tol = DEFAULT_TOL[method] if tol is None else tol
+    if omega_range is not None:
+        width = omega_range[1] - omega_range[0]
+        if method == "sweep":  # find_limits: a bracket no narrower than 1e-9 of the range
+            return validate.number(name, tol, 1e-9 * width, width, hi_open=True)
+        return validate.number(name, tol, 1e-12, 1e-3)  # grazing_limits' location tolerance
+    return tol
 
 
 @dataclass

@@ -65,7 +65,9 @@ class Campaign:
 
 
 def open_campaign(path) -> Campaign:
-    """Read a campaign file (with any journal of an interrupted run merged in)."""
+    """Read a campaign file (with any journal of an interrupted run merged in).  The file is
+    checked against its stored spec first (``store.check_campaign_file``): a damaged one
+    raises ``ParameterError`` in one line naming the file and the part."""
     data = read_campaign(Path(path))
     return Campaign(Path(path), data.spec, data.spec_text, data.branches, data.arrays,
                     data.attrs)

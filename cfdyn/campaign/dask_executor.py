@@ -19,28 +19,52 @@ stops at once.  Here each point is a Dask task:
 ``connect`` joins an existing scheduler (``tcp://HOST:PORT``, or ``CFDYN_SCHEDULER``) or starts
 a ``LocalCluster`` on the loopback interface.  A scheduler that does not answer within the
 timeout is a ``ParameterError`` (one line, exit 2), raised before the campaign file is made.
+
+Faults of the executor are not faults of a point: a scheduler lost while the campaign runs
+(the client no longer running, its futures cancelled, the connection closed) or a cluster
+without workers for ``NO_WORKERS_SECONDS`` (``check``, asked by the runner while it waits)
+raise ``ExecutorLost``; the runner saves what is done and names ``cfdyn campaign resume``.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import logging
 import os
 
-from ..errors import ParameterError
+from ..errors import ExecutorLost, ParameterError
 
 SCHEDULER_ENV = "CFDYN_SCHEDULER"
 CONNECT_TIMEOUT = 10.0
+NO_WORKERS_SECONDS = 120.0  # a cluster without workers this long is lost (it would wait forever)
 
 
-def _transfer(dask_future, future: cf.Future) -> None:
-    try:
-        future.set_result(dask_future.result())
-    except BaseException as exc:  # surfaced by the runner like any point's failure
-        future.set_exception(exc)
+def _quiet_logs() -> None:
+    """The client's own log of a lost connection is a multi-line traceback; the runner says
+    what happened in one line (``ExecutorLost``)."""
+    for name in ("distributed", "distributed.client", "distributed.core",
+                 "distributed.comm", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 
 POINTS_PER_TASK = 8  # consecutive points of a branch per task: one round trip for eight
+
+
+def check_address(address, name: str = "--scheduler") -> str:
+    """A Dask scheduler's address, ``tcp://HOST:PORT`` (the only protocol that needs no
+    configuration here: tls:// needs certificates, ucx:// and inproc:// other set-ups)."""
+    import re
+
+    from ..validate import shown
+
+    m = re.fullmatch(r"tcp://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})",
+                     address.strip()) if isinstance(address, str) else None
+    if m is None or not 1 <= int(m.group(2)) <= 65535:
+        raise ParameterError(f"option '{name}' = {shown(address)} is not allowed: allowed is "
+                             "tcp://HOST:PORT (a Dask scheduler; other protocols such as tls:// "
+                             "or ucx:// are not supported)")
+    return address.strip()
 
 
 class DaskExecutor:
@@ -51,10 +75,20 @@ class DaskExecutor:
         self.client, self.cluster, self.retries = client, cluster, retries
         self.points_per_task = points_per_task
         self._dask_futures: dict[str, object] = {}
+        self.address = getattr(getattr(client, "scheduler", None), "address", None) or "?"
+        self._no_workers_since: float | None = None
 
     @classmethod
     def connect(cls, scheduler: str | None = None, local_workers: int | None = None,
                 timeout: float = CONNECT_TIMEOUT) -> DaskExecutor:
+        from .. import validate
+
+        if scheduler is None and local_workers is None and os.environ.get(SCHEDULER_ENV):
+            check_address(os.environ[SCHEDULER_ENV], f"${SCHEDULER_ENV}")
+        elif scheduler is not None:
+            check_address(scheduler)
+        validate.workers("--workers", local_workers)
+        timeout = validate.number("timeout", timeout, 0.0, 3600.0, lo_open=True)
         try:
             from distributed import Client, LocalCluster
         except ImportError:
@@ -62,6 +96,9 @@ class DaskExecutor:
                                  "'cfdyn[dask]'") from None
         if scheduler is None and local_workers is None:
             scheduler = os.environ.get(SCHEDULER_ENV) or None
+        from ..interrupts import sigint_ignored
+
+        _quiet_logs()
         if scheduler is not None:
             try:
                 client = Client(scheduler, timeout=timeout)
@@ -71,14 +108,78 @@ class DaskExecutor:
                                      ) from None
             return cls(client)
         n = local_workers or min(2, os.cpu_count() or 1)
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                               silence_logs=logging.ERROR)
+        with sigint_ignored():  # the nannies and workers: Ctrl-C is the runner's to handle
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                   silence_logs=logging.CRITICAL)
         return cls(Client(cluster), cluster)
 
     @property
     def dashboard(self) -> str | None:
-        return getattr(self.client, "dashboard_link", None)
+        """The dashboard's address, or None when the scheduler runs none."""
+        try:
+            services = self.client.scheduler_info().get("services", {})
+        except Exception:
+            return None
+        link = getattr(self.client, "dashboard_link", None)
+        if "dashboard" not in services or not link:
+            return None
+        # the scheduler's web server answers without a dashboard (no bokeh, --no-dashboard):
+        # name the page only when it is there
+        import urllib.request
+
+        try:
+            with urllib.request.urlopen(link, timeout=2.0) as page:
+                served = page.status == 200 and b"needs bokeh" not in page.read(4096)
+                return link if served else None
+        except (OSError, ValueError):
+            return None
+
+    def _lost(self, exc: BaseException | None = None) -> ExecutorLost | None:
+        """``exc`` as the loss of the scheduler when it is one (the client no longer
+        running, a cancelled or closed connection), else None (a point's own failure)."""
+        import asyncio
+
+        from distributed.client import FutureCancelledError
+        from distributed.comm import CommClosedError
+
+        status = str(getattr(self.client, "status", "running"))
+        gone = status not in ("running", "newly-created") or isinstance(
+            exc, FutureCancelledError | CommClosedError | asyncio.CancelledError |
+            cf.CancelledError)
+        if not gone:
+            return None
+        why = "" if exc is None else f" ({type(exc).__name__})"
+        return ExecutorLost(f"lost the Dask scheduler at {self.address}{why}")
+
+    def _transfer(self, dask_future, future: cf.Future) -> None:
+        try:
+            future.set_result(dask_future.result())
+        except BaseException as exc:  # surfaced by the runner like any point's failure
+            future.set_exception(self._lost(exc) or exc)
+
+    def check(self) -> None:
+        """Raise ``ExecutorLost`` when the scheduler is gone, or has had no worker for
+        ``NO_WORKERS_SECONDS`` (the runner calls this while it waits)."""
+        import time
+
+        lost = self._lost()
+        if lost is not None:
+            raise lost
+        try:
+            workers = len(self.client.scheduler_info().get("workers", {}))
+        except Exception as exc:
+            raise self._lost(exc) or ExecutorLost(
+                f"the Dask scheduler at {self.address} does not answer "
+                f"({type(exc).__name__})") from None
+        if workers:
+            self._no_workers_since = None
+            return
+        now = time.monotonic()
+        self._no_workers_since = self._no_workers_since or now
+        if now - self._no_workers_since > NO_WORKERS_SECONDS:
+            raise ExecutorLost(f"the Dask cluster at {self.address} has had no worker for "
+                               f"{NO_WORKERS_SECONDS:g} s")
 
     @property
     def workers(self) -> int:
@@ -86,22 +187,40 @@ class DaskExecutor:
 
     def warm_up(self, fn, *args) -> None:
         """Run ``fn(*args)`` once on every worker (the kernels: compiled or loaded there)."""
-        self.client.run(fn, *args)
+        try:
+            self.client.run(fn, *args)
+        except Exception as exc:
+            lost = self._lost(exc)
+            if lost is None:
+                raise
+            raise lost from None
 
     def submit(self, fn, *args, key: str | None = None) -> cf.Future:
-        dask_future = self.client.submit(fn, *args, key=key, pure=False, retries=self.retries)
+        try:
+            dask_future = self.client.submit(fn, *args, key=key, pure=False,
+                                             retries=self.retries)
+        except Exception as exc:
+            lost = self._lost(exc)
+            if lost is None:
+                raise
+            raise lost from None
         future: cf.Future = cf.Future()
         self._dask_futures[dask_future.key] = dask_future  # held until it is done
-        dask_future.add_done_callback(lambda f: (_transfer(f, future),
+        dask_future.add_done_callback(lambda f: (self._transfer(f, future),
                                                  self._dask_futures.pop(f.key, None)))
         return future
 
     def shutdown(self) -> None:
-        for f in list(self._dask_futures.values()):
-            f.cancel()
-        self.client.close()
+        """Cancel what is left and close the client and any cluster of ours; a scheduler that
+        is already gone is no error here (the runner has said so)."""
+        with contextlib.suppress(Exception):
+            for f in list(self._dask_futures.values()):
+                f.cancel()
+        with contextlib.suppress(Exception):
+            self.client.close(timeout=5)
         if self.cluster is not None:
-            self.cluster.close()
+            with contextlib.suppress(Exception):
+                self.cluster.close(timeout=10)
 
     terminate = shutdown
 

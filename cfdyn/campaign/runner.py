@@ -16,7 +16,10 @@ deterministic name: campaign digest, branch, point and start state), ``shutdown(
 ``terminate()`` (an interrupt), ``warm_up(fn, *args)`` (run once on every worker) and
 ``points_per_task`` (consecutive points of a branch sent as one task, the state carried along
 by the worker: a cluster pays its round trip once for several points; the results are those
-of one point per task).  Workers
+of one point per task) and ``check()`` (raise ``ExecutorLost`` when the executor is gone:
+asked every ``HEALTH_SECONDS`` while the runner waits).  A fault of the executor (``check``,
+``ExecutorLost`` from a future, a broken process pool) ends the run as an interrupt does:
+what is done is saved, and the error names ``cfdyn campaign resume``.  Workers
 only return results; this process is the single writer.  An executor handed to
 ``run_campaign`` is shut down by its owner (so several campaigns can share a cluster).
 """
@@ -33,7 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import Interrupted, ParameterError
+from ..errors import ExecutorLost, Interrupted, ParameterError
+from ..interrupts import deferred, sigint_ignored
 from ..provenance import provenance
 from .journal import append_journal, journal_path, read_journal
 from .lock import WriterLock
@@ -50,6 +54,7 @@ from .spec import CampaignSpec, spec_from_toml_text
 from .store import (
     CampaignData,
     CampaignState,
+    check_campaign_file,
     checkpoint,
     create_campaign_file,
     read_header,
@@ -94,6 +99,19 @@ def _exit_with_parent(parent_pid: int) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+class _QuietSpawnProcess(mp.context.SpawnProcess):
+    """A spawned worker that starts with SIGINT ignored (``cfdyn.interrupts``): a Ctrl-C
+    while it is still importing prints no traceback of its own."""
+
+    def start(self):
+        with sigint_ignored():
+            super().start()
+
+
+class _QuietSpawnContext(mp.context.SpawnContext):
+    Process = _QuietSpawnProcess
+
+
 class ProcessExecutor:
     """A pool of worker processes (spawned: safe with the progress thread of the parent).
     Tasks are chunks of up to ``points_per_task`` consecutive points of a lane: one round trip
@@ -120,7 +138,7 @@ class ProcessExecutor:
 
     @staticmethod
     def _make_pool(workers: int):
-        return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
+        return cf.ProcessPoolExecutor(max_workers=workers, mp_context=_QuietSpawnContext(),
                                       initializer=_exit_with_parent,
                                       initargs=(os.getpid(),))
 
@@ -245,6 +263,7 @@ def _read(path: Path, read):
                     f"campaign file '{path}' was edited or damaged: its spec does not match "
                     "the checksum written with it; refused (the file is left as it is)")
             spec = spec_from_toml_text(text, f"{path} (stored spec)")
+            check_campaign_file(f, spec, branches)
             _check_layout(f, path, spec, branches)
             extra = read(f)
     except (OSError, KeyError, ValueError, TypeError, IndexError) as exc:
@@ -442,11 +461,36 @@ def _drive(spec, data, path, executor, lanes: list[_Lane], writer: _Writer):
             in_flight[_submit(executor, point_spec, tag, tasks)] = k
         if not in_flight:
             break
-        finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
+        finished = _wait(executor, in_flight)
         for fut in finished:
             in_flight.pop(fut)
-            result = fut.result()
+            result = _result(fut)
             writer.take(result if isinstance(result, list) else [result])
+
+
+HEALTH_SECONDS = 5.0  # how often a waiting runner asks the executor whether it is still there
+
+
+def _wait(executor, futures) -> set:
+    """The futures of ``futures`` that are done, waiting for at least one; an executor with a
+    ``check()`` (a Dask cluster) is asked every ``HEALTH_SECONDS`` whether it is still there
+    (a scheduler without workers would otherwise be waited for forever)."""
+    check = getattr(executor, "check", None)
+    while True:
+        finished, _ = cf.wait(futures, timeout=HEALTH_SECONDS if check else None,
+                              return_when=cf.FIRST_COMPLETED)
+        if finished:
+            return finished
+        check()
+
+
+def _result(fut):
+    """A point's result; a pool that broke under it (a worker killed by the system, out of
+    memory) is the executor's fault, not the point's: ``ExecutorLost``."""
+    try:
+        return fut.result()
+    except cf.process.BrokenProcessPool as exc:
+        raise ExecutorLost(f"the worker processes stopped unexpectedly ({exc})") from None
 
 
 def _check_seams(spec, data, path, executor, lanes: list[_Lane], writer: _Writer) -> None:
@@ -471,7 +515,10 @@ def _check_seams(spec, data, path, executor, lanes: list[_Lane], writer: _Writer
                 continue  # the sequential branch restarts from rest there too: no seam
             task = _task(spec, data, path, b, first)
             checks[_submit(executor, point_spec, tag, [task])] = (b, k)
-        carried = {checks[f]: f.result() for f in cf.as_completed(checks)}
+        carried = {}
+        while len(carried) < len(checks):
+            for f in _wait(executor, [f for f in checks if checks[f] not in carried]):
+                carried[checks[f]] = _result(f)
         redo, again = [], set()
         for b in sorted({b for b, _ in carried}):
             ks = sorted(k for bb, k in carried if bb == b)
@@ -512,20 +559,21 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
     path = Path(path)
     spec = data.spec
     with WriterLock(path):
-        for stale in path.parent.glob(path.name + ".tmp*"):
-            stale.unlink()  # left by a run killed while it was writing a checkpoint
-        if not path.exists():
-            path.parent.mkdir(parents=True, exist_ok=True)
-            create_campaign_file(path, data)
-        lanes = plan_lanes(spec, data)
-        active = [next(lane.pending(data), None) is not None for lane in lanes]
-        seamed = any(lane.fresh for lane in lanes) and not seams_settled(data.attrs)
-        if seamed:  # not finished before the seam phase is (a kill before it: a resume)
-            data.attrs["seams"] = seam_log(data.attrs.get("seams"), spec, data.branches,
-                                           settled=False)
-        interrupted = False
+        interrupted, lost, seamed = False, None, False
         owned = executor is None  # an executor handed in is the caller's to shut down
-        try:  # from here on an interrupt saves what is done and names `campaign resume`
+        try:  # an interrupt saves what is done and names `campaign resume`
+            with deferred():  # one while the file is made waits until it is complete
+                for stale in path.parent.glob(path.name + ".tmp*"):
+                    stale.unlink()  # left by a run killed while it was writing a checkpoint
+                if not path.exists():
+                    path.parent.mkdir(parents=True, exist_ok=True)
+                    create_campaign_file(path, data)
+                lanes = plan_lanes(spec, data)
+                active = [next(lane.pending(data), None) is not None for lane in lanes]
+                seamed = any(lane.fresh for lane in lanes) and not seams_settled(data.attrs)
+                if seamed:  # not finished before the seam phase is (a kill before: a resume)
+                    data.attrs["seams"] = seam_log(data.attrs.get("seams"), spec,
+                                                   data.branches, settled=False)
             if executor is None:
                 # the seam phase checks one seam of every fresh lane at a time
                 executor = _default_executor(spec, workers, sum(active) + (
@@ -542,18 +590,25 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
                                                settled=True)
         except KeyboardInterrupt:  # Ctrl-C, or SIGTERM turned into it by the CLI
             interrupted = True
+        except ExecutorLost as exc:  # the executor failed, not a point: nothing is lost
+            lost = exc
         finally:
-            if executor is not None and (owned or interrupted):
-                if interrupted and hasattr(executor, "terminate"):
-                    executor.terminate()
-                else:
-                    executor.shutdown()
-        if data.pending or seamed:
-            checkpoint(path, data)
+            stopped = interrupted or lost is not None
+            with deferred():  # a second Ctrl-C waits until the workers are stopped
+                if executor is not None and (owned or stopped):
+                    if stopped and hasattr(executor, "terminate"):
+                        executor.terminate()
+                    else:
+                        executor.shutdown()
+        with deferred():  # what is done is saved whole, whatever arrives meanwhile
+            if data.pending or seamed:
+                checkpoint(path, data)
+        resume = (f"{data.done} of {data.total} points are done and saved in {path}; "
+                  f"continue with `cfdyn campaign resume {path}`")
         if interrupted:
-            raise Interrupted(
-                f"interrupted: {data.done} of {data.total} points are done and saved in {path}; "
-                f"continue with `cfdyn campaign resume {path}`")
+            raise Interrupted(f"interrupted: {resume}")
+        if lost is not None:
+            raise ExecutorLost(f"{lost}: {resume}") from None
         if data.done == data.total:
             jp = journal_path(path)
             if jp.exists():

@@ -97,14 +97,21 @@ def seam_log(previous: str | None, spec, branches: list[dict], check: dict | Non
              settled: bool | None = None) -> str:
     """The file's ``seams`` attribute (JSON), updated by one seam check or by the end of the
     seam phase: segments, whether every seam is settled (a campaign whose seams are not is not
-    finished, even with every point done), the checks made over all its runs, and every seam
-    that failed, with the axis values and the reason (a resumed run re-checks a recomputed
-    seam, which then passes: the failure stays listed)."""
+    finished, even with every point done), the seams checked (``judged``: branch and index of
+    each, ``checked``: how many), and every seam that failed, with the axis values and the
+    reason (a resumed run re-checks a recomputed seam, which then passes: the failure stays
+    listed)."""
     log = json.loads(previous) if previous else {"segments": spec.segments, "settled": False,
                                                  "checked": 0, "failed": []}
     if check is not None:
-        log["checked"] += 1
+        # ``checked`` counts seams, not checks: a run resumed in the seam phase checks again
+        # what it had checked, and must end with the record of the uninterrupted run
         b, i = check["branch"], check["index"]
+        judged = log.setdefault("judged", [])
+        if [b, i] not in judged:
+            judged.append([b, i])
+            judged.sort()
+        log["checked"] = len(judged)
         if not check["passed"] and not any(
                 (f["branch"], f["index"]) == (b, i) for f in log["failed"]):
             where = {spec.axes[0].name: float(spec.axes[0].values[i])}

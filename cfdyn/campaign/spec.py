@@ -47,7 +47,13 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..params import PARAM_CLASSES, make_params, specs, unknown_name_error
-from ..validate import MAX_CAMPAIGN_POINTS, MAX_FORCING_PERIODS
+from ..validate import (
+    MAX_CAMPAIGN_POINTS,
+    MAX_FORCING_PERIODS,
+    OMEGA_H_MAX,
+    OMEGA_H_MIN,
+    OMEGA_H_WHY,
+)
 
 SECTIONS = ("forcing", "mesh", "max")
 DIRECTIONS = ("up", "down", "both")
@@ -135,8 +141,14 @@ def _toml_value(v):
 
 
 def _finite_number(what: str, v) -> float:
-    if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
-        raise ParameterError(f"{what} = {v!r} is not allowed: allowed is a finite number")
+    from ..validate import shown
+
+    try:
+        ok = not isinstance(v, bool) and isinstance(v, numbers.Real) and math.isfinite(v)
+    except OverflowError:  # an integer beyond the floats
+        ok = False
+    if not ok:
+        raise ParameterError(f"{what} = {shown(v)} is not allowed: allowed is a finite number")
     return float(v)
 
 
@@ -315,9 +327,17 @@ def _validate_options(spec: CampaignSpec) -> None:
     if spec.task == "limit" and any(a.name == "omega_h" for a in spec.axes):
         bad("task", spec.task,
             "orbit when omega_h is an axis (a limit search sweeps omega_h itself)")
+    if spec.omega_h is not None and (spec.task == "limit" or
+                                     any(a.name == "omega_h" for a in spec.axes)):
+        bad("omega_h", spec.omega_h, "none when omega_h is an axis or a limit is searched (the "
+            "frequency is swept: a fixed omega_h would be ignored)")
     lo, hi = spec.limit_range
-    if not 0 < lo < hi:
-        bad("limit_range", spec.limit_range, "[A, B] with 0 < A < B")
+    if not OMEGA_H_MIN <= lo < hi <= OMEGA_H_MAX:
+        bad("limit_range", spec.limit_range, f"[A, B] with {OMEGA_H_MIN:g} <= A < B <= "
+            f"{OMEGA_H_MAX:g} ({OMEGA_H_WHY})")
+    if spec.limit_method == "sweep" and not spec.limit_tol >= 1e-9 * (hi - lo):
+        bad("limit_tol", spec.limit_tol, f"a number from {1e-9 * (hi - lo):.3g} (1e-9 of the "
+            "range) with limit_method = \"sweep\"")
     if spec.limit_method not in DEFAULT_TOL:
         bad("limit_method", spec.limit_method, " or ".join(DEFAULT_TOL))
     if spec.limit_method == "grazing" and not 1e-12 <= spec.limit_tol <= 1e-3:

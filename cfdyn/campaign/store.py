@@ -32,19 +32,27 @@ HDF5 layout::
 ``n1`` is the length of axis 1; with two axes each branch belongs to one value of axis 2
 (``/branches/index2``).  Per-point datasets are chunked (one branch, up to 256 points) and
 gzip-compressed; chunks of points not yet computed are not allocated.
+
+Every reader (``open_campaign``, ``campaign status|show|resume``, a resumed run) checks a file
+against its own stored spec before it uses any of it (``check_campaign_file``): a damaged file
+is refused with one ``ParameterError`` line naming the file and the part, and is not modified.
+Files of the layout before 0.2 (variable-length strings; orbit campaigns without the limit
+datasets) are still read, never continued.
 """
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from ..errors import ParameterError
 from ..provenance import provenance
 from .journal import reset_journal
-from .point import LABEL_LEN, STATUS_DONE, STATUS_PENDING
+from .point import LABEL_LEN, STATUS_DONE, STATUS_FAILED, STATUS_PENDING
 
 SCALARS = {
     "period": (np.int16, -1),
@@ -336,22 +344,257 @@ class CampaignData:
 
 
 def read_header(f: h5py.File) -> tuple[dict, list[dict]]:
-    """The root attributes and the branch table of an open campaign file."""
-    attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
-    g = f["branches"]
-    branches = [
-        {"direction": d.decode() if isinstance(d, bytes) else str(d), "ic": int(ic),
-         "index2": int(i2)}
-        for d, ic, i2 in zip(g["direction"][()], g["ic"][()], g["index2"][()], strict=True)
-    ]
-    return attrs, branches
+    """The root attributes and the branch table of an open campaign file (a damaged branch
+    table refused in one line, ``read_branch_table``)."""
+    attrs = {k: (v.decode(errors="replace") if isinstance(v, bytes) else v)
+             for k, v in f.attrs.items()}
+    return attrs, read_branch_table(f)
 
 
 def read_point_arrays(f: h5py.File) -> dict:
-    """Every per-point dataset of an open campaign file, strings decoded."""
+    """Every per-point dataset of an open campaign file, strings decoded (the datasets of the
+    layout only: ``check_campaign_file`` has checked them; anything else is not read)."""
     p = f["points"]
-    arrays = {k: p[k][()] for k in p}
+    arrays = {k: p[k][()] for k in POINT_DATASETS if k in p}
     for k in ("reason", "label"):  # fixed-length bytes (variable-length in files before 0.2)
         arrays[k] = np.array([x.decode(errors="ignore") if isinstance(x, bytes) else str(x)
                               for x in arrays[k].ravel()], dtype=object).reshape(arrays[k].shape)
     return arrays
+
+
+# ------------------------------------------------------------------ checks of a stored file
+STATUS_NAMES = {STATUS_PENDING: "pending", STATUS_DONE: "done", STATUS_FAILED: "failed"}
+LIMIT_FIELDS = tuple(k for k in SCALARS if k.startswith(("limit_", "separation_")))
+POINT_DATASETS = ("status", "reason", "label", *SCALARS, "n_sections", "sections",
+                  "final_state")
+_INT_FIELDS = ("status", "period", "regime", "n_sections")
+_TEXT_FIELDS = ("reason", "label")
+
+
+def _refuse(f: h5py.File, part: str, what: str) -> ParameterError:
+    """The one-line error (to raise) of a damaged ``part`` ("dataset 'points/status'",
+    "attribute 'seams'") of an open campaign file."""
+    return ParameterError(f"campaign file '{f.filename}' is damaged: {part} {what}; refused "
+                          "(the file is left as it is)")
+
+
+def _dataset(f: h5py.File, name: str, why: str = "") -> h5py.Dataset:
+    """The dataset ``name`` of an open campaign file; refused when missing or not a dataset."""
+    obj = f.get(name)
+    if obj is None:
+        raise _refuse(f, f"dataset '{name}'", "is missing" + why)
+    if not isinstance(obj, h5py.Dataset):
+        raise _refuse(f, f"dataset '{name}'", "is not a dataset (a group or a link)")
+    return obj
+
+
+def _is_text(dtype: np.dtype) -> bool:
+    """Fixed-length bytes or an HDF5 variable-length string (files before 0.2)."""
+    return dtype.kind == "S" or h5py.check_string_dtype(dtype) is not None
+
+
+def _kind_ok(name: str, dtype: np.dtype) -> tuple[bool, str]:
+    """Whether a per-point dataset's type is of the kind its readers need, and that kind."""
+    if name in _TEXT_FIELDS:
+        return _is_text(dtype), "text"
+    if name in _INT_FIELDS:
+        return dtype.kind in "iu", "an integer type"
+    return dtype.kind == "f", "a floating-point type"
+
+
+def is_legacy(f: h5py.File) -> bool:
+    """Whether an open campaign file has the layout before 0.2 (variable-length strings): it
+    is read, never continued, and an orbit campaign of it may lack the limit datasets."""
+    ds = f.get("points/reason")
+    return isinstance(ds, h5py.Dataset) and ds.dtype.kind != "S"
+
+
+def read_branch_table(f: h5py.File) -> list[dict]:
+    """The branch table of an open campaign file (``/branches``), each dataset checked: 1-D,
+    of one length, direction text and ic, index2 integers."""
+    cols = {}
+    for name, kind in (("direction", "text"), ("ic", "integers"), ("index2", "integers")):
+        ds = _dataset(f, f"branches/{name}")
+        ok = _is_text(ds.dtype) if kind == "text" else ds.dtype.kind in "iu"
+        if ds.ndim != 1 or not ok:
+            raise _refuse(f, f"dataset 'branches/{name}'", f"has shape {ds.shape} and type "
+                          f"{ds.dtype}: expected one {kind[:-1] if kind != 'text' else kind} "
+                          "entry per branch")
+        cols[name] = ds[()]
+    if len({v.size for v in cols.values()}) > 1:
+        raise _refuse(f, "group 'branches'", "has datasets of different lengths (" + ", ".join(
+            f"{k} {v.size}" for k, v in cols.items()) + "): expected one entry per branch in each")
+    return [{"direction": d.decode(errors="replace") if isinstance(d, bytes) else str(d),
+             "ic": int(ic), "index2": int(i2)}
+            for d, ic, i2 in zip(cols["direction"], cols["ic"], cols["index2"], strict=True)]
+
+
+def _check_axes(f: h5py.File, spec) -> None:
+    """Each axis of the spec is stored as a 1-D numeric dataset of its length."""
+    for axis in spec.axes:
+        ds = _dataset(f, f"axes/{axis.name}", ": every axis of the stored spec is stored")
+        if ds.shape != (axis.size,) or ds.dtype.kind not in "iuf":
+            raise _refuse(f, f"dataset 'axes/{axis.name}'", f"has shape {ds.shape} and type "
+                          f"{ds.dtype}: expected the {axis.size} numbers of the spec's axis")
+
+
+def _expected_why(name: str, spec, n_states: int) -> str:
+    """What an expected per-point shape comes from, for the error line."""
+    why = f"branches x points of axis '{spec.axes[0].name}'"
+    if name == "sections":
+        why += f" x max_sections = {spec.max_sections}"
+    elif name == "final_state":
+        why += f" x the {n_states} states of model '{spec.model}'"
+    return why
+
+
+def _check_point_datasets(f: h5py.File, spec, fields: dict, nb: int, n1: int) -> None:
+    """Every per-point dataset the campaign's task needs: present, of the shape its spec
+    implies and of the kind of type its readers need (shapes and types from metadata only)."""
+    legacy = is_legacy(f)
+    n_states = fields["final_state"][2][0]
+    for name, (_, _, extra) in fields.items():
+        part = f"points/{name}"
+        if part not in f and legacy and spec.task == "orbit" and name in LIMIT_FIELDS:
+            continue  # written before limit charts existed; orbit readers never use it
+        ds = _dataset(f, part, f": a campaign of task '{spec.task}' holds it")
+        shape = (nb, n1, *extra)
+        if ds.shape != shape:
+            raise _refuse(f, f"dataset '{part}'", f"has shape {ds.shape}: expected {shape} "
+                          f"({_expected_why(name, spec, n_states)}) for this campaign")
+        ok, kind = _kind_ok(name, ds.dtype)
+        if not ok:
+            raise _refuse(f, f"dataset '{part}'", f"has type {ds.dtype}: expected {kind}")
+
+
+def _check_status(f: h5py.File) -> np.ndarray:
+    """The status array (the one dataset read whole: a byte a point), every code allowed."""
+    status = f["points/status"][()]
+    bad = ~np.isin(status, tuple(STATUS_NAMES))
+    if bad.any():
+        b, i = (int(x) for x in np.argwhere(bad)[0])
+        more = int(bad.sum()) - 1
+        raise _refuse(f, "dataset 'points/status'", f"holds the code {status[b, i]} at branch "
+                      f"{b}, point {i}" + (f" (and {more} more points)" if more else "")
+                      + ": allowed are " + ", ".join(f"{k} ({v})" for k, v in
+                                                     STATUS_NAMES.items()))
+    return status
+
+
+def _seam_failure_ok(entry, spec, nb: int, n1: int) -> bool:
+    """Whether one failed seam of the ``seams`` attribute has what its readers use."""
+    names = [a.name for a in spec.axes]
+    return (isinstance(entry, dict) and all(k in entry for k in ("direction", "why", *names))
+            and all(isinstance(entry.get(k), int) for k in ("branch", "index"))
+            and 0 <= entry["branch"] < nb and 0 <= entry["index"] < n1)
+
+
+def _check_seams(f: h5py.File, spec, nb: int, n1: int) -> dict | None:
+    """The ``seams`` attribute (a segmented campaign's record of its seam checks, JSON), or
+    None where there is none."""
+    text = f.attrs.get("seams")
+    if isinstance(text, bytes):
+        text = text.decode(errors="replace")
+    if text is None or (isinstance(text, str) and not text):
+        return None
+    part = "attribute 'seams'"
+    try:
+        log = json.loads(text)
+    except (TypeError, ValueError):
+        raise _refuse(f, part, "is not JSON text") from None
+    if not (isinstance(log, dict) and isinstance(log.get("settled"), bool)
+            and all(isinstance(log.get(k), int) for k in ("segments", "checked"))
+            and isinstance(log.get("failed"), list)
+            and all(_seam_failure_ok(e, spec, nb, n1) for e in log["failed"])):
+        raise _refuse(f, part, "is not a record of seam checks: expected a JSON object with "
+                      "segments, settled (true or false), checked, and failed (seams with their "
+                      "branch, point, direction, axis values and reason)")
+    return log
+
+
+def _filters(ds: h5py.Dataset) -> str:
+    """The storage of a dataset in words, for the error line."""
+    return (f"chunks {ds.chunks}, compression {ds.compression}, "
+            f"shuffle {'on' if ds.shuffle else 'off'}")
+
+
+def _check_writable(f: h5py.File, fields: dict, n1: int) -> None:
+    """A campaign with work left is continued by checkpoints that copy its chunks as they are
+    stored: every per-point dataset must have the type, chunks and filters cfdyn writes."""
+    for name, (dtype, _, extra) in fields.items():
+        ds = f[f"points/{name}"]
+        part = f"dataset 'points/{name}'"
+        if ds.dtype != np.dtype(dtype):
+            raise _refuse(f, part, f"has type {ds.dtype}: a campaign with points left to "
+                          f"compute needs {np.dtype(dtype)} (checkpoints copy it as stored)")
+        chunks = (1, min(n1, CHUNK_POINTS), *extra)
+        if (ds.chunks != chunks or ds.compression != COMPRESSION["compression"]
+                or not ds.shuffle or ds.fletcher32 or ds.scaleoffset is not None):
+            raise _refuse(f, part, f"is stored with {_filters(ds)}: a campaign with points "
+                          f"left to compute needs chunks {chunks}, compression gzip, shuffle on "
+                          "(checkpoints copy its chunks as stored)")
+
+
+def _record_problem(r, spec, nb: int, n1: int, n_states: int) -> str | None:
+    """What is wrong with one journal record for this campaign (None: nothing)."""
+    if not isinstance(r, dict):
+        return "is not a record of a point"
+    b, i = r.get("branch"), r.get("index")
+    if not all(isinstance(x, (int, np.integer)) for x in (b, i)) or not (
+            0 <= b < nb and 0 <= i < n1):
+        return f"refers to branch {b!r}, point {i!r}: the campaign has {nb} x {n1} points"
+    if r.get("kind") == "seam":
+        return None if isinstance(r.get("passed"), bool) else "is a seam check without result"
+    if r.get("status") not in STATUS_NAMES:
+        return f"holds the status {r.get('status')!r}: allowed are 0, 1 or 2"
+    fs = r.get("final_state")
+    if fs is not None and np.size(fs) > n_states:
+        return f"holds a final state of {np.size(fs)} values: the model has {n_states}"
+    if r["status"] == STATUS_DONE and not (
+            isinstance(r.get("label"), str) and np.ndim(r.get("sections")) == 1
+            and np.size(r["sections"]) <= spec.max_sections):
+        return "is a finished point without its label and sections (at most max_sections)"
+    return None
+
+
+def _check_journal(f: h5py.File, spec, nb: int, n1: int, n_states: int) -> None:
+    """Every record of the journal beside the file (``FILE.h5.journal``, the points finished
+    since the last checkpoint) fits this campaign: a journal left by another campaign is
+    refused before any of it is applied."""
+    from .journal import journal_path, read_journal
+
+    jp = journal_path(Path(f.filename))
+    for k, r in enumerate(read_journal(Path(f.filename))):
+        problem = _record_problem(r, spec, nb, n1, n_states)
+        if problem:
+            raise ParameterError(f"campaign file '{f.filename}': record {k} of its journal "
+                                 f"'{jp}' {problem}; refused (both files are left as they are: "
+                                 "remove the journal to drop the points it holds)")
+
+
+def check_campaign_file(f: h5py.File, spec, branches: list[dict]) -> None:
+    """Refuse (``ParameterError``, one line naming the file and the part) an open campaign
+    file whose structure is not what its own stored spec says it holds: the branches and axes
+    it plans, every per-point dataset of its task with the shape its branches, axes,
+    ``max_sections`` and model imply and a type of the right kind, status codes 0, 1 or 2 only,
+    a well-formed ``seams`` record, and, where points are left to compute (or seams to check),
+    the exact types, chunks and filters that checkpoints copy; and the records of the journal
+    beside it fit the campaign.  Cheap: the status array is the only dataset read; shapes and
+    types come from the metadata.  Nothing is written."""
+    from ..models import get_model
+    from .runner import plan_branches
+
+    nb, n1 = len(plan_branches(spec)), spec.axes[0].size
+    if len(branches) != nb:
+        raise _refuse(f, "group 'branches'", f"lists {len(branches)} branches: its spec plans "
+                      f"{nb}")
+    _check_axes(f, spec)
+    fields = point_fields(spec, get_model(spec.model).n_states)
+    _check_point_datasets(f, spec, fields, nb, n1)
+    status = _check_status(f)
+    seams = _check_seams(f, spec, nb, n1)
+    unfinished = bool(np.any(status == STATUS_PENDING)) or (seams is not None and
+                                                            not seams["settled"])
+    if unfinished and not is_legacy(f):
+        _check_writable(f, fields, n1)
+    _check_journal(f, spec, nb, n1, fields["final_state"][2][0])

@@ -8,16 +8,22 @@ imported inside the commands so that ``cfdyn --help`` starts quickly.
 
 from __future__ import annotations
 
-from . import (  # noqa: F401  (the modules register the commands)
-    campaigns,
-    continuation,
-    info,
-    orbits,
-    single,
-    sweeps,
-    tools,
-)
-from .common import app
+try:
+    from . import (  # noqa: F401  (the modules register the commands)
+        campaigns,
+        continuation,
+        info,
+        orbits,
+        single,
+        sweeps,
+        tools,
+    )
+    from .common import app
+except KeyboardInterrupt:  # Ctrl-C while the command line loads: no traceback here either
+    import sys
+
+    print("Error: interrupted while starting: nothing was done", file=sys.stderr)
+    raise SystemExit(130) from None
 
 
 def main() -> None:

@@ -19,6 +19,7 @@ import typer
 from typer.core import TyperGroup
 
 from ..errors import CfdynError, IntegrationError
+from ..interrupts import terminate_as_interrupt
 
 try:  # typer >= 0.25 carries its own copy of click
     from typer._click import exceptions as _click_exc
@@ -26,11 +27,6 @@ except ImportError:  # pragma: no cover - older typer on click
     from click import exceptions as _click_exc
 
 INTERRUPTED = 130
-
-
-def _terminate_as_interrupt(signum, frame):
-    """SIGTERM stops a command as Ctrl-C does: what is done is saved, one line says so."""
-    raise KeyboardInterrupt
 
 
 class OneLineGroup(TyperGroup):
@@ -46,7 +42,7 @@ class OneLineGroup(TyperGroup):
         os.environ.setdefault("MPLBACKEND", "Agg")  # the CLI writes files, it never shows
         previous = None
         if threading.current_thread() is threading.main_thread():
-            previous = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
+            previous = signal.signal(signal.SIGTERM, terminate_as_interrupt)
         try:
             rv = super().main(args=args, prog_name=prog_name, complete_var=complete_var,
                               standalone_mode=False, **extra)
@@ -63,7 +59,9 @@ class OneLineGroup(TyperGroup):
             typer.echo("Error: interrupted", err=True)
             rv = INTERRUPTED
         finally:
-            if previous is not None:
+            # a process that ends here keeps the handler: a SIGTERM while it exits is no
+            # silent kill (rc -15) in the middle of writing a figure or closing a cluster
+            if previous is not None and not standalone_mode:
                 signal.signal(signal.SIGTERM, previous)
         if not standalone_mode:
             return rv
@@ -136,7 +134,8 @@ def reports_errors(func):
         except CfdynError as exc:
             fail(str(exc), 2)
         except KeyboardInterrupt:
-            fail("interrupted", INTERRUPTED)
+            fail(f"{func.__name__.replace('_', ' ')}: interrupted before it finished: no result "
+                 "is given and nothing was kept (run it again)", INTERRUPTED)
         except (typer.Exit, _click_exc.ClickException, typer.Abort):
             raise
         except (ArithmeticError, RuntimeWarning) as exc:
@@ -152,23 +151,53 @@ def reports_errors(func):
     return wrapper
 
 
-def plot_path(plot):
+def plot_path(plot, name: str = "--plot"):
     """``--plot``: checked before any work (a figure format matplotlib writes, a writable
-    place), and the CLI draws without a display."""
+    place, a file that does not exist yet), and the CLI draws without a display."""
     if plot is None:
         return None
     from .. import validate
 
-    return validate.output_path("--plot", plot, validate.PLOT_SUFFIXES)
+    return validate.new_file(name, plot, validate.PLOT_SUFFIXES)
 
 
-def data_path(out):
-    """``--out``: an HDF5 file that can be written, checked before any work."""
+def data_path(out, resume: bool = False):
+    """``--out``: a new HDF5 file that can be written, checked before any work (``resume``: a
+    campaign file, whose message names `cfdyn campaign resume`)."""
     if out is None:
         return None
     from .. import validate
 
-    return validate.output_path("--out", out, validate.DATA_SUFFIXES)
+    p = validate.output_path("--out", out, validate.DATA_SUFFIXES)
+    return validate.not_existing("--out", p) if resume else validate.new_file(
+        "--out", p, validate.DATA_SUFFIXES)
+
+
+def derived_figure(plot, data, scratch: bool = False):
+    """The figure of a command that writes ``data``: ``--plot`` when given, else ``data`` with
+    .png, checked like ``--plot`` before any work, unless the data file is the command's
+    default scratch output (``scratch``), whose figure is replaced with it."""
+    if plot is not None:
+        return plot
+    from .. import validate
+
+    derived = Path(data).with_suffix(".png")
+    if scratch:
+        return validate.output_path("--plot", derived, validate.PLOT_SUFFIXES)
+    return validate.new_file("--plot", derived, validate.PLOT_SUFFIXES,
+                             remedy="remove it or give --plot")
+
+
+def write_new(path, write, name: str = "--out") -> None:
+    """``write(path)`` under the writer lock of ``path`` (``campaign/lock.py``), refused if the
+    file appeared meanwhile (another run made it): no writer ever replaces another's file."""
+    from .. import validate
+    from ..campaign.lock import WriterLock
+    from ..interrupts import deferred
+
+    with WriterLock(path), deferred():
+        validate.new_file(name, path, (Path(path).suffix.lower(),))
+        write(path)
 
 
 def check_workers(workers):
@@ -195,7 +224,7 @@ def print_json(obj: dict) -> None:
 
 def version_callback(value: bool):
     if value:
-        from . import __version__
+        from .. import __version__
 
         typer.echo(f"cfdyn {__version__}")
         raise typer.Exit()
@@ -286,7 +315,9 @@ def open_cluster(scheduler, cluster, workers):
         return None
     ex = DaskExecutor.connect(scheduler, local_workers=(workers or 2) if cluster else None)
     _CLUSTER["executor"] = ex
-    typer.echo(f"Dask: {ex.workers} workers; dashboard {ex.dashboard}", err=True)
+    board = ex.dashboard
+    typer.echo(f"Dask: {ex.workers} workers" + (f"; dashboard {board}" if board else ""),
+               err=True)
     return ex
 
 

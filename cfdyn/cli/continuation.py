@@ -14,10 +14,12 @@ from .common import (
     SetOpt,
     StepsOpt,
     app,
+    data_path,
     gather_values,
     plot_path,
     print_json,
     reports_errors,
+    write_new,
 )
 
 
@@ -56,12 +58,12 @@ def continue_branch(
     """Pseudo-arclength continuation of a periodic orbit: stable and unstable orbits, around
     folds, with folds, period doublings and Neimark-Sacker points located on the branch."""
     from .. import validate
+    from ..api import continuation
     from ..api import model as make_model
     from ..errors import Interrupted, RunFailed
-    from ..orbits.continuation import continuation
 
     plot = plot_path(plot)
-    out_path = validate.output_path("--out", out, (".h5", ".hdf5")) if out is not None else None
+    out_path = data_path(out)
     validate.integer("--max-points", max_points, 2, 100_000)
     camp = None
     if over is not None:
@@ -81,13 +83,24 @@ def continue_branch(
         from ..errors import ParameterError
         from .sweeps import parse_over
 
-        follow_axis = parse_over(follow)
+        follow_axis = parse_over(follow, "--follow")
         if param != "omega_h" or "start" not in follow_axis:
             raise ParameterError(f"option '--follow' = {follow} needs --param omega_h and the "
                                  "form Q=a:b:n")
+        if plot is not None:
+            plot_path(plot.with_name(plot.stem + "_folds" + plot.suffix),
+                      "--plot (its _folds figure)")
     inst = make_model(model, **gather_values(config, set_))
-    branch = continuation(inst, param, start, stop, omega_h=omega_h, period=period,
-                          max_points=max_points, steps_per_mesh=steps_per_mesh, switch=switch)
+    if follow_axis is not None:  # checked before the branch is computed, not after
+        _check_follow(inst, follow, follow_axis, param, start, stop, omega_h, period,
+                      max_points, steps_per_mesh, switch)
+    try:
+        branch = continuation(inst, param, start, stop, omega_h=omega_h, period=period,
+                              max_points=max_points, steps_per_mesh=steps_per_mesh,
+                              switch=switch)
+    except Interrupted as exc:  # what is computed goes to --out, marked; nothing is shown
+        raise Interrupted(f"continue: {exc}; " + _keep_interrupted(exc.partial, out_path, inst,
+                                                                   omega_h)) from None
     curves = []
     if follow_axis is not None:
         from ..api import fold_curves
@@ -101,7 +114,7 @@ def continue_branch(
         from ..orbits.branch import save_branches
         from ..params import as_dict
 
-        save_branches(out_path, branch, as_dict(inst.params), omega_h)
+        write_new(out_path, lambda p: save_branches(p, branch, as_dict(inst.params), omega_h))
     if plot is not None and len(branch):
         draw(inst, branch, param, plot, camp)
     if plot is not None and curves:
@@ -148,9 +161,39 @@ def continue_branch(
                 if (out_path or plot or as_json) else "give --out to keep the points")
         first = failed[0]
         what = f"the period-{first.period} branch stopped early: {first.stop_reason}"
-        if first.stop_reason.startswith("interrupted"):
-            raise Interrupted(f"continue: {what} ({kept})")
         raise RunFailed(f"continue: {what} ({kept})")
+
+
+def _check_follow(inst, follow, axis, param, start, stop, omega_h, period, max_points,
+                  steps_per_mesh, switch) -> None:
+    """``--follow Q=a:b:n``: Q a real-valued parameter, a a value of it, n a count, and the
+    branch's own options (its range is the folds' omega_h range), all before computing."""
+    from ..api import _continuation_args, _curve_args
+    from ..errors import ParameterError
+
+    start, stop, _ = _continuation_args(inst, param, start, stop, omega_h, period,
+                                        {"max_points": max_points, "switch": switch,
+                                         "steps_per_mesh": steps_per_mesh})
+    try:
+        _curve_args(inst, axis["name"], axis["start"], axis["stop"], axis["points"],
+                    (min(start, stop), max(start, stop)))
+        inst.with_values(**{axis["name"]: axis["start"]})
+    except ParameterError as exc:
+        raise ParameterError(f"option '--follow' = {follow}: {exc}") from None
+
+
+def _keep_interrupted(branch, out_path, inst, omega_h) -> str:
+    """Store the branches an interrupt cut (``--out``; their stop reason says interrupted)
+    and say where they are, or that nothing is kept."""
+    if branch is None or out_path is None or not len(branch):
+        return "nothing is kept: run the command again"
+    from ..orbits.branch import save_branches
+    from ..params import as_dict
+
+    write_new(out_path, lambda p: save_branches(p, branch, as_dict(inst.params), omega_h))
+    n = sum(len(b) for _, b in branch.tree())
+    return (f"the {n} points computed before are in {out_path}, marked interrupted (not a "
+            "finished branch): run the command again for the whole branch")
 
 
 def draw(inst, branch, param, plot, camp=None):

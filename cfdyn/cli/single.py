@@ -25,6 +25,7 @@ from .common import (
     plot_path,
     print_json,
     reports_errors,
+    write_new,
 )
 
 
@@ -79,7 +80,8 @@ def simulate(
         if out is not None and exc.partial is not None:
             from ..io.records import write_record
 
-            write_record(out, exc.partial)
+            partial = exc.partial
+            write_new(out, lambda p: write_record(p, partial))
             exc.args = (exc.args[0] + f"; what was computed is in {out}",)
         raise
     contact = contact_regime(record.delta)
@@ -104,7 +106,7 @@ def simulate(
     if out is not None:
         from ..io.records import write_record
 
-        write_record(out, record, extra={"contact": contact.as_dict()})
+        write_new(out, lambda p: write_record(p, record, extra={"contact": contact.as_dict()}))
     if plot is not None:
         response_panel(system, record, plot)
     if as_json:

@@ -26,6 +26,7 @@ from .common import (
     app,
     check_workers,
     data_path,
+    derived_figure,
     gather_values,
     open_cluster,
     plot_path,
@@ -84,14 +85,18 @@ def bifurcation(
     m = get_model(model)
     if param == "omega_h":
         require(m, "forced", "an orbit diagram over omega_h")
+        if omega_h is not None:
+            raise ParameterError(f"option '--omega-h' = {omega_h:g} conflicts with --param "
+                                 "omega_h: the frequency is the swept parameter (--start, "
+                                 "--stop or --values); leave --omega-h out")
     workers = check_workers(workers)
     validate.integer("--ic", initial_conditions, 1, 10_000, "random starts per point")
     validate.integer("--points", points, 1, validate.MAX_CAMPAIGN_POINTS)
     validate.integer("--segments", segments, 1, 10_000)
-    if out is not None:
-        out = data_path(out)
-    if plot is not None:
-        plot = plot_path(plot)
+    scratch = out is None  # the default output: a scratch file, replaced when finished
+    out = data_path(out, resume=True) if out is not None else Path("results") / \
+        f"bifurcation_{param}.h5"
+    plot = derived_figure(plot_path(plot), out, scratch=scratch)
     if observable != "delta":
         raise ParameterError(f"option '--observable' = {observable} is not allowed: allowed is "
                              "delta")
@@ -110,23 +115,33 @@ def bifurcation(
                       record=record, steps_per_mesh=steps_per_mesh, section=section,
                       lyapunov=lyapunov, omega_h=omega_h, segments=segments,
                       name=f"orbit diagram over {param}")
-    if out is None:
-        out = Path("results") / f"bifurcation_{param}.h5"
-        if out.exists():  # the default output is a scratch file: replace it
-            from ..campaign.lock import WriterLock
-
-            with WriterLock(out):
-                out.unlink()
-                journal = out.with_name(out.name + ".journal")
-                if journal.exists():
-                    journal.unlink()
-            if not as_json:
-                typer.echo(f"replacing {out}", err=True)
-    else:
-        validate.not_existing("--out", out)
-    plot = plot or out.with_suffix(".png")
+    if scratch and out.exists():
+        replace_scratch_campaign(out, quiet=as_json)
     open_cluster(scheduler, cluster, workers)
     run_and_report(out, new_campaign(out, spec), workers, quiet, as_json, plot)
+
+
+def replace_scratch_campaign(out: Path, quiet: bool = False) -> None:
+    """Remove the default output of ``cfdyn bifurcation`` (a scratch file) before it is made
+    again, under its writer lock (never under a run that is writing it), and only when it
+    is finished: an interrupted one holds work, so it is refused with how to resume it."""
+    from ..campaign import open_campaign
+    from ..campaign.lock import WriterLock
+    from ..errors import ParameterError
+
+    with WriterLock(out):
+        c = open_campaign(out).counts()
+        if c["pending"]:
+            raise ParameterError(
+                f"the default output {out} holds an unfinished campaign ({c['pending']} points "
+                f"pending): continue it with `cfdyn campaign resume {out}`, remove it, or give "
+                "--out")
+        out.unlink()
+        journal = out.with_name(out.name + ".journal")
+        if journal.exists():
+            journal.unlink()
+    if not quiet:
+        typer.echo(f"replacing {out}", err=True)
 
 
 def parse_values(option: str, text: str) -> list[float]:
@@ -142,22 +157,27 @@ def parse_values(option: str, text: str) -> list[float]:
     return vals
 
 
-def parse_over(item: str) -> dict:
-    """``name=a:b:n`` (inclusive linspace) or ``name=v1,v2,...`` into an axis dict."""
+def parse_over(item: str, option: str = "--over") -> dict:
+    """``name=a:b:n`` (inclusive linspace) or ``name=v1,v2,...`` into an axis dict: a name,
+    and at least one value (``option``: the option named in the message)."""
     from ..errors import ParameterError
 
+    form = (f"option '{option}' = {item!r} is not of the form name=a:b:n or name=v1,v2,... "
+            "(a parameter name and at least one number)")
     if "=" not in item:
-        raise ParameterError(f"option '--over' = {item!r} is not of the form name=a:b:n or "
-                             "name=v1,v2,...")
+        raise ParameterError(form)
     name, rhs = (t.strip() for t in item.split("=", 1))
     try:
         if ":" in rhs:
             a, b, n = rhs.split(":")
-            return {"name": name, "start": float(a), "stop": float(b), "points": int(n)}
-        return {"name": name, "values": [float(v) for v in rhs.split(",") if v.strip()]}
+            axis = {"name": name, "start": float(a), "stop": float(b), "points": int(n)}
+        else:
+            axis = {"name": name, "values": [float(v) for v in rhs.split(",") if v.strip()]}
     except ValueError:
-        raise ParameterError(f"option '--over' = {item!r} is not of the form name=a:b:n or "
-                             "name=v1,v2,...") from None
+        raise ParameterError(form) from None
+    if not name or axis.get("values") == []:
+        raise ParameterError(form)
+    return axis
 
 
 @app.command()
@@ -201,18 +221,19 @@ def limit(
     require(model, "forced", "cfdyn limit")
     workers = check_workers(workers)
     plot = plot_path(plot)
-    out = data_path(out)
-    lo = validate.number("--range", range_[0], 0.0, None, lo_open=True)
-    hi = validate.number("--range", range_[1], 0.0, None, lo_open=True)
-    if not lo < hi:
-        raise ParameterError(f"option '--range' = {lo:g} {hi:g} is not allowed: allowed is "
-                             "0 < A < B")
+    out = data_path(out, resume=True)
+    range_ = validate.interval("--range", range_, validate.OMEGA_H_MIN, validate.OMEGA_H_MAX,
+                               validate.OMEGA_H_WHY)
     from ..analysis.limit import limit_method
 
-    tol = limit_method(method, tol)
+    tol = limit_method(method, tol, range_, "--tol")  # as the method (each chart point) will
     if out is not None and not over:
         raise ParameterError("option '--out' stores a limit chart: it needs --over")
-    validate.number("--tol", tol, 0.0, hi - lo, lo_open=True)
+    over_axes = [parse_over(o) for o in over or []]
+    names = [a["name"] for a in over_axes]
+    if len(set(names)) < len(names):
+        raise ParameterError(f"option '--over' gives '{names[0]}' twice: allowed is once (the "
+                             "followed parameter) and, a second time, another parameter")
     validate.integer("--transient", transient, 0, validate.MAX_FORCING_PERIODS, "forcing periods")
     validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS, "forcing periods")
     values = gather_values(config, set_)
@@ -222,23 +243,22 @@ def limit(
     stored = method == "sweep" or out is not None or scheduler is not None or \
         cluster is not None
     if over and not stored:
-        _limit_curves(model, values, [parse_over(o) for o in over], tuple(range_), plot,
-                      as_json)
+        _limit_curves(model, values, over_axes, tuple(range_), plot, as_json)
         return
     if over:
         from ..campaign import build_spec, new_campaign, open_campaign
         from ..plotting.limits import plot_limit_chart
 
-        axes = [parse_over(o) for o in over]
+        axes = over_axes
         spec = build_spec(model, axes, values, task="limit", direction="up",
                           transient=transient, record=record, limit_range=tuple(range_),
                           limit_tol=tol, limit_method=method,
                           name="reverse-contact limit chart")
         out = validate.not_existing("--out", out or Path("results") / "limit_chart.h5")
+        plot = derived_figure(plot, out)
         open_cluster(scheduler, cluster, workers)
         run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
         camp = open_campaign(out)
-        plot = plot or out.with_suffix(".png")
         plot.parent.mkdir(parents=True, exist_ok=True)
         plot_limit_chart(camp, plot, title=campaign_caption(spec))
         rows = []
@@ -336,15 +356,20 @@ def _limit_curves(model, values, axes, omega_range, plot, as_json):
     by = None
     if len(axes) == 2:
         name2 = axes[1]["name"]
-        vals = axes[1].get("values") or list(np.linspace(axes[1]["start"], axes[1]["stop"],
-                                                         axes[1]["points"]))
+        if "values" in axes[1]:
+            vals = axes[1]["values"]
+        else:
+            n2 = validate.integer("--over points", axes[1]["points"], 1, 10_000)
+            vals = list(np.linspace(axes[1]["start"], axes[1]["stop"], n2))
         kind = sp[name2].kind if name2 in sp else float
-        by = (name2, [kind(v) for v in vals])
+        by = (name2, [kind(v) if kind is not int or float(v).is_integer() else v
+                      for v in vals])
     validate.integer("--over points", first["points"], 2, 10_000)
     pairs = limit_curves(base, first["name"], first["start"], first["stop"],
                          points=first["points"], by=by, omega_range=omega_range)
     labels, curves = [lab for lab, _ in pairs], [c for _, c in pairs]
-    plot = plot or Path("results") / "limit_curves.png"
+    plot = plot or validate.output_path("--plot", Path("results") / "limit_curves.png",
+                                        validate.PLOT_SUFFIXES)  # the default: a scratch file
     plot.parent.mkdir(parents=True, exist_ok=True)
     from ..plotting.captions import model_caption
 
@@ -403,22 +428,34 @@ def regime_map(
     require(model, "backlash", "cfdyn map (it is coloured by contact regime)")
     workers = check_workers(workers)
     plot = plot_path(plot)
-    out = data_path(out)
+    out = data_path(out, resume=True)
     values = gather_values(config, set_)
     validate.integer("--segments", segments, 1, 10_000)
-    spec = build_spec(model, [parse_over(x), parse_over(y)], values,
+    spec = build_spec(model, [parse_over(x, "--x"), parse_over(y, "--y")], values,
                       direction=direction, transient=transient, record=record,
                       segments=segments, name="regime map")
     out = validate.not_existing("--out", out or Path("results") / "map.h5")
+    plot = derived_figure(plot, out)
     if grazing and (spec.axes[0].name != "omega_h" or len(spec.axes[1].values) < 2):
         from ..errors import ParameterError
 
         raise ParameterError("option '--grazing' needs --x over omega_h and --y with two "
                              "values or more")
+    if grazing:  # the curves' arguments, checked before the map is computed
+        from ..api import _curve_args
+        from ..api import model as make_model
+        from ..errors import ParameterError
+
+        ys, xs = spec.axes[1].values, spec.axes[0].values
+        try:
+            _curve_args(make_model(model, **values), spec.axes[1].name, min(ys), max(ys),
+                        2 * len(ys) - 1, (min(xs), max(xs)))
+        except ParameterError as exc:
+            raise ParameterError(f"option '--grazing' (the grazing curves followed in --y "
+                                 f"over the --x range): {exc}") from None
     open_cluster(scheduler, cluster, workers)
     run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
     camp = open_campaign(out)
-    plot = plot or out.with_suffix(".png")
     plot.parent.mkdir(parents=True, exist_ok=True)
     d = "up" if direction in ("up", "both") else "down"
     curves = None

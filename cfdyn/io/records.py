@@ -21,6 +21,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..errors import ParameterError
 from ..params import as_dict
 from ..provenance import provenance
 
@@ -67,13 +68,67 @@ def write_record(path: str | Path, record, extra: dict | None = None) -> Path:
     return path
 
 
+SERIES = ("tau", "delta_over_b", "ddelta_over_b", "mesh_force")  # (n,) each, with states
+
+
 def read_record(path: str | Path) -> dict:
-    """Read a record file back: arrays and decoded attributes in one dict."""
-    with h5py.File(path, "r") as f:
-        out = {k: np.asarray(f[k]) for k in f}
-        attrs = dict(f.attrs)
+    """Read a record file back: arrays and decoded attributes in one dict.  A missing,
+    foreign or damaged file raises ``ParameterError`` in one line naming the file and the
+    part: the series of the layout present, numeric, of one length ``n``, ``states``
+    ``(n, n_state)``, the ``params`` and ``warnings`` attributes JSON."""
+    f = _open_record(path)
+    try:
+        with f:
+            _check_record(f, path)
+            out = {k: np.asarray(f[k]) for k in f if isinstance(f[k], h5py.Dataset)}
+            attrs = {k: (v.decode(errors="replace") if isinstance(v, bytes) else v)
+                     for k, v in f.attrs.items()}
+    except (OSError, KeyError, TypeError) as exc:  # what the checks do not foresee
+        raise ParameterError(f"record file '{path}' cannot be read: {type(exc).__name__}: "
+                             f"{' '.join(str(exc).split())[:200]}") from None
     for key in ("params", "warnings"):
         if key in attrs:
-            attrs[key] = json.loads(attrs[key])
+            try:
+                attrs[key] = json.loads(attrs[key])
+            except (TypeError, ValueError):
+                raise ParameterError(f"record file '{path}' is damaged: attribute '{key}' is "
+                                     "not JSON text") from None
     out["attrs"] = attrs
     return out
+
+
+def _open_record(path) -> h5py.File:
+    """The record file opened for reading (``ParameterError``: missing, a folder, not HDF5,
+    truncated)."""
+    p = Path(path)
+    if not p.exists():
+        raise ParameterError(f"record file '{path}': no such file")
+    if p.is_dir():
+        raise ParameterError(f"record file '{path}' is a folder: give an HDF5 file")
+    try:
+        return h5py.File(p, "r")
+    except OSError as exc:
+        raise ParameterError(f"file '{path}' cannot be read as HDF5 (not an HDF5 file, or a "
+                             f"truncated one): {' '.join(str(exc).split())[:200]}") from None
+
+
+def _check_record(f: h5py.File, path) -> None:
+    """The datasets of a record: ``SERIES`` 1-D and ``states`` 2-D, numeric, of one length."""
+
+    def bad(name, what):
+        return ParameterError(f"record file '{path}' is damaged: dataset '{name}' {what}")
+
+    lengths = {}
+    for name in (*SERIES, "states"):
+        ds = f.get(name)
+        if not isinstance(ds, h5py.Dataset):
+            raise bad(name, "is missing" if ds is None else "is not a dataset")
+        ndim = 2 if name == "states" else 1
+        if ds.ndim != ndim or ds.dtype.kind not in "iuf":
+            raise bad(name, f"has shape {ds.shape} and type {ds.dtype}: expected "
+                      + ("(n, n_state)" if ndim == 2 else "(n,)") + " numbers")
+        lengths[name] = ds.shape[0]
+    if len(set(lengths.values())) > 1:
+        name = next(k for k, v in lengths.items() if v != lengths["tau"])
+        raise bad(name, f"has {lengths[name]} samples: expected {lengths['tau']}, one per "
+                  "sample of 'tau'")

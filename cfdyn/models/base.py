@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..validate import shown
 from .contract import Model
 
 # Accuracy study (docs/accuracy.md, benchmarks/accuracy_study.py): the RK4 error of delta/b on
@@ -69,14 +70,16 @@ def default_steps_per_mesh(omega_h: float, max_dtau: float = DEFAULT_MAX_DTAU,
 
 def check_omega_h(omega_h: float) -> float:
     try:
-        w = float(omega_h)
+        w = math.nan if isinstance(omega_h, bool) else float(omega_h)
+    except OverflowError:  # an integer beyond the floats
+        w = math.inf
     except (TypeError, ValueError):
         raise ParameterError(
-            f"parameter 'omega_h' = {omega_h!r} is not a number: allowed is a number > 0"
+            f"parameter 'omega_h' = {shown(omega_h)} is not a number: allowed is a number > 0"
         ) from None
     if not (math.isfinite(w) and w >= 1e-6):
         raise ParameterError(
-            f"parameter 'omega_h' = {omega_h!r} is out of range: allowed is a finite number "
+            f"parameter 'omega_h' = {shown(omega_h)} is out of range: allowed is a finite number "
             ">= 1e-6"
         )
     return w
@@ -85,10 +88,10 @@ def check_omega_h(omega_h: float) -> float:
 def check_steps_per_mesh(n) -> int | None:
     if n is None:
         return None
-    ok = isinstance(n, numbers.Real) and not isinstance(n, bool) and math.isfinite(n)
-    if not ok or int(n) != n or not 4 <= int(n) <= MAX_STEPS_PER_MESH:
+    ok = isinstance(n, numbers.Integral) or (isinstance(n, numbers.Real) and math.isfinite(n))
+    if isinstance(n, bool) or not ok or int(n) != n or not 4 <= int(n) <= MAX_STEPS_PER_MESH:
         raise ParameterError(
-            f"option 'steps_per_mesh' = {n!r} is out of range: allowed is an integer from 4 "
+            f"option 'steps_per_mesh' = {shown(n)} is out of range: allowed is an integer from 4 "
             f"to {MAX_STEPS_PER_MESH}"
         )
     return int(n)

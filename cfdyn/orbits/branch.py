@@ -19,6 +19,12 @@ HDF5 layout (``save_branches``)::
         special/  kind (m,) text  parameter (m,)  multipliers (m, N)  state (m, N)
                   min_delta (m,)  max_delta (m,)  after (m,): the point it lies after
                   smooth (m,)  slope (m,): sign of d(min delta/b)/dp at a grazing
+
+``load_branches`` checks every part before it uses it (the datasets of each group, one length
+along a branch, ``(n, N)`` states and multipliers, special points after existing points,
+attribute types, parents before their children, each origin a special point of its parent)
+and raises ``ParameterError`` only, in one line naming the file and the part.  Files before
+``after``, ``smooth`` and ``slope`` read with their defaults (-1, true, 0).
 """
 
 from __future__ import annotations
@@ -176,49 +182,249 @@ def _write_branch(g, b: Branch, parent: int) -> None:
 
 def load_branches(path) -> Branch:
     """Read a file of ``save_branches`` back: the first branch, with the switched ones below
-    it (``ParameterError`` in one line when the file is not one)."""
+    it.  Every part is checked before it is used (``_BranchFile``): a file that is not one, or
+    a damaged one, raises ``ParameterError`` in one line naming the file and the part, and
+    nothing else."""
+    from ..errors import ParameterError
+
+    f = _open_branch_file(path)
+    try:
+        with f:
+            return _read_tree(_BranchFile(f, path))
+    except ParameterError:
+        raise
+    except (OSError, KeyError, ValueError, TypeError, IndexError, AttributeError,
+            RuntimeError) as exc:  # what the checks do not foresee, still one line
+        raise ParameterError(f"branch file '{path}' cannot be read: {type(exc).__name__}: "
+                             f"{' '.join(str(exc).split())[:200]}") from None
+
+
+def _open_branch_file(path):
+    """The HDF5 file at ``path`` opened for reading (``ParameterError``: missing, a folder,
+    not HDF5, truncated)."""
     import h5py
 
     from ..errors import ParameterError
 
+    p = Path(path)
+    if not p.exists():
+        raise ParameterError(f"branch file '{path}': no such file")
+    if p.is_dir():
+        raise ParameterError(f"branch file '{path}' is a folder: give an HDF5 file of cfdyn "
+                             "continue --out")
     try:
-        f = h5py.File(path, "r")
+        return h5py.File(p, "r")
     except OSError as exc:
-        raise ParameterError(f"file '{path}' cannot be read as HDF5 ({exc})") from None
-    with f:
-        if f.attrs.get("format") != FORMAT:
-            raise ParameterError(f"file '{path}' is not a file of cfdyn continue --out")
-        model, name = str(f.attrs["model"]), str(f.attrs["parameter_name"])
-        out: list[Branch] = []
-        for k in range(len(f["branches"])):
-            g = f["branches"][str(k)]
-            b = Branch(model, name, int(g.attrs["period"]),
-                       parameter=[float(x) for x in g["parameter"][()]],
-                       states=list(g["state"][()]), multipliers=list(g["multipliers"][()]),
-                       min_delta=[float(x) for x in g["min_delta"][()]],
-                       max_delta=[float(x) for x in g["max_delta"][()]],
-                       regime=[x.decode() if isinstance(x, bytes) else str(x)
-                               for x in g["regime"][()]],
-                       steps_per_mesh=[int(x) for x in g["steps_per_mesh"][()]],
-                       stop_reason=str(g.attrs["stop_reason"]),
-                       forcing_periods=int(g.attrs["forcing_periods"]),
-                       failed=bool(g.attrs["failed"]))
-            s = g["special"]
-            for i in range(len(s["parameter"])):
-                kind = s["kind"][i]
-                b.special.append(SpecialPoint(
-                    kind.decode() if isinstance(kind, bytes) else str(kind),
-                    float(s["parameter"][i]), s["multipliers"][i], s["state"][i],
-                    float(s["min_delta"][i]), float(s["max_delta"][i]),
-                    after=int(s["after"][i]), smooth=bool(s["smooth"][i]),
-                    slope=float(s["slope"][i])))
-            parent = int(g.attrs["parent"])
-            if parent >= 0:
-                out[parent].switched.append(b)
-                origin = float(g.attrs["origin_parameter"])
-                b.origin = min(out[parent].special, key=lambda p: abs(p.parameter - origin))
-            out.append(b)
-        return out[0]
+        raise ParameterError(f"file '{path}' cannot be read as HDF5 (not an HDF5 file, or a "
+                             f"truncated one): {' '.join(str(exc).split())[:200]}") from None
+
+
+def _read_tree(r: _BranchFile) -> Branch:
+    """The branch tree of a checked file: groups ``branches/0..K-1`` depth first, each
+    switched branch hung below its parent at the special point it starts from."""
+    fmt = r.f.attrs.get("format")
+    if not (isinstance(fmt, (str, bytes)) and _text(fmt) == FORMAT):
+        raise r.error("attribute 'format'", f"is not '{FORMAT}': the file is not a file of "
+                      "cfdyn continue --out")
+    model = r.attr(r.f, "model", "text")
+    name = r.attr(r.f, "parameter_name", "text")
+    names = r.branch_names()
+    out: list[Branch] = []
+    for k, key in enumerate(names):
+        g = r.f["branches"][key]
+        b = _read_branch(r, g, model, name)
+        parent = r.attr(g, "parent", "int")
+        allowed = parent == -1 if k == 0 else 0 <= parent < k
+        if not allowed:
+            raise r.error(f"attribute 'parent' of '{r.part(g)}'", f"is {parent}: allowed is "
+                          + ("-1 (the first branch is the root)" if k == 0 else
+                             f"a branch before it, 0 to {k - 1}"))
+        if parent >= 0:
+            b.origin = _origin(r, g, out[parent])
+            out[parent].switched.append(b)
+        out.append(b)
+    return out[0]
+
+
+def _read_branch(r: _BranchFile, g, model: str, name: str) -> Branch:
+    """One checked branch group: per-point datasets of one length ``n``, states and
+    multipliers ``(n, N)``, and its special points."""
+    part = r.part(g)
+    parameter = r.array(g, "parameter", "iuf", (None,))
+    n = parameter.size
+    state = r.array(g, "state", "iuf", (n, None), f"one row per point of '{part}/parameter'")
+    N = state.shape[1]
+    if n and not N:
+        raise r.error(f"dataset '{part}/state'", f"has shape {state.shape}: a branch with "
+                      "points has states")
+    rows = f"one row of {N} per point (as '{part}/state')"
+    per_point = f"one per point of '{part}/parameter' ({n})"
+    multipliers = r.array(g, "multipliers", "iufc", (n, N), rows)
+    min_delta = r.array(g, "min_delta", "iuf", (n,), per_point)
+    max_delta = r.array(g, "max_delta", "iuf", (n,), per_point)
+    regime = r.array(g, "regime", "text", (n,), per_point)
+    steps = r.array(g, "steps_per_mesh", "iu", (n,), per_point)
+    r.array(g, "stable", "biu", (n,), per_point, optional=True)  # written, recomputed on use
+    period = r.attr(g, "period", "int")
+    if period < 1:
+        raise r.error(f"attribute 'period' of '{part}'", f"is {period}: allowed is a period "
+                      "of 1 forcing period or more")
+    forcing = r.attr(g, "forcing_periods", "int")
+    if forcing < 0:
+        raise r.error(f"attribute 'forcing_periods' of '{part}'", f"is {forcing}: allowed is "
+                      "0 or more")
+    b = Branch(model, name, period, parameter=[float(x) for x in parameter],
+               states=list(state.astype(float)),
+               multipliers=list(multipliers.astype(complex)),
+               min_delta=[float(x) for x in min_delta], max_delta=[float(x) for x in max_delta],
+               regime=[_text(x) for x in regime], steps_per_mesh=[int(x) for x in steps],
+               stop_reason=r.attr(g, "stop_reason", "text"), forcing_periods=forcing,
+               failed=r.attr(g, "failed", "bool"))
+    b.special = _read_special(r, g, n, N)
+    return b
+
+
+def _read_special(r: _BranchFile, g, n: int, N: int) -> list[SpecialPoint]:
+    """The checked special points of a branch group (``special/``): datasets of one length
+    ``m``, orbits ``(m, N)``, each ``after`` an index of the branch's points (or -1)."""
+    s = r.group(g, "special")
+    part = r.part(s)
+    kind = r.array(s, "kind", "text", (None,))
+    m = kind.size
+    each = f"one per special point of '{part}/kind' ({m})"
+    rows = f"one row of {N} per special point (the branch's states)"
+    parameter = r.array(s, "parameter", "iuf", (m,), each)
+    multipliers = r.array(s, "multipliers", "iufc", (m, N), rows)
+    state = r.array(s, "state", "iuf", (m, N), rows)
+    lo = r.array(s, "min_delta", "iuf", (m,), each)
+    hi = r.array(s, "max_delta", "iuf", (m,), each)
+    # after, smooth and slope came later: files before them read with the defaults
+    after = r.array(s, "after", "iu", (m,), each, optional=True)
+    smooth = r.array(s, "smooth", "biu", (m,), each, optional=True)
+    slope = r.array(s, "slope", "iuf", (m,), each, optional=True)
+    after = np.full(m, -1) if after is None else after
+    bad = np.flatnonzero((after < -1) | (after >= n))
+    if bad.size:
+        raise r.error(f"dataset '{part}/after'", f"refers to point {int(after[bad[0]])} (special "
+                      f"point {int(bad[0])}): the branch has {n} points (allowed -1 to {n - 1})")
+    return [SpecialPoint(_text(kind[i]), float(parameter[i]), multipliers[i].astype(complex),
+                         state[i].astype(float), float(lo[i]), float(hi[i]),
+                         after=int(after[i]), smooth=True if smooth is None else bool(smooth[i]),
+                         slope=0.0 if slope is None else float(slope[i]))
+            for i in range(m)]
+
+
+def _origin(r: _BranchFile, g, parent: Branch) -> SpecialPoint | None:
+    """The special point of ``parent`` that the switched branch ``g`` starts from
+    (``origin_parameter``; None where it is not finite: no origin was written)."""
+    at = r.attr(g, "origin_parameter", "real")
+    if not np.isfinite(at):
+        return None
+    near = min(parent.special, key=lambda p: abs(p.parameter - at), default=None)
+    if near is None or abs(near.parameter - at) > 1e-9 * max(1.0, abs(at)):
+        raise r.error(f"attribute 'origin_parameter' of '{r.part(g)}'", f"is {at:.10g}: it is "
+                      "no special point of its parent branch (the one it was switched from)")
+    return near
+
+
+def _text(x) -> str:
+    """A stored string (bytes or str) as str."""
+    return x.decode(errors="replace") if isinstance(x, bytes) else str(x)
+
+
+class _BranchFile:
+    """An open file of ``save_branches`` read part by part, each checked before it is used:
+    ``error`` gives the one-line ``ParameterError`` naming the file and the part."""
+
+    def __init__(self, f, path):
+        self.f, self.path = f, path
+
+    def error(self, part: str, what: str):
+        from ..errors import ParameterError
+
+        return ParameterError(f"branch file '{self.path}' is damaged: {part} {what}")
+
+    @staticmethod
+    def part(obj) -> str:
+        return obj.name.lstrip("/")
+
+    def branch_names(self) -> list[str]:
+        """The branch groups' names, ``0..K-1`` (K >= 1), each a group."""
+        g = self.group(self.f, "branches")
+        names = sorted(g, key=lambda k: (len(k), k))
+        if not names or names != [str(k) for k in range(len(names))]:
+            raise self.error("group 'branches'", f"holds {names[:6]}"
+                             f"{'...' if len(names) > 6 else ''}: expected groups named 0 to "
+                             "K - 1 (one per branch, depth first), at least one")
+        for k in names:
+            self.group(g, k)
+        return names
+
+    def group(self, parent, name: str):
+        import h5py
+
+        obj = parent.get(name)
+        where = f"group '{(self.part(parent) + '/' + name).lstrip('/')}'"
+        if obj is None:
+            raise self.error(where, "is missing")
+        if not isinstance(obj, h5py.Group):
+            raise self.error(where, "is not a group")
+        return obj
+
+    def attr(self, obj, name: str, kind: str):
+        """Attribute ``name`` of ``obj`` as ``kind``: text, int, real or bool."""
+        where = f"attribute '{name}'" + (f" of '{self.part(obj)}'" if self.part(obj) else "")
+        if name not in obj.attrs:
+            raise self.error(where, "is missing")
+        v = obj.attrs[name]
+        if kind == "text" and isinstance(v, (str, bytes)):
+            return _text(v)
+        if isinstance(v, (bool, np.bool_)):
+            if kind == "bool":
+                return bool(v)
+        elif kind in ("int", "bool") and isinstance(v, (int, np.integer)):
+            if kind == "int" or v in (0, 1):
+                return int(v) if kind == "int" else bool(v)
+        elif kind == "real" and isinstance(v, (int, float, np.integer, np.floating)):
+            return float(v)
+        allowed = {"text": "text", "int": "an integer", "real": "a number",
+                   "bool": "true or false"}[kind]
+        raise self.error(where, f"is {_short(v)}: allowed is {allowed}")
+
+    def array(self, g, name: str, kinds: str, shape: tuple, why: str = "",
+              optional: bool = False):
+        """Dataset ``name`` of group ``g``, read, of a type of ``kinds`` (numpy kind letters,
+        or "text") and of ``shape`` (None: any length)."""
+        import h5py
+
+        part = f"dataset '{self.part(g)}/{name}'"
+        obj = g.get(name)
+        if obj is None:
+            if optional:
+                return None
+            raise self.error(part, "is missing")
+        if not isinstance(obj, h5py.Dataset):
+            raise self.error(part, "is not a dataset")
+        if len(obj.shape) != len(shape) or any(e is not None and s != e
+                                               for s, e in zip(obj.shape, shape, strict=True)):
+            want = "(" + ", ".join("n" if e is None else str(e) for e in shape) + \
+                (",)" if len(shape) == 1 else ")")
+            raise self.error(part, f"has shape {obj.shape}: expected {want}"
+                             + (f", {why}" if why else ""))
+        dt = obj.dtype
+        ok = (dt.kind == "S" or h5py.check_string_dtype(dt) is not None) if kinds == "text" \
+            else dt.kind in kinds
+        if not ok:
+            raise self.error(part, f"has type {dt}: expected " + (
+                "text" if kinds == "text" else {"iuf": "numbers", "iufc": "(complex) numbers",
+                                                "iu": "integers", "biu": "booleans"}[kinds]))
+        return obj[()]
+
+
+def _short(v) -> str:
+    """An attribute value in a few characters, for an error line."""
+    text = " ".join(repr(v.item() if isinstance(v, np.generic) else v).split())
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 __all__ = ["FORMAT", "Branch", "SpecialPoint", "load_branches", "save_branches"]

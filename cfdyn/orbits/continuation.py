@@ -55,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import validate
-from ..errors import CfdynError, ParameterError, RunFailed
+from ..errors import CfdynError, Interrupted, ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK
 from ..models import require
 from ..models.base import DEFAULT_MAX_DTAU, default_steps_per_mesh
@@ -294,8 +294,8 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     ``Branch.switched``).  ``grid_scale`` > 1 (a frequency parameter on its default grid
     only): each block's grid that many times coarser than the default, down to
     ``WALK_MIN_STEPS`` a mesh period (a walk grid: see ``grazing.grazing_limits``).  Always
-    returns what was computed, with ``stop_reason``; an interrupt ends the branch as a
-    failure."""
+    returns what was computed, with ``stop_reason``; an interrupt raises ``Interrupted``
+    whose ``partial`` is the branch cut where it stopped (``cfdyn.interrupts``)."""
     model = instance.model
     require(model, "forced", "continuation of periodic orbits")
     start = validate.number("--start", start)
@@ -347,7 +347,11 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     if first.t[-1] * direction < 0:
         first = _reoriented(first)
     _record(prob, branch, first)
-    _follow(prob, branch, first, settings)
+    try:
+        _follow(prob, branch, first, settings)
+    except Interrupted as exc:
+        exc.partial = branch  # the tree as far as it got (a switched branch cut is left out)
+        raise
     return branch
 
 
@@ -482,13 +486,14 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
                 ds = min(cfg.ds_max, 1.5 * ds)
             if prob.regrid:
                 pt = _regridded(prob, pt, cfg.tol)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:  # never a result: the cut branch goes with the interrupt
         where = branch.parameter[-1] if len(branch) else pt.u[-1] * prob.width
         branch.stop_reason = (f"interrupted at {name} = {where:.8g} "
                               f"(the {len(branch)} points before are kept)")
         branch.failed = True
         branch.forcing_periods = prob.cost
-        return
+        raise Interrupted(f"interrupted while continuing the period-{prob.period} branch at "
+                          f"{name} = {where:.8g}", partial=branch) from exc
     branch.forcing_periods = prob.cost
     if cfg.switch:
         reached: list[float] = []  # period doublings a switched branch already ran into
@@ -503,8 +508,6 @@ def _follow(prob, branch, pt: _Point, cfg: _Settings):
                 reached += [min(child.parameter), max(child.parameter)]
             if child.rejoined_at is not None:
                 reached.append(child.rejoined_at)
-            if child.stop_reason.startswith("interrupted"):
-                break
 
 
 RHO_ENTER = 0.2  # a stretch starts where max |mu| is below this (ends above contracting.RHO_FAST)
