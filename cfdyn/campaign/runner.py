@@ -27,9 +27,11 @@ only return results; this process is the single writer.  An executor handed to
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import dataclasses
 import multiprocessing as mp
 import os
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -99,12 +101,34 @@ def _exit_with_parent(parent_pid: int) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+@contextlib.contextmanager
+def _callers_script_hidden():
+    """While a worker is spawned, the caller's ``__main__`` shows no script file: spawn would
+    otherwise run a user's script again in every worker (``python study.py`` without an
+    ``if __name__ == "__main__":`` guard re-ran its own sweep there and broke the pool).  The
+    workers run cfdyn's functions only, so they need nothing of it; a module run with
+    ``python -m`` is left alone (spawn does not run a ``__main__`` module again)."""
+    main = sys.modules.get("__main__")
+    hide = main is not None and getattr(main, "__spec__", None) is None and \
+        hasattr(main, "__file__")
+    if not hide:
+        yield
+        return
+    path = main.__file__
+    del main.__file__
+    try:
+        yield
+    finally:
+        main.__file__ = path
+
+
 class _QuietSpawnProcess(mp.context.SpawnProcess):
-    """A spawned worker that starts with SIGINT ignored (``cfdyn.interrupts``): a Ctrl-C
-    while it is still importing prints no traceback of its own."""
+    """A spawned worker that starts with SIGINT ignored (``cfdyn.interrupts``), so that a
+    Ctrl-C while it is still importing prints no traceback of its own, and without running
+    the caller's script again (``_callers_script_hidden``)."""
 
     def start(self):
-        with sigint_ignored():
+        with sigint_ignored(), _callers_script_hidden():
             super().start()
 
 
