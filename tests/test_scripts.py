@@ -8,9 +8,9 @@ import sys
 import textwrap
 
 import numpy as np
+from conftest import assert_same_h5
 
 import cfdyn
-from conftest import assert_same_h5
 
 SCRIPT = textwrap.dedent("""
     import numpy as np, cfdyn
