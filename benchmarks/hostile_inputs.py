@@ -26,6 +26,20 @@ name the option/field under test), wrong label, setup failed.
     python benchmarks/hostile_inputs.py --interrupts --only interrupts
 
 Interrupt cases (SIGINT/SIGTERM/SIGKILL to a running campaign) run only with ``--interrupts``.
+
+Issue 20's surfaces: ``overwrites`` (an existing file as --out/--plot, or beside a new --out as
+its figure: exit 2 naming the option and 'exists', the file byte-identical), ``damaged charts
+and branch files`` (a stored limit chart, an orbit campaign under continue --over, a branch file
+read by ``load_branches``), ``API hostile values`` (Python snippets that must raise a one-line
+``ParameterError``, kind "wrong exception" otherwise, and new CLI options), and, with
+``--interrupts`` only, ``interrupts (new surfaces)`` (SIGINT to the group / SIGTERM to the
+process at 0.5, 1.5 and 3 s of limit, continue, orbit, map and campaigns: exit 130, one line,
+no result on stdout, kind "processes left" when the group outlives its leader by 10 s) and
+``executor loss`` (the Dask scheduler SIGKILLed under a campaign: exit 1, one line naming the
+scheduler and the resume; the ``Dask:`` line names no dashboard).  Several classes at once:
+
+    python benchmarks/hostile_inputs.py --interrupts --workers 1 \\
+        --only "overwrites,damaged charts,API hostile,interrupts,executor loss"
 """
 
 from __future__ import annotations
@@ -60,11 +74,16 @@ CLASSES = (
     "output paths",
     "sizes",
     "malformed specs",
+    "overwrites",
+    "damaged charts and branch files",
+    "API hostile values",
+    "interrupts (new surfaces)",
+    "executor loss",
 )
 KINDS = (
     "traceback", "hang/timeout", "accepted nonsense", "multi-line error", "leaked warning",
     "NaN in json", "wrong exit code", "late refusal", "file modified", "missing figure",
-    "vague message", "wrong label", "setup failed",
+    "vague message", "wrong label", "setup failed", "wrong exception", "processes left",
 )
 HUGE_INT = "99999999999999999999"  # 1e20 as an integer literal
 
@@ -96,6 +115,9 @@ class Case:
     not_words: tuple[str, ...] = ()  # none of these may appear in the error line
     label: tuple[str, ...] = ()  # the json "label" must contain one of these
     timeout: float | None = None
+    names2: tuple[str, ...] = ()  # and one of these too (an option and 'exists')
+    extra: tuple = ()  # more files written after the setup: ((name, bytes), ...)
+    py: bool = False  # args run as ``python ARGS`` (an API snippet), not the command line
 
 
 def small(cmd: str, model: str | None, *args: str, skip=()) -> list[str]:
@@ -719,7 +741,7 @@ def _damage(path: Path, damage: str) -> None:
             del f["axes"][name]
             f["axes"].create_dataset(name, data=vals)
         else:
-            raise ValueError(damage)
+            _damage_more(f, damage)
 
 
 DAMAGES = ("spec deleted", "spec an integer", "spec an array", "spec not TOML",
@@ -785,9 +807,10 @@ class Survey:
                            capture_output=True, text=True, env=self.env)
         return r.stdout.strip()
 
-    def run(self, args, cwd: Path, timeout: float | None = None):
+    def run(self, args, cwd: Path, timeout: float | None = None, entry=None):
         t0 = time.monotonic()
-        proc = subprocess.Popen([self.python, *self.entry, *args], cwd=cwd, env=self.env,
+        entry = self.entry if entry is None else entry
+        proc = subprocess.Popen([self.python, *entry, *args], cwd=cwd, env=self.env,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 stdin=subprocess.DEVNULL, start_new_session=True,
                                 preexec_fn=_limit_memory)
@@ -827,6 +850,30 @@ class Survey:
             self.templates["unfinished"] = None
             self.template_error = f"cannot make an unfinished campaign: {exc!r}"
 
+    _issue20_lock = threading.Lock()
+
+    def make_issue20_templates(self) -> None:
+        """A tiny stored limit chart (sdof, F_m at 3 values, sweep method) and a branch file
+        (sdof continued over omega_h 0.4..0.6), for the damaged-chart and branch cases."""
+        with self._issue20_lock:
+            if "branch" in self.templates:  # the last one made
+                return
+            d = self.base / "_template20"
+            d.mkdir(parents=True, exist_ok=True)
+            for key, args, name in (
+                    ("chart", ["limit", "--model", "sdof", "--over", "F_m=0.1:0.2:3", "--method",
+                               "sweep", "--transient", "2", "--record", "2", "--workers", "1",
+                               "-q", "--out", "F.h5"], "F.h5"),
+                    ("branch", ["continue", "--model", "sdof", "--start", "0.4", "--stop",
+                                "0.6", "--out", "B.h5"], "B.h5")):
+                rc, _out, err, _to, _ = self.run(args, d, timeout=300)
+                if rc != 0 or not (d / name).exists():
+                    self.template_error = (f"template {key} failed (exit {rc}): "
+                                           f"{err.strip()[-300:]}")
+                    self.templates[key] = None
+                else:
+                    self.templates[key] = d / name
+
     def setup(self, case: Case, cwd: Path) -> str | None:
         if case.setup is None:
             return None
@@ -834,6 +881,8 @@ class Survey:
             (cwd / case.setup[1]).write_bytes(case.setup[2])
             return None
         _, variant, damage, name = case.setup
+        if variant in ("chart", "branch") and variant not in self.templates:
+            self.make_issue20_templates()
         src = self.templates.get(variant)
         if src is None:
             return self.template_error or f"no {variant} template"
@@ -853,9 +902,12 @@ class Survey:
         if problem:
             res.update(result="setup failed", detail=problem, rc=None, seconds=0.0)
             return res
+        for name, data in case.extra:
+            (cwd / name).write_bytes(data)
         before = _digest(cwd / case.unchanged) if case.unchanged else None
         existing = {p for p in cwd.rglob("*")}
-        rc, out, err, timed_out, dt = self.run(case.args, cwd, case.timeout)
+        rc, out, err, timed_out, dt = self.run(case.args, cwd, case.timeout,
+                                               entry=[] if case.py else None)
         res.update(rc=rc, seconds=round(dt, 2), stderr=err[-2000:], stdout=out[-1000:])
         res["result"], res["detail"] = judge(case, rc, out, err, timed_out, cwd, before,
                                              existing, dt)
@@ -899,6 +951,8 @@ def _no_nan(text: str) -> bool:
 
 def judge(case: Case, rc, out, err, timed_out, cwd: Path, before, existing,
           elapsed=0.0) -> tuple[str, str]:
+    if case.py:
+        return judge_py(case, rc, out, err, timed_out, cwd, before, existing, elapsed)
     lines = [ln for ln in err.splitlines() if ln.strip()]
     first = lines[0] if lines else ""
     if "Traceback (most recent call last)" in err or "Traceback" in out:
@@ -950,6 +1004,8 @@ def judge(case: Case, rc, out, err, timed_out, cwd: Path, before, existing,
             return "wrong label", f"label {label!r}, expected one of {case.label}"
     if case.expect == "refuse" and case.names and not any(n in first for n in case.names):
         return "vague message", f"names none of {case.names}: {first[:200]}"
+    if case.expect == "refuse" and case.names2 and not any(n in first for n in case.names2):
+        return "vague message", f"names none of {case.names2}: {first[:200]}"
     if case.not_words and rc != 0 and any(w in first for w in case.not_words):
         return "vague message", f"misleading: {first[:200]}"
     return "pass", ""
@@ -1023,10 +1079,676 @@ def interrupt_cases(survey: Survey, only_print=False) -> list[dict]:
     return results
 
 
+# ----------------------------------------------------------------------------- issue 20
+PRECIOUS = b"precious"
+SDOF_CONTINUE = ["continue", "--model", "sdof", "--start", "0.4", "--stop", "0.6"]
+
+
+def overwrite_cases() -> list[Case]:
+    """Class 'overwrites': an existing file (b"precious") named as --out or --plot, or beside
+    a new --out as its derived figure, is refused in one line naming the option and 'exists',
+    and left byte-identical."""
+    c = CLASSES[7]
+    cases = []
+    outs = [
+        ("continue --out", [*SDOF_CONTINUE, "--out", "F.h5"]),
+        ("simulate --out", small("simulate", "sdof", "--out", "F.h5")),
+        ("limit --over --out", small("limit", "sdof", "--over", "F_m=0.1:0.2:2", "--out", "F.h5")),
+        ("map --out", small("map", "sdof", "--out", "F.h5")),
+        ("bifurcation --out", small("bifurcation", "sdof", "--out", "F.h5")),
+    ]
+    for what, args in outs:
+        cases.append(Case(f"{what} F.h5 exists", c, args, "refuse",
+                          setup=("file", "F.h5", PRECIOUS), unchanged="F.h5", no_outputs=True,
+                          names=("--out",), names2=("exists",)))
+    plots = [
+        ("simulate --plot", small("simulate", "sdof", "--plot", "x.png")),
+        ("orbit --plot", ["orbit", "--model", "sdof", "--omega-h", "0.5", "--plot", "x.png"]),
+        ("limit --plot", small("limit", "sdof", "--plot", "x.png")),
+        ("continue --plot", [*SDOF_CONTINUE, "--plot", "x.png"]),
+    ]
+    for what, args in plots:
+        cases.append(Case(f"{what} x.png exists", c, args, "refuse",
+                          setup=("file", "x.png", PRECIOUS), unchanged="x.png", no_outputs=True,
+                          names=("--plot",), names2=("exists",)))
+    cases.append(Case("campaign show --plot x.png exists", c,
+                      ["campaign", "show", "camp.h5", "--plot", "x.png"], "refuse",
+                      setup=("campaign", "finished", None, "camp.h5"),
+                      extra=(("x.png", PRECIOUS),), unchanged="x.png", no_outputs=True,
+                      names=("--plot",), names2=("exists",)))
+    cases.append(Case("continue --over camp.h5 --out camp.h5 (a real campaign)", c,
+                      ["continue", "--model", "sdof", "--start", "0.5", "--stop", "0.6",
+                       "--over", "camp.h5", "--out", "camp.h5", "--plot", "x.png"], "refuse",
+                      setup=("campaign", "finished", None, "camp.h5"), unchanged="camp.h5",
+                      no_outputs=True, names=("--out",), names2=("exists", "--over", "same")))
+    derived = [
+        ("limit chart", small("limit", "sdof", "--over", "F_m=0.1:0.2:2", "--out", "new.h5")),
+        ("bifurcation", small("bifurcation", "sdof", "--out", "new.h5")),
+        ("map", small("map", "sdof", "--out", "new.h5")),
+    ]
+    for what, args in derived:
+        cases.append(Case(f"{what} --out new.h5 beside an existing new.png", c, args, "refuse",
+                          setup=("file", "new.png", PRECIOUS), unchanged="new.png",
+                          no_outputs=True, names=("--plot", "new.png"), names2=("exists",)))
+    return cases
+
+
+def _damage_more(f, damage: str) -> None:
+    """The damages of limit charts and branch files (``f`` an h5py file open r+)."""
+    import h5py
+    import numpy as np
+
+    if damage == "points/limit_up deleted":
+        del f["points/limit_up"]
+    elif damage == "points/limit_up wrong shape":
+        del f["points/limit_up"]
+        f.create_dataset("points/limit_up", data=np.zeros(2))
+    elif damage == "points/status = 7":
+        st = f["points/status"]
+        st[0, 0] = 7
+    elif damage == "branches/0/state deleted":
+        del f["branches/0/state"]
+    elif damage == "branches/0/min_delta shorter":
+        v = f["branches/0/min_delta"][...]
+        del f["branches/0/min_delta"]
+        f["branches/0"].create_dataset("min_delta", data=v[:-1])
+    elif damage == "branches/0/parameter 2-D":
+        v = f["branches/0/parameter"][...]
+        del f["branches/0/parameter"]
+        f["branches/0"].create_dataset("parameter", data=v[:, None])
+    elif damage == "special point index out of range":
+        g = f["branches/0"]
+        n = g["parameter"].shape[0]
+        s = g["special"]
+        if s["kind"].shape[0] == 0:  # no special point: one made from point n // 2
+            i = n // 2
+            rows = {"kind": np.array(["fold"], dtype=object),
+                    "parameter": g["parameter"][i:i + 1], "state": g["state"][i:i + 1],
+                    "multipliers": g["multipliers"][i:i + 1],
+                    "min_delta": g["min_delta"][i:i + 1], "max_delta": g["max_delta"][i:i + 1],
+                    "smooth": np.array([True]), "slope": np.zeros(1),
+                    "after": np.array([i], dtype=np.int64)}
+            for key, v in rows.items():
+                if key in s:
+                    del s[key]
+                kw = {"dtype": h5py.string_dtype()} if key == "kind" else {}
+                s.create_dataset(key, data=v, **kw)
+        s["after"][0] = n + 5
+    else:
+        raise ValueError(damage)
+
+
+CHART_DAMAGES = (("points/limit_up deleted", ("limit_up",)),
+                 ("points/limit_up wrong shape", ("limit_up",)),
+                 ("points/status = 7", ("status",)),
+                 ("points/status wrong shape", ("status",)),
+                 ("truncated", ("F.h5",)), ("text file", ("F.h5",)))
+OVER_DAMAGES = (("points/status = 7", ("status",)), ("points/status wrong shape", ("status",)),
+                ("points/label deleted", ("label",)), ("axis shorter", ("omega_h", "axes")),
+                ("truncated", ("camp.h5",)), ("text file", ("camp.h5",)))
+BRANCH_DAMAGES = (("branches/0/state deleted", ("state",)),
+                  ("branches/0/min_delta shorter", ("min_delta",)),
+                  ("branches/0/parameter 2-D", ("parameter",)),
+                  ("special point index out of range", ("after",)),
+                  ("truncated", ("B.h5",)), ("text file", ("B.h5",)))
+LOAD_BRANCHES = "__import__('cfdyn.orbits.branch', fromlist=['x']).load_branches('B.h5')"
+
+
+def damaged20_cases() -> list[Case]:
+    """Class 'damaged charts and branch files': a stored limit chart read by campaign
+    status/show/resume and show --plot; an orbit campaign under continue --over; a branch file
+    read by cfdyn.orbits.branch.load_branches (ParameterError).  Refused in one line naming the
+    damaged part (the file for a whole-file damage), the file unchanged, no figure written."""
+    c = CLASSES[8]
+    cases = []
+    for d, names in CHART_DAMAGES:
+        for sub, more in (("status", ["--json"]), ("show", ["--json"]),
+                          ("resume", ["--json", "--workers", "1", "-q"]),
+                          ("show --plot", ["--plot", "x.png"])):
+            cases.append(Case(f"chart {sub}: {d}", c,
+                              ["campaign", sub.split()[0], "F.h5", *more], "refuse",
+                              setup=("campaign", "chart", d, "F.h5"), unchanged="F.h5",
+                              names=names, no_outputs=True))
+    for sub in ("status", "show"):
+        cases.append(Case(f"chart {sub}: intact (control)", c,
+                          ["campaign", sub, "F.h5", "--json"], "ok",
+                          setup=("campaign", "chart", None, "F.h5"), unchanged="F.h5"))
+    for sub in ("status", "show", "resume"):
+        more = ["--workers", "1", "-q"] if sub == "resume" else []
+        cases.append(Case(f"campaign {sub}: points/status = 7", c,
+                          ["campaign", sub, "camp.h5", "--json", *more], "refuse",
+                          setup=("campaign", "unfinished", "points/status = 7", "camp.h5"),
+                          unchanged="camp.h5", names=("status",)))
+    over = ["continue", "--model", "sdof", "--start", "0.5", "--stop", "0.6", "--over",
+            "camp.h5", "--plot", "x.png"]
+    for d, names in OVER_DAMAGES:
+        cases.append(Case(f"continue --over: {d}", c, over, "refuse",
+                          setup=("campaign", "finished", d, "camp.h5"), unchanged="camp.h5",
+                          names=names, no_outputs=True))
+    cases.append(Case("continue --over: intact (control)", c, over, "ok",
+                      setup=("campaign", "finished", None, "camp.h5"), unchanged="camp.h5",
+                      png="x.png"))
+    for d, names in BRANCH_DAMAGES:
+        cases.append(Case(f"load_branches: {d}", c, _py_args(LOAD_BRANCHES), "raise",
+                          setup=("campaign", "branch", d, "B.h5"), unchanged="B.h5",
+                          names=names, py=True))
+    cases.append(Case("load_branches: intact (control)", c, _py_args(LOAD_BRANCHES), "ok",
+                      setup=("campaign", "branch", None, "B.h5"), unchanged="B.h5", py=True))
+    for sub in ("status", "show"):
+        cases.append(Case(f"campaign {sub} on a branch file", c,
+                          ["campaign", sub, "B.h5", "--json"], "refuse",
+                          setup=("campaign", "branch", None, "B.h5"), unchanged="B.h5",
+                          names=("B.h5",)))
+    return cases
+
+
+PY_WRAP = """\
+import json, sys
+import cfdyn
+from cfdyn.errors import ParameterError
+out = {}
+try:
+    value = eval(sys.argv[1], {"cfdyn": cfdyn})
+    out["returned"] = type(value).__name__ + ": " + " ".join(repr(value).split())[:200]
+except BaseException as exc:
+    out["raised"] = type(exc).__module__ + "." + type(exc).__qualname__
+    out["parameter_error"] = isinstance(exc, ParameterError)
+    out["message"] = str(exc)
+print("CASE-RESULT " + json.dumps(out))
+"""
+
+
+def _py_args(expr: str) -> list[str]:
+    return ["-c", PY_WRAP, expr]
+
+
+def judge_py(case: Case, rc, out, err, timed_out, cwd: Path, before, existing,
+             elapsed=0.0) -> tuple[str, str]:
+    """A python snippet: ``raise`` = one-line ParameterError naming the part; ``ok`` = it
+    returns.  The wrapper prints what happened as ``CASE-RESULT {json}``."""
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    if timed_out:
+        return "hang/timeout", f"no exit after {elapsed:.0f} s"
+    if "Traceback" in err:
+        return "traceback", (lines[-1] if lines else "")[:300]
+    if re.search(r"Warning\b|leaked semaphore", err):
+        w = next((ln for ln in lines if re.search(r"Warning\b|leaked semaphore", ln)), "")
+        return "leaked warning", w[:300]
+    tag = [ln for ln in out.splitlines() if ln.startswith("CASE-RESULT ")]
+    if rc != 0 or not tag:
+        return "wrong exit code", f"exit {rc}: {(lines or [''])[-1][:200]}"
+    res = json.loads(tag[-1][len("CASE-RESULT "):])
+    if case.unchanged and before is not None and _digest(cwd / case.unchanged) != before:
+        return "file modified", f"{case.unchanged} changed"
+    if case.expect == "ok":
+        if "raised" in res:
+            return "wrong exception", f"{res['raised']}: {res['message'][:200]}"
+        return "pass", ""
+    if "returned" in res:
+        return "accepted nonsense", f"returned {res['returned'][:200]}"
+    msg = res["message"]
+    if not res["parameter_error"]:
+        return "wrong exception", f"{res['raised']}: {' '.join(msg.split())[:200]}"
+    if "\n" in msg.strip():
+        return "multi-line error", f"{len(msg.strip().splitlines())} lines: " \
+            f"{' | '.join(msg.strip().splitlines())[:200]}"
+    if case.no_outputs:
+        made = [p for p in cwd.rglob("*") if p not in existing and p.is_file()]
+        if made:
+            return "late refusal", "written before the refusal: " + ", ".join(
+                str(p.relative_to(cwd)) for p in made)[:200]
+    if case.names and not any(n in msg for n in case.names):
+        return "vague message", f"names none of {case.names}: {msg[:200]}"
+    return "pass", ""
+
+
+API_SNIPPETS = (
+    ("cfdyn.continuation(cfdyn.model('sdof'), 'omega_h', -1, 0.8)", ("start",)),
+    ("cfdyn.continuation(cfdyn.model('sdof'), 'omega_h', 0.4, 0.8, settle=-5)", ("settle",)),
+    ("cfdyn.continuation(cfdyn.model('sdof'), 'omega_h', 0.4, 0.8, steps_per_mesh=2)",
+     ("steps_per_mesh",)),
+    ("cfdyn.continuation(cfdyn.model('sdof'), 'omega_h', 0.4, 0.8, y0=[float('nan'), 0])",
+     ("y0",)),
+    ("cfdyn.continuation(cfdyn.model('sdof'), 'omega_h', 0.4, 0.8, ds=-1)", ("ds",)),
+    ("cfdyn.continuation(cfdyn.model('sdof'), 'omega_h', 0.4, 0.8, ds=float('nan'))", ("ds",)),
+    ("cfdyn.limit(cfdyn.model('bending-torsion'), omega_range=(0.5,))", ("omega_range",)),
+    ("cfdyn.model('sdof', zeta=10**400)", ("zeta",)),
+    ("cfdyn.simulate(cfdyn.model('sdof'), omega_h=0.5, y0='a,b')", ("y0",)),
+    ("cfdyn.sweep(cfdyn.model('sdof'), 'omega_h', [0.5, 0.6], out='/proc/x.h5', transient=2, "
+     "record=2, workers=1)", ("out",)),
+    ("cfdyn.sweep(cfdyn.model('sdof'), 'omega_h', [0.5, 0.6], out='s.h5', transient=2, "
+     "record=2, workers=0)", ("workers",)),
+    ("cfdyn.limit_curves(cfdyn.model('sdof'), 'F_m', 0.1, 0.2, points=2, "
+     "omega_range=(1.5, 0.05))", ("omega_range",)),
+    ("cfdyn.fold_curves(cfdyn.model('sdof'), 'F_m', 0.1, 0.2, points=2, "
+     "omega_range=(1.5, 0.05))", ("omega_range",)),
+)
+
+
+def api_cases() -> list[Case]:
+    """Class 'API hostile values': the Python API with hostile values raises one-line
+    ParameterError naming the argument (never another exception, never a failed result);
+    the command line's new options refused with exit 2 and one line naming the option."""
+    c = CLASSES[9]
+    cases = [Case(f"api {expr}", c, _py_args(expr), "raise", names=names, py=True,
+                  no_outputs=True) for expr, names in API_SNIPPETS]
+    cases.append(Case("api cfdyn.continuation sdof 0.4..0.6 (control)", c,
+                      _py_args("cfdyn.continuation(cfdyn.model('sdof'), 'omega_h', 0.4, 0.6)"),
+                      "ok", py=True))
+    cont = ["continue", "--model", "sdof"]
+    rows = [
+        ("continue --start -1", [*cont, "--start", "-1", "--stop", "0.6"], ("start",)),
+        ("continue --stop -1", [*cont, "--start", "0.4", "--stop", "-1"], ("stop",)),
+        ("continue --stop 0", [*cont, "--start", "0.4", "--stop", "0"], ("stop",)),
+        ("continue --start 1e308", [*cont, "--start", "1e308", "--stop", "0.6"], ("start",)),
+        ("continue --steps-per-mesh 2", [*cont, "--start", "0.4", "--stop", "0.6",
+                                         "--steps-per-mesh", "2"], ("steps-per-mesh",)),
+        ("limit --over F_m=0.1:0.2:2 --over zeta=",
+         small("limit", "sdof", "--over", "F_m=0.1:0.2:2", "--over", "zeta="), ("over",)),
+        ("bifurcation --scheduler ucx://127.0.0.1:1",
+         small("bifurcation", "sdof", "--scheduler", "ucx://127.0.0.1:1"), ("scheduler",)),
+        ("bifurcation --scheduler tls://127.0.0.1:1",
+         small("bifurcation", "sdof", "--scheduler", "tls://127.0.0.1:1"), ("scheduler",)),
+        ("map --y n1=1,2 --grazing (refused quickly)",
+         small("map", "bending-torsion", "--y", "n1=1,2", "--grazing", "--out", "F.h5"),
+         ("grazing", "n1", "--y")),
+        ("limit --over k=0:0.3:3 --method sweep --tol 1e-20 --out F.h5",
+         small("limit", "bending-torsion", "--over", "k=0:0.3:3", "--method", "sweep",
+               "--tol", "1e-20", "--out", "F.h5"), ("tol",)),
+        ("bifurcation --param omega_h --omega-h 0.5",
+         small("bifurcation", "sdof", "--param", "omega_h", "--omega-h", "0.5"),
+         ("omega-h",)),
+        ("limit --over F_m=0.1:0.2:2 --over F_m=0.1:0.2:2",
+         small("limit", "sdof", "--over", "F_m=0.1:0.2:2", "--over", "F_m=0.1:0.2:2"),
+         ("over",)),
+        ("limit --range 0.1 1e308", ["limit", "--range", "0.1", "1e308"], ("--range",)),
+    ]
+    for what, args, names in rows:
+        timeout = 20.0 if "--grazing" in args else 30.0 if "--scheduler" in args else None
+        cases.append(Case(what, c, args, "refuse", names=names, no_outputs=True,
+                          timeout=timeout))
+    return cases
+
+
+# ----------------------------------------------------------------------------- new signals
+RESULT_WORDS = re.compile(r"onset|reverse.contact|grazing at|period-\d+ orbit|points of the "
+                          r"period|limit omega_h|no limit|multipliers|written to|points done")
+INT_TIMES = (0.5, 1.5, 3.0)
+BIF_BIG = ["bifurcation", "--points", "200", "--transient", "200", "--out", "F.h5"]
+INT_COMMANDS = (
+    ("limit --tol 1e-12", ["limit", "--tol", "1e-12"]),
+    ("limit --over k x n1", ["limit", "--over", "k=0:0.3:31", "--over", "n1=1,2,3"]),
+    ("continue", ["continue"]),
+    ("continue --out F.h5", ["continue", "--out", "F.h5"]),
+    ("orbit --omega-h 0.3", ["orbit", "--omega-h", "0.3"]),
+    ("map --grazing --out F.h5", ["map", "--x", "omega_h=0.3:0.6:8", "--y", "k=0:0.1:2",
+                                  "--grazing", "--out", "F.h5"]),
+    ("bifurcation --workers 1", [*BIF_BIG, "--workers", "1"]),
+    ("bifurcation --workers 2", [*BIF_BIG, "--workers", "2"]),
+    ("bifurcation --cluster local", [*BIF_BIG, "--cluster", "local"]),
+)
+CAMPAIGN_COMMANDS = ("bifurcation", "map")
+
+
+def interrupt20_plans() -> list[tuple[str, list[str], int, bool, float]]:
+    """(id, args, signal, to the group, seconds after the start), in a fixed order."""
+    plans = []
+    for what, args in INT_COMMANDS:
+        for sig, group, how in ((signal.SIGINT, True, "SIGINT to the group"),
+                                (signal.SIGTERM, False, "SIGTERM to the process")):
+            for t in INT_TIMES:
+                plans.append((f"{what}: {how} at {t:g} s", args, sig, group, t))
+    return plans
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except (ProcessLookupError, PermissionError):
+        return False
+    return True
+
+
+def _reap_group(pgid: int, grace: float) -> bool:
+    """True when processes of the group were still running ``grace`` s after its leader
+    ended (they are then killed)."""
+    t_end = time.monotonic() + grace
+    while time.monotonic() < t_end:
+        if not _group_alive(pgid):
+            return False
+        time.sleep(0.2)
+    try:
+        os.killpg(pgid, signal.SIGKILL)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def _campaign_status(survey: Survey, cwd: Path, name: str) -> str:
+    """'' when ``campaign status NAME`` opens the file, else what went wrong."""
+    rc, _o, err, to, _ = survey.run(["campaign", "status", name], cwd, timeout=120)
+    if rc == 0 and not to:
+        return ""
+    return f"campaign status {name} after the signal: exit {rc}: " \
+        f"{' | '.join(err.strip().splitlines())[:200]}"
+
+
+def interrupt20_cases(survey: Survey, plans=None) -> list[dict]:
+    """Class 'interrupts (new surfaces)': SIGINT to the process group and SIGTERM to the
+    process at fixed moments of the limit, continue, orbit, map and campaign commands: exit
+    130, one ``Error:`` line (a ``Dask:`` info line allowed before it), no traceback, no result
+    on stdout; a campaign file that exists is named in ``cfdyn campaign resume FILE`` and
+    opens.  A command that ends before the signal passes only with exit 0 (noted)."""
+    c = CLASSES[10]
+    results = []
+    for i, (what, args, sig, group, at) in enumerate(plans or interrupt20_plans()):
+        cwd = survey.base / f"int20_{i:02d}"
+        cwd.mkdir(parents=True)
+        t0 = time.monotonic()
+        proc = subprocess.Popen([survey.python, *survey.entry, *args], cwd=cwd, env=survey.env,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                stdin=subprocess.DEVNULL, start_new_session=True)
+        timed_out = False
+        try:
+            try:
+                proc.wait(timeout=max(0.0, at - (time.monotonic() - t0)))
+            except subprocess.TimeoutExpired:
+                pass
+            early = proc.poll()
+            if early is None:
+                (os.killpg if group else os.kill)(proc.pid, sig)
+            t_sig = time.monotonic()
+            try:
+                out, err = proc.communicate(timeout=60)
+            except subprocess.TimeoutExpired:
+                _kill_group(proc)
+                out, err = proc.communicate()
+                timed_out = True
+            t_exit = time.monotonic() - t_sig
+        finally:
+            left = _reap_group(proc.pid, 10.0)
+        out = out.decode(errors="replace")
+        err = err.decode(errors="replace")
+        rc = proc.returncode
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        body = list(lines)
+        while body and "--cluster" in args and body[0].startswith("Dask:"):
+            body.pop(0)
+        shown = " | ".join(lines)[:300]
+        hit = RESULT_WORDS.search(out)
+        note = ""
+        camp_file = "F.h5" if args[0] in CAMPAIGN_COMMANDS else None
+        if early is not None:
+            note = f"finished before the signal (exit {early})"
+            if early == 0:
+                result, detail = "pass", note
+            elif "Traceback" in err:
+                result, detail = "traceback", f"{note}: {lines[-1][:200] if lines else ''}"
+            else:
+                result, detail = "wrong exit code", f"{note}: {shown}"
+        elif "Traceback" in err:
+            exc = next((ln for ln in reversed(lines) if re.match(
+                r"^\w[\w.]*(Error|Exception|Interrupt)\b", ln)), lines[-1] if lines else "")
+            result, detail = "traceback", f"exit {rc}, {len(lines)} lines: {exc[:200]}"
+        elif timed_out:
+            result, detail = "hang/timeout", "no exit 60 s after the signal"
+        elif re.search(r"Warning\b|leaked semaphore", err):
+            result, detail = "leaked warning", next(
+                (ln for ln in lines if re.search(r"Warning\b|leaked semaphore", ln)), "")[:200]
+        elif rc == 0:
+            result, detail = "accepted nonsense", \
+                f"exit 0 {t_exit:.1f} s after the signal: {out.strip()[:150]!r}"
+        elif rc != 130:
+            result, detail = "wrong exit code", f"exit {rc}, expected 130: {shown or '(none)'}"
+            if hit:
+                detail += f"; and a result on stdout ({hit.group(0)!r})"
+        elif not body:
+            result, detail = "vague message", "exit 130 with nothing on stderr"
+        elif len(body) != 1 or not body[0].startswith("Error:"):
+            result, detail = "multi-line error", f"{len(lines)} lines: {shown}"
+        elif hit:
+            line = next(ln for ln in out.splitlines() if RESULT_WORDS.search(ln))
+            result, detail = "accepted nonsense", f"a result on stdout: {line[:200]}"
+        elif left:
+            result, detail = "processes left", "processes of the group still ran 10 s " \
+                "after it exited (killed)"
+        else:
+            result, detail = "pass", ""
+            named = re.search(r"cfdyn campaign resume (\S+)", body[0])
+            if camp_file and (cwd / camp_file).exists():
+                if not named or named.group(1).strip("'\"`.,;:)") != camp_file:
+                    result, detail = "vague message", \
+                        f"{camp_file} exists, the line names no resume of it: {body[0][:200]}"
+            elif named and not (cwd / named.group(1).strip("'\"`.,;:)")).exists():
+                result, detail = "vague message", \
+                    f"names a resume of a file that does not exist: {body[0][:200]}"
+            if result == "pass" and named:
+                problem = _campaign_status(survey, cwd, named.group(1).strip("'\"`.,;:)"))
+                if problem:
+                    result, detail = "wrong exit code", problem
+        if left and result != "processes left":
+            detail += " (and processes of the group left running)"
+        res = {"id": what, "class": c, "expect": "exit 130, one line", "args": args,
+               "rc": rc, "result": result, "detail": detail, "note": note,
+               "seconds": round(time.monotonic() - t0, 2), "stderr": err[-2000:],
+               "stdout": out[-1000:]}
+        results.append(res)
+        if result == "pass":
+            shutil.rmtree(cwd, ignore_errors=True)
+        print(f"  [{c}] {what}: {result} {detail[:150]}", flush=True)
+    return results
+
+
+# ----------------------------------------------------------------------------- executor loss
+LOSS_CAMPAIGN = ["bifurcation", "--model", "sdof", "--start", "0.5", "--stop", "0.9",
+                 "--points", "24", "--transient", "6000", "--record", "10", "--set",
+                 "zeta=0.05", "-q", "--out", "F.h5"]
+TINY_CAMPAIGN = ["bifurcation", "--model", "sdof", "--start", "0.5", "--stop", "0.6",
+                 "--points", "3", "--transient", "2", "--record", "2", "-q", "--out", "tiny.h5"]
+LOSS_PLANS = ("tiny campaign on a live scheduler (control)",
+              "scheduler SIGKILLed during a campaign",
+              "tiny campaign on --cluster local --workers 1 (control)")
+
+
+def _wait_for(pred, timeout: float, step: float = 0.1) -> bool:
+    t_end = time.monotonic() + timeout
+    while time.monotonic() < t_end:
+        if pred():
+            return True
+        time.sleep(step)
+    return False
+
+
+def _dask_lines(err: str) -> tuple[list[str], list[str]]:
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    info = []
+    while lines and lines[0].startswith("Dask:"):
+        info.append(lines.pop(0))
+    return info, lines
+
+
+def _judge_loss(rc, err, timed_out, expect_rc: int, needs: tuple[str, ...]) -> tuple[str, str]:
+    info, body = _dask_lines(err)
+    shown = " | ".join([*info, *body])[:300]
+    if "Traceback" in err:
+        exc = next((ln for ln in reversed(body) if re.match(
+            r"^\w[\w.]*(Error|Exception|Interrupt)\b", ln)), body[-1] if body else "")
+        return "traceback", f"exit {rc}: {exc[:200]}"
+    if timed_out:
+        return "hang/timeout", "no exit in time"
+    if re.search(r"Warning\b|leaked semaphore", err):
+        return "leaked warning", next((ln for ln in body if re.search(
+            r"Warning\b|leaked semaphore", ln)), "")[:200]
+    if rc != expect_rc:
+        return "wrong exit code", f"exit {rc}, expected {expect_rc}: {shown or '(none)'}"
+    if expect_rc == 0:
+        return _dashboard_check(info) if not body else ("multi-line error", f"on stderr: {shown}")
+    if len(body) != 1 or not body[0].startswith("Error:"):
+        return "multi-line error", f"{len(body)} lines after the info: {shown}"
+    missing = [n for n in needs if n not in body[0]]
+    if missing:
+        return "vague message", f"names not {missing}: {body[0][:200]}"
+    return _dashboard_check(info)
+
+
+def _dashboard_check(info: list[str]) -> tuple[str, str]:
+    """The ``Dask:`` info line names no dashboard: none is served (no bokeh, --no-dashboard)."""
+    if any("dashboard" in ln.lower() for ln in info):
+        return "vague message", f"misleading: the info line names a dashboard none serves: " \
+            f"{info[0][:200]}"
+    return "pass", ""
+
+
+def executor_loss_cases(survey: Survey) -> list[dict]:
+    """Class 'executor loss': a scheduler and one worker on loopback; a tiny campaign on it
+    (control), then a campaign whose scheduler is SIGKILLed once its journal has data: exit 1,
+    one ``Error:`` line naming the scheduler and ``cfdyn campaign resume F.h5``, the file
+    opens; the ``Dask:`` info line names no dashboard (none is served).  Every process started
+    is killed by its group whatever happens."""
+    c = CLASSES[11]
+    cwd = survey.base / "loss"
+    cwd.mkdir(parents=True)
+    results = []
+    groups: list[subprocess.Popen] = []
+    logs = []
+
+    def start(cmd, name):
+        f_out = open(cwd / f"{name}.log", "wb")
+        logs.append(f_out)
+        p = subprocess.Popen([survey.python, *cmd], cwd=cwd, env=survey.env, stdout=f_out,
+                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                             start_new_session=True)
+        groups.append(p)
+        return p
+
+    def record(what, args, rc, result, detail, err, t0):
+        results.append({"id": what, "class": c, "expect": "see docstring", "args": args,
+                        "rc": rc, "result": result, "detail": detail,
+                        "seconds": round(time.monotonic() - t0, 2), "stderr": err[-2000:]})
+        print(f"  [{c}] {what}: {result} {detail[:150]}", flush=True)
+
+    def campaign(args):
+        p = subprocess.Popen([survey.python, *survey.entry, *args], cwd=cwd, env=survey.env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             stdin=subprocess.DEVNULL, start_new_session=True)
+        groups.append(p)
+        return p
+
+    def finish(p, timeout):
+        try:
+            _o, e = p.communicate(timeout=timeout)
+            return p.returncode, e.decode(errors="replace"), False
+        except subprocess.TimeoutExpired:
+            _kill_group(p)
+            _o, e = p.communicate()
+            return p.returncode, e.decode(errors="replace"), True
+
+    try:
+        t0 = time.monotonic()
+        sched_file = cwd / "scheduler.json"
+        start(["-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+               "--no-dashboard", "--scheduler-file", str(sched_file)], "scheduler")
+
+        def address():
+            try:
+                return json.loads(sched_file.read_text())["address"]
+            except (OSError, ValueError, KeyError):
+                return None
+
+        if not _wait_for(lambda: address() is not None, 90):
+            for what in LOSS_PLANS[:2]:
+                record(what, [], None, "setup failed", "no scheduler file in 90 s",
+                       (cwd / "scheduler.log").read_text(errors="replace"), t0)
+        else:
+            addr = address()
+            start(["-m", "distributed.cli.dask_worker", addr, "--nthreads", "1", "--nworkers",
+                   "1", "--host", "127.0.0.1", "--no-dashboard"], "worker")
+            if not _wait_for(lambda: "Registered to" in (cwd / "worker.log").read_text(
+                    errors="replace"), 90):
+                for what in LOSS_PLANS[:2]:
+                    record(what, [], None, "setup failed", "the worker did not register",
+                           (cwd / "worker.log").read_text(errors="replace"), t0)
+            else:
+                args = [*TINY_CAMPAIGN, "--scheduler", addr]
+                rc, err, to = finish(campaign(args), 120)
+                result, detail = _judge_loss(rc, err, to, 0, ())
+                record(LOSS_PLANS[0], args, rc, result, detail, err, t0)
+                t0 = time.monotonic()
+                args = [*LOSS_CAMPAIGN, "--scheduler", addr]
+                p = campaign(args)
+                journal = cwd / "F.h5.journal"
+                ready = _wait_for(lambda: p.poll() is not None or (
+                    journal.is_file() and journal.stat().st_size > 0), 240)
+                if p.poll() is not None or not ready:
+                    rc, err, to = finish(p, 5)
+                    record(LOSS_PLANS[1], args, rc, "setup failed",
+                           f"the journal had no data before the campaign ended (exit {rc})"
+                           if ready else "no journal data in 240 s", err, t0)
+                else:
+                    os.killpg(groups[0].pid, signal.SIGKILL)
+                    rc, err, to = finish(p, 180)
+                    result, detail = _judge_loss(rc, err, to, 1,
+                                                 ("scheduler", "cfdyn campaign resume F.h5"))
+                    if result == "pass":
+                        problem = _campaign_status(survey, cwd, "F.h5")
+                        if problem:
+                            result, detail = "wrong exit code", problem
+                    record(LOSS_PLANS[1], args, rc, result, detail, err, t0)
+    finally:
+        for p in groups:
+            _kill_group(p)
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                pass
+        for f in logs:
+            f.close()
+    t0 = time.monotonic()
+    args = [*TINY_CAMPAIGN, "--cluster", "local", "--workers", "1"]
+    args[args.index("tiny.h5")] = "tiny_local.h5"
+    p = campaign(args)
+    try:
+        rc, err, to = finish(p, 180)
+    finally:
+        _reap_group(p.pid, 5.0)
+    result, detail = _judge_loss(rc, err, to, 0, ())
+    record(LOSS_PLANS[2], args, rc, result, detail, err, t0)
+    if all(r["result"] == "pass" for r in results):
+        shutil.rmtree(cwd, ignore_errors=True)
+    return results
+
+
+WARM20 = (
+    ["orbit", "--omega-h", "0.3"],
+    ["continue", "--start", "0.4", "--stop", "0.42"],
+    ["limit", "--range", "0.38", "0.45"],
+    ["limit", "--over", "k=0:0.3:2", "--range", "0.38", "0.45", "--plot", "w.png"],
+    ["map", "--x", "omega_h=0.3:0.4:2", "--y", "k=0:0.1:2", "--grazing", "--transient", "2",
+     "--record", "2", "--workers", "1", "-q", "--out", "w.h5"],
+    ["orbit", "--model", "sdof", "--omega-h", "0.5"],
+    [*SDOF_CONTINUE],
+    ["limit", "--model", "sdof", "--over", "F_m=0.1:0.2:2", "--method", "sweep", "--transient",
+     "2", "--record", "2", "--workers", "1", "-q", "--out", "w.h5"],
+)
+
+
+def warm20(survey: Survey) -> float:
+    """Compile (or load) the kernels of the orbit, continuation, grazing and limit-curve
+    commands, one after another, so that the signal cases time the same code on both trees."""
+    t0 = time.monotonic()
+    for i, args in enumerate(WARM20):
+        d = survey.base / f"_warm20_{i}"
+        d.mkdir(parents=True, exist_ok=True)
+        survey.run(args, d, timeout=600)
+        shutil.rmtree(d, ignore_errors=True)
+    return time.monotonic() - t0
+
+
 # ----------------------------------------------------------------------------- main
 def all_cases(param_specs) -> list[Case]:
     return (grid_cases() + set_cases(param_specs) + nonsense_cases() + textbook_cases()
-            + path_cases() + size_cases() + spec_cases() + damaged_cases())
+            + path_cases() + size_cases() + spec_cases() + damaged_cases()
+            + overwrite_cases() + damaged20_cases() + api_cases())
 
 
 def param_specs_of(survey: Survey) -> dict:
@@ -1101,7 +1823,8 @@ def main(argv=None) -> int:
     ap.add_argument("--python", default=sys.executable, help="Interpreter of the code under test.")
     ap.add_argument("--pythonpath", help="Folder put first on PYTHONPATH (code under test).")
     ap.add_argument("--json", type=Path, help="Write every result to this JSON file.")
-    ap.add_argument("--only", help="Only the classes whose name contains this text.")
+    ap.add_argument("--only", help="Only the classes whose name contains this text (or one "
+                                   "of several, comma-separated).")
     ap.add_argument("--interrupts", action="store_true", help="Also run the signal cases.")
     ap.add_argument("--workers", type=int, default=2, help="Cases run at once (threads).")
     ap.add_argument("--timeout", type=float, default=60.0, help="Seconds per case.")
@@ -1113,22 +1836,41 @@ def main(argv=None) -> int:
     base = Path(tempfile.mkdtemp(prefix="cfdyn_hostile_"))
     survey = Survey(a.python, a.pythonpath, a.timeout, base)
     cases = all_cases(param_specs_of(survey))
-    if a.only:
-        cases = [c for c in cases if a.only.lower() in c.cls.lower()]
-    want_interrupts = a.interrupts and (not a.only or a.only.lower() in "interrupts")
+    only = [w.strip().lower() for w in (a.only or "").split(",") if w.strip()]
+
+    def chosen(cls: str) -> bool:
+        return not only or any(w in cls.lower() for w in only)
+
+    cases = [c for c in cases if chosen(c.cls)]
+    want_interrupts = a.interrupts and (not only or any(w in "interrupts" for w in only))
+    want_int20 = a.interrupts and chosen(CLASSES[10])
+    want_loss = a.interrupts and chosen(CLASSES[11])
     if a.list:
         for c in cases:
             print(f"{c.cls:28s} {c.expect:7s} {c.id}")
+        for what, *_ in interrupt20_plans() if want_int20 else ():
+            print(f"{CLASSES[10]:28s} {'130':7s} {what}")
+        for what in LOSS_PLANS if want_loss else ():
+            print(f"{CLASSES[11]:28s} {'1/0':7s} {what}")
         return 0
     print(f"code under test: {survey.where()} ({' '.join([a.python, *survey.entry])})")
-    print(f"{len(cases)} cases{' + interrupts' if want_interrupts else ''}, "
+    extra_signals = " + new interrupts" * want_int20 + " + executor loss" * want_loss
+    print(f"{len(cases)} cases{' + interrupts' if want_interrupts else ''}{extra_signals}, "
           f"{a.workers} at a time, timeout {a.timeout:g} s; folder {base}")
-    if not a.no_warm and (cases or want_interrupts):
+    if not a.no_warm and (cases or want_interrupts or want_int20 or want_loss):
         print(f"warm-up (kernels compiled or loaded): {warm(survey, a.workers):.0f} s",
+              flush=True)
+    if not a.no_warm and (want_int20 or any(c.cls in CLASSES[7:] for c in cases)):
+        print(f"warm-up of the orbit/continuation/grazing kernels: {warm20(survey):.0f} s",
               flush=True)
     t0 = time.monotonic()
     if any(c.setup and c.setup[0] == "campaign" for c in cases):
         survey.make_templates()
+        if survey.template_error:
+            print(survey.template_error)
+    if any(c.setup and c.setup[0] == "campaign" and c.setup[1] in ("chart", "branch")
+           for c in cases):
+        survey.make_issue20_templates()
         if survey.template_error:
             print(survey.template_error)
     results = []
@@ -1143,6 +1885,14 @@ def main(argv=None) -> int:
                 print(f"  {k}/{len(cases)} done, {time.monotonic() - t0:.0f} s", flush=True)
     if want_interrupts:
         results += interrupt_cases(survey)
+    if want_int20:
+        t1 = time.monotonic()
+        results += interrupt20_cases(survey)
+        print(f"{CLASSES[10]}: {time.monotonic() - t1:.0f} s", flush=True)
+    if want_loss:
+        t1 = time.monotonic()
+        results += executor_loss_cases(survey)
+        print(f"{CLASSES[11]}: {time.monotonic() - t1:.0f} s", flush=True)
     order = {c.id: i for i, c in enumerate(cases)}
     results.sort(key=lambda r: order.get(r["id"], len(order)))
     print(f"\n{len(results)} cases in {time.monotonic() - t0:.0f} s\n")

@@ -1,4 +1,4 @@
-"""cfdyn: nonlinear dynamics of curve-face gear drives (Cai & Lin's model, MODEL.md).
+"""cfdyn: nonlinear dynamics of curve-face gear drives (Cai & Lin's model, docs/model.md).
 
 The public surface (docs/api.md), with the same names as the command line::
 

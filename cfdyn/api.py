@@ -372,9 +372,18 @@ def _continuation_args(inst: ModelInstance, parameter, start, stop, omega_h, per
         numeric_parameter(model.params_class, parameter, also=("omega_h",))
         start = validate.number("--start", start)
         stop = validate.number("--stop", stop)
+        # the start must be a valid gear; the stop a value of the parameter, which may lie
+        # past the edge of a valid geometry: the branch then ends there, with the reason (as
+        # a limit curve does)
+        from .errors import GeometryError
+
         for opt, value in (("--start", start), ("--stop", stop)):
             try:
                 inst.with_values(**{parameter: value})
+            except GeometryError as exc:
+                if opt == "--start":
+                    raise ParameterError(f"option '--start' = {start:g} is not a value of "
+                                         f"'{parameter}': {exc}") from None
             except ParameterError as exc:
                 raise ParameterError(f"option '{opt}' = {value:g} is not a value of "
                                      f"'{parameter}': {exc}") from None

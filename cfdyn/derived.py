@@ -1,4 +1,4 @@
-"""Derived quantities of a gear pair: scales of the dimensionless form (MODEL.md section 5).
+"""Derived quantities of a gear pair: scales of the dimensionless form (docs/model.md section 5).
 
 * ``me0 = I1 I2 / (I2 rb1_0^2 + I1 rb2_0^2)`` with the mean radius ``a sqrt(1 - k^2)`` and
   ``alpha_u``: ``rb1_0 = a sqrt(1-k^2) cos(alpha_u)``, ``rb2_0 = R cos(alpha_u)`` (Eq. 32 frozen);
@@ -71,7 +71,7 @@ class GearScales:
 
     @cached_property
     def mesh_per_period(self) -> int:
-        """Forcing period in mesh periods (MODEL.md section 7)."""
+        """Forcing period in mesh periods (docs/model.md section 7)."""
         p = self.params
         return forcing_period_in_mesh_periods(p.z1, p.n1, p.k, p.eps_amp)
 

@@ -40,6 +40,7 @@ class Interrupted(KeyboardInterrupt):
     ``KeyboardInterrupt``, so that no ``except Exception`` turns it into an answer; the CLI
     exits with status 130."""
 
-    def __init__(self, message: str, partial=None):
+    def __init__(self, message: str, partial=None, kept: bool = False):
         super().__init__(message)
         self.partial = partial
+        self.kept = kept  # the message says where what was computed is kept

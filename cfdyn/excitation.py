@@ -1,5 +1,5 @@
 """Internal excitations: mesh stiffness (Eqs. 26-27), contact ratio (Eq. 28), static
-transmission error (Eq. 9) and the forcing period (MODEL.md sections 4 and 7).
+transmission error (Eq. 9) and the forcing period (docs/model.md sections 4 and 7).
 
 Mesh stiffness.  With contact ratio ``eps``, ``m = floor(eps)``, ``d = eps - m`` and
 ``k_p = k_mm/eps``, the mesh stiffness is the rectangular wave that equals ``(m+1) k_p`` for the
@@ -9,7 +9,7 @@ series is
     k_m / k_mm = 1 + sum_i (2 / (i pi eps)) sin(i pi d) cos(i theta - i pi d),       (Eqs. 26-27)
 
 which is Eq. 27 with its phase read as ``atan2(1 - cos(2 pi i d), sin(2 pi i d))``; the plain
-arctan of the paper rebuilds a wrong wave (MODEL.md section 4).
+arctan of the paper rebuilds a wrong wave (docs/model.md section 4).
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ def stiffness_series(mesh_frac, eps, n_harmonics: int):
 
 
 def stiffness_rectangular(mesh_frac, eps, side: str = "right"):
-    """The exact rectangular wave ``k_m/k_mm`` (MODEL.md section 4).
+    """The exact rectangular wave ``k_m/k_mm`` (docs/model.md section 4).
 
     It is ``(m+1)/eps`` on ``[0, d)`` of each mesh cycle and ``m/eps`` on ``[d, 1)``.  At a jump
     the value is the limit from the ``side`` given ("right" or "left"), so a fixed-step
@@ -83,7 +83,7 @@ def stiffness_rectangular(mesh_frac, eps, side: str = "right"):
 
 
 def forcing_period_in_mesh_periods(z1: int, n1: int, k: float, eps_amp=()) -> int:
-    """Smallest period shared by every active excitation, in mesh periods (MODEL.md 7).
+    """Smallest period shared by every active excitation, in mesh periods (docs/model.md 7).
 
     Mesh-rate excitations have period 1 (mesh periods); the pitch curve repeats every ``z1/n1``
     mesh periods when ``k > 0``; contact-ratio harmonic ``i`` every ``z1/i``.  The common period

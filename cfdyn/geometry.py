@@ -1,4 +1,4 @@
-"""Geometry of the curve-face gear pair (paper Eqs. 1, 2 and 10; MODEL.md section 1).
+"""Geometry of the curve-face gear pair (paper Eqs. 1, 2 and 10; docs/model.md section 1).
 
 The non-cylindrical pinion of order ``n1`` has the pitch curve
 
@@ -9,7 +9,7 @@ pitch curve on ``z1`` circular pitches, ``integral_0^2pi sqrt(r^2 + r'^2) dphi =
 The wheel's cylinder radius is the closed form of Eq. 2, ``R = (n2/n1) a sqrt(1 - k^2)``, and
 the pressure angle is Eq. 10, ``alpha_n = alpha_u + pi/2 - atan2(r, r')``.  Moment arms are
 ``rb1 = r cos(alpha_n)`` and ``rb2 = R cos(alpha_n)`` so that ``rb1/rb2 = r/R`` matches the
-rolling kinematics ``r omega1 = R omega2`` (MODEL.md section 1).
+rolling kinematics ``r omega1 = R omega2`` (docs/model.md section 1).
 
 All functions are plain numpy: they run once per parameter set, never inside a kernel.
 """
@@ -46,7 +46,7 @@ def pitch_radius_derivatives(phi, k: float, n1: int):
 
 
 def arc_length_integral(k: float, n1: int, points: int = _ARC_POINTS) -> float:
-    """``J(k, n1) = integral_0^2pi sqrt(r~^2 + r~'^2) dphi`` with ``r~ = r/a`` (MODEL.md 1)."""
+    """``J(k, n1) = integral_0^2pi sqrt(r~^2 + r~'^2) dphi`` with ``r~ = r/a`` (docs/model.md 1)."""
     phi = 2.0 * np.pi * np.arange(points) / points
     r, r1, _ = pitch_radius_derivatives(phi, k, n1)
     return float(2.0 * np.pi * np.mean(np.sqrt(r * r + r1 * r1)))
@@ -189,7 +189,7 @@ def arc_length_phase(phi, k: float, n1: int, points: int = _ARC_POINTS):
     ``s(phi) = S(phi) / S(2 pi)``, ``S(phi) = integral_0^phi sqrt(r^2 + r'^2)``.  The integrand is
     periodic and analytic, so it is expanded in a Fourier series (FFT on ``points`` nodes) and
     integrated term by term: spectrally accurate at any ``phi``.  Returns ``(s, ds/dphi,
-    d2s/dphi2)``.  Used by the arc-length mesh phase option (MODEL.md section 4).
+    d2s/dphi2)``.  Used by the arc-length mesh phase option (docs/model.md section 4).
     """
     nodes = 2.0 * np.pi * np.arange(points) / points
     r, r1, _ = pitch_radius_derivatives(nodes, k, n1)

@@ -1,6 +1,6 @@
 """Typed, validated parameter sets of the three models.
 
-Defaults are the paper's Table 1 plus the assumptions of MODEL.md section 6 (marked
+Defaults are the paper's Table 1 plus the assumptions of docs/model.md section 6 (marked
 ``assumption=True``: every display of parameters labels them).  Values are SI, except
 ``alpha_u`` in degrees; for ``sdof`` every quantity is dimensionless (length unit: the half
 backlash b, time unit: 1/omega_n).

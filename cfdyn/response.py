@@ -18,7 +18,7 @@ DEFAULT_RECORD_PERIODS = 2
 
 @dataclass
 class Record:
-    """A recorded response.  ``tau`` and states are dimensionless (MODEL.md section 5).
+    """A recorded response.  ``tau`` and states are dimensionless (docs/model.md section 5).
 
     ``delta`` is delta/b, ``ddelta`` is d(delta/b)/dtau, ``force`` the mesh force over k_mm b.
     ``j0`` is the step counter of the first sample; sample ``i`` is at step ``j0 + i*stride``.

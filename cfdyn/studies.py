@@ -76,7 +76,11 @@ def run_study(spec_file: Path, results: Path, workers=None, force: bool = False,
                 raise ParameterError(
                     f"campaign file '{out}' holds another spec than '{spec_file}': remove it "
                     "or pass --force to recompute")
-            out.unlink()
+            from .campaign.lock import WriterLock, journal_path
+
+            with WriterLock(out):  # never under a run that is writing it
+                out.unlink()
+                journal_path(out).unlink(missing_ok=True)
             data = new_campaign(out, spec, spec_text=text)
     else:
         data = new_campaign(out, spec, spec_text=text)

@@ -7,7 +7,7 @@ from cfdyn.params import make_params
 
 @pytest.fixture
 def gear():
-    """The default gear (Table 1 + MODEL.md section 6 assumptions)."""
+    """The default gear (Table 1 + docs/model.md section 6 assumptions)."""
     return make_params("bending-torsion")
 
 

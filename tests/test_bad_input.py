@@ -202,16 +202,26 @@ def test_api_refuses_before_computing(case, tmp_path):
     assert not list(tmp_path.iterdir()), "a refused request wrote a file"
 
 
-@pytest.mark.parametrize("address", ["ucx://127.0.0.1:8786", "tls://127.0.0.1:8786",
-                                     "127.0.0.1:8786", "tcp://127.0.0.1", "tcp://h:70000"])
-def test_dask_connect_takes_tcp_addresses_only(address, monkeypatch):
+@pytest.mark.parametrize("address", ["ucx://127.0.0.1:8786", "inproc://x",
+                                     "tcp://127.0.0.1", "tcp://h:70000", ""])
+def test_dask_connect_takes_tcp_and_tls_addresses_only(address, monkeypatch):
     from cfdyn.campaign.dask_executor import DaskExecutor
 
     with pytest.raises(ParameterError, match=r"'--scheduler'.*tcp://HOST:PORT"):
-        DaskExecutor.connect(address)
-    monkeypatch.setenv("CFDYN_SCHEDULER", address)
+        DaskExecutor.connect(address or " ")
+    monkeypatch.setenv("CFDYN_SCHEDULER", address or " ")
     with pytest.raises(ParameterError, match=r"CFDYN_SCHEDULER.*tcp://HOST:PORT"):
         DaskExecutor.connect()
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:8786", "127.0.0.1:8786",
+                                     "tls://scheduler.example:8786", " tcp://[::1]:8786 "])
+def test_dask_addresses_that_dask_takes_are_taken(address):
+    """What Dask itself parses as a tcp or tls scheduler address (a cluster manager hands
+    out tls://), stripped (before: tls:// and HOST:PORT were refused)."""
+    from cfdyn.campaign.dask_executor import check_address
+
+    assert check_address(address) == address.strip()
 
 
 def test_values_are_shown_plainly_in_messages():
@@ -240,9 +250,9 @@ CLI = {
     "limit --scheduler ucx": (["limit", "--model", "sdof", "--over", "F_m=0.1:0.2:2",
                                "--scheduler", "ucx://127.0.0.1:8786"],
                               ["--scheduler", "tcp://HOST:PORT"]),
-    "limit --scheduler tls": (["limit", "--model", "sdof", "--over", "F_m=0.1:0.2:2",
-                               "--scheduler", "tls://127.0.0.1:8786"],
-                              ["--scheduler", "tcp://HOST:PORT"]),
+    "bifurcation duffing --omega-h with --param omega": (
+        ["bifurcation", "--model", "duffing", "--param", "omega", "--start", "0.8", "--stop",
+         "1.2", "--omega-h", "0.5"], ["--omega-h", "conflicts"]),
     "limit chart --tol 1e-20": (["limit", "--over", "k=0:0.3:3", "--method", "sweep", "--tol",
                                  "1e-20", "--out", "F.h5"], ["--tol", "1e-20"]),
     "limit --range to 1e308": (["limit", "--range", "0.1", "1e308"], ["--range", "1000"]),

@@ -1,4 +1,4 @@
-"""Excitations (MODEL.md section 4): stiffness series against the rectangular wave."""
+"""Excitations (docs/model.md section 4): stiffness series against the rectangular wave."""
 
 import numpy as np
 import pytest
@@ -14,7 +14,7 @@ from cfdyn.models.gear_coefficients import C_KBAR
 
 
 def test_harmonics_published_in_model_md():
-    """eps = 1.6: k_1/k_mm = 0.37841, k_2/k_mm = 0.11694 (MODEL.md section 4)."""
+    """eps = 1.6: k_1/k_mm = 0.37841, k_2/k_mm = 0.11694 (docs/model.md section 4)."""
     amp, _ = stiffness_harmonics(1.6, 5)
     assert amp[0] == pytest.approx(0.37841, abs=5e-6)
     assert amp[1] == pytest.approx(0.11694, abs=5e-6)
@@ -74,7 +74,7 @@ def test_kernel_table_uses_the_same_stiffness(wave):
 
 
 def test_forcing_period():
-    """18 mesh periods for z1 = 18, n1 = 1; 9 for n1 = 2; 1 for a face gear (MODEL.md 7)."""
+    """18 mesh periods for z1 = 18, n1 = 1; 9 for n1 = 2; 1 for a face gear (docs/model.md 7)."""
     assert forcing_period_in_mesh_periods(18, 1, 0.1) == 18
     assert forcing_period_in_mesh_periods(18, 2, 0.1) == 9
     assert forcing_period_in_mesh_periods(18, 3, 0.1) == 6

@@ -1,4 +1,4 @@
-"""Geometry (MODEL.md section 1): closed forms, arc-length closure, domain checks."""
+"""Geometry (docs/model.md section 1): closed forms, arc-length closure, domain checks."""
 
 import math
 
@@ -65,13 +65,13 @@ def test_pressure_angle_extremes_closed_form():
 
 
 def test_negative_pressure_angle_is_refused():
-    """n1 = 2, k = 0.2 gives a negative pressure angle (MODEL.md section 1)."""
+    """n1 = 2, k = 0.2 gives a negative pressure angle (docs/model.md section 1)."""
     with pytest.raises(GeometryError, match="pressure angle"):
         make_params("bending-torsion", {"n1": 2, "k": 0.2})
 
 
 def test_concave_pitch_curve_is_refused():
-    """n1 = 3, k = 0.2 gives a concave pitch curve (MODEL.md section 1)."""
+    """n1 = 3, k = 0.2 gives a concave pitch curve (docs/model.md section 1)."""
     with pytest.raises(GeometryError, match="not convex"):
         make_params("bending-torsion", {"n1": 3, "k": 0.2})
 

@@ -102,7 +102,7 @@ def test_static_deflection_with_every_excitation_off():
 
 def test_torsional_reduces_to_sdof():
     """At k = 0 with constant stiffness the torsional model is the classic single-DOF gear pair
-    with F_m = T2/(rb2 k_mm b), zeta = zeta_m and e_r/b (MODEL.md section 3): same delta/b to
+    with F_m = T2/(rb2 k_mm b), zeta = zeta_m and e_r/b (docs/model.md section 3): same delta/b to
     1e-9, through a regime with impacts.  The two integrate different coordinates (p = delta + e
     against delta), so RK4's truncation errors differ by O(dt^4): 8e-7 at 100 steps a mesh
     period, 3e-9 at 400; 800 steps puts the difference below 1e-9 if the reduction is exact."""

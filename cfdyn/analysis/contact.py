@@ -1,4 +1,4 @@
-"""Contact regimes of a response (MODEL.md section 7).
+"""Contact regimes of a response (docs/model.md section 7).
 
 With delta/b the dimensionless transmission error and unit half gap (Eq. 12):
 

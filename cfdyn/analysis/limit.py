@@ -1,4 +1,4 @@
-"""The reverse-contact limit frequency (MODEL.md section 7) and the separation onset.
+"""The reverse-contact limit frequency (docs/model.md section 7) and the separation onset.
 
 The limit is the lowest omega_h at which the steady response shows double-sided impact
 (delta/b < -1: the teeth hit their back flanks).  Steady responses can coexist, so the search

@@ -1,7 +1,7 @@
 """Poincare sections of a response.
 
 * Stroboscopic: the state once per forcing period (the smallest period of all excitations,
-  MODEL.md section 7) or once per mesh period, sampled exactly on steps (no interpolation).
+  docs/model.md section 7) or once per mesh period, sampled exactly on steps (no interpolation).
 * Hyperplane: crossings of ``delta/b``, ``d(delta/b)/dtau`` or the mesh force through a level in
   a chosen direction, for example ``d(delta/b)/dtau = 0`` downward (delta at a maximum) or
   ``delta/b = 1`` (loss or return of contact).  Each crossing is located inside its step by RK4

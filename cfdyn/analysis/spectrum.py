@@ -24,6 +24,7 @@ class Spectrum:
     amplitude: np.ndarray
     hz: np.ndarray | None  # frequency in Hz (gear models)
     window: str
+    observable: str = "delta"  # what it is the spectrum of (``record_spectrum``)
 
     def peaks(self, z1: int | None = None, n: int = 12, rel: float = 1e-3) -> list[dict]:
         """The ``n`` largest local maxima above ``rel`` times the largest non-DC line."""
@@ -113,4 +114,6 @@ def record_spectrum(record, observable: str = "delta", window: str = "rect") -> 
     mesh_hz = None
     if sysm.scales is not None:
         mesh_hz = sysm.params.z1 * sysm.rpm / 60.0
-    return amplitude_spectrum(x, sysm.steps_per_mesh / record.stride, window, mesh_hz)
+    spec = amplitude_spectrum(x, sysm.steps_per_mesh / record.stride, window, mesh_hz)
+    spec.observable = observable
+    return spec

@@ -40,31 +40,55 @@ CONNECT_TIMEOUT = 10.0
 NO_WORKERS_SECONDS = 120.0  # a cluster without workers this long is lost (it would wait forever)
 
 
-def _quiet_logs() -> None:
+QUIET_LOGGERS = ("distributed", "distributed.client", "distributed.core", "distributed.comm",
+                 "tornado")
+
+
+def _quiet_logs() -> dict:
     """The client's own log of a lost connection is a multi-line traceback; the runner says
-    what happened in one line (``ExecutorLost``)."""
-    for name in ("distributed", "distributed.client", "distributed.core",
-                 "distributed.comm", "tornado"):
-        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    what happened in one line (``ExecutorLost``).  Returns the levels before, which
+    ``shutdown`` restores (an API user's logging is theirs)."""
+    before = {}
+    for name in QUIET_LOGGERS:
+        logger = logging.getLogger(name)
+        before[name] = logger.level
+        logger.setLevel(logging.CRITICAL + 1)
+    return before
+
+
+def _restore_logs(levels: dict) -> None:
+    for name, level in levels.items():
+        logging.getLogger(name).setLevel(level)
 
 
 POINTS_PER_TASK = 8  # consecutive points of a branch per task: one round trip for eight
 
 
-def check_address(address, name: str = "--scheduler") -> str:
-    """A Dask scheduler's address, ``tcp://HOST:PORT`` (the only protocol that needs no
-    configuration here: tls:// needs certificates, ucx:// and inproc:// other set-ups)."""
-    import re
+ADDRESS_PROTOCOLS = ("tcp", "tls")  # those a scheduler handed out by a cluster manager uses
 
+
+def check_address(address, name: str = "--scheduler") -> str:
+    """A Dask scheduler's address, ``tcp://HOST:PORT``, ``tls://HOST:PORT`` (with Dask's
+    security configuration) or ``HOST:PORT`` (tcp), parsed as Dask parses it; returned
+    stripped."""
     from ..validate import shown
 
-    m = re.fullmatch(r"tcp://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})",
-                     address.strip()) if isinstance(address, str) else None
-    if m is None or not 1 <= int(m.group(2)) <= 65535:
+    text = address.strip() if isinstance(address, str) else ""
+    ok = False
+    if text:
+        try:
+            from distributed.comm.addressing import parse_address, parse_host_port
+
+            protocol, location = parse_address(text)
+            host, port = parse_host_port(location)
+            ok = protocol in ADDRESS_PROTOCOLS and bool(host) and 1 <= int(port) <= 65535
+        except (ImportError, ValueError, TypeError):
+            ok = False
+    if not ok:
         raise ParameterError(f"option '{name}' = {shown(address)} is not allowed: allowed is "
-                             "tcp://HOST:PORT (a Dask scheduler; other protocols such as tls:// "
-                             "or ucx:// are not supported)")
-    return address.strip()
+                             "a Dask scheduler's address, tcp://HOST:PORT, tls://HOST:PORT or "
+                             "HOST:PORT (other protocols such as ucx:// are not supported)")
+    return text
 
 
 class DaskExecutor:
@@ -84,25 +108,37 @@ class DaskExecutor:
         from .. import validate
 
         if scheduler is None and local_workers is None and os.environ.get(SCHEDULER_ENV):
-            check_address(os.environ[SCHEDULER_ENV], f"${SCHEDULER_ENV}")
+            scheduler = check_address(os.environ[SCHEDULER_ENV], f"${SCHEDULER_ENV}")
         elif scheduler is not None:
-            check_address(scheduler)
+            scheduler = check_address(scheduler)
         validate.workers("--workers", local_workers)
         timeout = validate.number("timeout", timeout, 0.0, 3600.0, lo_open=True)
         try:
-            from distributed import Client, LocalCluster
+            import distributed  # noqa: F401
         except ImportError:
             raise ParameterError("option '--scheduler'/'--cluster' needs Dask: pip install "
                                  "'cfdyn[dask]'") from None
-        if scheduler is None and local_workers is None:
-            scheduler = os.environ.get(SCHEDULER_ENV) or None
+        levels = _quiet_logs()
+        try:
+            ex = cls._connect(scheduler, local_workers, timeout)
+        except BaseException:
+            _restore_logs(levels)
+            raise
+        ex._log_levels = levels
+        return ex
+
+    @classmethod
+    def _connect(cls, scheduler, local_workers, timeout) -> DaskExecutor:
+        """The client of ``scheduler``, or of a LocalCluster of ``local_workers``."""
+        from distributed import Client, LocalCluster
+
         from ..interrupts import sigint_ignored
 
-        _quiet_logs()
         if scheduler is not None:
             try:
                 client = Client(scheduler, timeout=timeout)
-            except (OSError, TimeoutError, ValueError) as exc:
+            except (OSError, TimeoutError, ValueError, TypeError) as exc:  # TypeError: tls://
+                # without the certificates of Dask's security configuration
                 raise ParameterError(f"option '--scheduler' = {scheduler}: no Dask scheduler "
                                      f"answers there within {timeout:g} s ({type(exc).__name__})"
                                      ) from None
@@ -128,8 +164,9 @@ class DaskExecutor:
         # name the page only when it is there
         import urllib.request
 
+        opener = urllib.request.build_opener(urllib.request.ProxyHandler({}))  # no proxy
         try:
-            with urllib.request.urlopen(link, timeout=2.0) as page:
+            with opener.open(link, timeout=2.0) as page:
                 served = page.status == 200 and b"needs bokeh" not in page.read(4096)
                 return link if served else None
         except (OSError, ValueError):
@@ -140,9 +177,14 @@ class DaskExecutor:
         running, a cancelled or closed connection), else None (a point's own failure)."""
         import asyncio
 
+        from distributed import KilledWorker
         from distributed.client import FutureCancelledError
         from distributed.comm import CommClosedError
 
+        if isinstance(exc, KilledWorker):  # every worker that took the task died: the cluster
+            return ExecutorLost(f"the Dask cluster at {self.address} lost the workers of a "
+                                f"task {self.retries + 1} times (out of memory, or nodes "
+                                "gone)")
         status = str(getattr(self.client, "status", "running"))
         gone = status not in ("running", "newly-created") or isinstance(
             exc, FutureCancelledError | CommClosedError | asyncio.CancelledError |
@@ -221,6 +263,7 @@ class DaskExecutor:
         if self.cluster is not None:
             with contextlib.suppress(Exception):
                 self.cluster.close(timeout=10)
+        _restore_logs(getattr(self, "_log_levels", {}))
 
     terminate = shutdown
 

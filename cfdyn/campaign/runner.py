@@ -38,8 +38,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import interrupts
 from ..errors import ExecutorLost, Interrupted, ParameterError
-from ..interrupts import deferred, sigint_ignored
+from ..interrupts import deferred, sigint_blocked
 from ..provenance import provenance
 from .journal import append_journal, journal_path, read_journal
 from .lock import WriterLock
@@ -128,7 +129,7 @@ class _QuietSpawnProcess(mp.context.SpawnProcess):
     the caller's script again (``_callers_script_hidden``)."""
 
     def start(self):
-        with sigint_ignored(), _callers_script_hidden():
+        with sigint_blocked(), _callers_script_hidden():
             super().start()
 
 
@@ -286,7 +287,7 @@ def _read(path: Path, read):
                 raise DamagedCampaign(
                     f"campaign file '{path}' was edited or damaged: its spec does not match "
                     "the checksum written with it; refused (the file is left as it is)")
-            spec = spec_from_toml_text(text, f"{path} (stored spec)")
+            spec = spec_from_toml_text(text, f"{path} (stored spec)", stored=True)
             check_campaign_file(f, spec, branches)
             _check_layout(f, path, spec, branches)
             extra = read(f)
@@ -443,9 +444,12 @@ def _submit(executor, point_spec, tag: str, tasks: list[PointTask]):
         start = hashlib.sha1(np.ascontiguousarray(first.y0, dtype=float).tobytes()).hexdigest()
     key = (f"cfdyn-{tag}-{first.branch}-{first.index}"
            + (f"-{len(tasks)}" if len(tasks) > 1 else "") + f"-{start[:12]}")
-    if len(tasks) == 1:
-        return executor.submit(compute_point, point_spec, first, key=key)
-    return executor.submit(compute_points, point_spec, tasks, key=key)
+    try:
+        if len(tasks) == 1:
+            return executor.submit(compute_point, point_spec, first, key=key)
+        return executor.submit(compute_points, point_spec, tasks, key=key)
+    except cf.BrokenExecutor as exc:  # the pool broke before the future that says so
+        raise _broken(exc) from None
 
 
 def _submission(spec, data):
@@ -501,6 +505,7 @@ def _wait(executor, futures) -> set:
     (a scheduler without workers would otherwise be waited for forever)."""
     check = getattr(executor, "check", None)
     while True:
+        interrupts.check()  # also one that a C callback swallowed (``cfdyn.interrupts``)
         finished, _ = cf.wait(futures, timeout=HEALTH_SECONDS if check else None,
                               return_when=cf.FIRST_COMPLETED)
         if finished:
@@ -513,8 +518,12 @@ def _result(fut):
     memory) is the executor's fault, not the point's: ``ExecutorLost``."""
     try:
         return fut.result()
-    except cf.process.BrokenProcessPool as exc:
-        raise ExecutorLost(f"the worker processes stopped unexpectedly ({exc})") from None
+    except cf.BrokenExecutor as exc:
+        raise _broken(exc) from None
+
+
+def _broken(exc) -> ExecutorLost:
+    return ExecutorLost(f"the worker processes stopped unexpectedly ({exc})")
 
 
 def _check_seams(spec, data, path, executor, lanes: list[_Lane], writer: _Writer) -> None:
@@ -618,19 +627,25 @@ def run_campaign(path: str | Path, data: CampaignData, workers: int | None = Non
             lost = exc
         finally:
             stopped = interrupted or lost is not None
-            with deferred():  # a second Ctrl-C waits until the workers are stopped
-                if executor is not None and (owned or stopped):
-                    if stopped and hasattr(executor, "terminate"):
-                        executor.terminate()
-                    else:
-                        executor.shutdown()
-        with deferred():  # what is done is saved whole, whatever arrives meanwhile
-            if data.pending or seamed:
-                checkpoint(path, data)
+            try:
+                with deferred():  # a second Ctrl-C waits until the workers are stopped
+                    if executor is not None and (owned or stopped):
+                        if stopped and hasattr(executor, "terminate"):
+                            executor.terminate()
+                        else:
+                            executor.shutdown()
+            except KeyboardInterrupt:  # ... and then still saves what is done
+                interrupted = True
+        try:
+            with deferred():  # what is done is saved whole, whatever arrives meanwhile
+                if data.pending or seamed:
+                    checkpoint(path, data)
+        except KeyboardInterrupt:
+            interrupted = True
         resume = (f"{data.done} of {data.total} points are done and saved in {path}; "
                   f"continue with `cfdyn campaign resume {path}`")
         if interrupted:
-            raise Interrupted(f"interrupted: {resume}")
+            raise Interrupted(f"interrupted: {resume}", kept=True)
         if lost is not None:
             raise ExecutorLost(f"{lost}: {resume}") from None
         if data.done == data.total:

@@ -193,9 +193,12 @@ def _check_axis_name(model: str, name: str) -> None:
                              "and the numeric parameters of the model")
 
 
-def build_spec(model: str, axes: list[dict], params: dict | None = None, **options) -> \
-        CampaignSpec:
-    """Validate everything once, here: a bad spec fails before any computation."""
+def build_spec(model: str, axes: list[dict], params: dict | None = None,
+               stored: bool = False, **options) -> CampaignSpec:
+    """Validate everything once, here: a bad spec fails before any computation.  ``stored``:
+    the spec of an existing file, checked by the rules it was made under (the rules added
+    since for new specs, ``new`` in ``_validate_options``, do not lock a user out of a
+    finished study)."""
     if not isinstance(model, str):
         raise ParameterError(f"campaign field 'model' = {model!r} is not a model name: allowed "
                              "is one of " + ", ".join(PARAM_CLASSES))
@@ -242,7 +245,7 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None, **optio
         if kind is int and key in options:
             options[key] = int(options[key])
     spec = CampaignSpec(model=model, axes=tuple(ax), params=params, **options)
-    _validate_options(spec)
+    _validate_options(spec, new=not stored)
     # every point's parameter set must be valid: check the corners and the fixed values
     make_params(model, params)  # the fixed values alone must be valid
     for a in spec.axes:
@@ -295,7 +298,16 @@ def _check_type(key: str, value) -> None:
                              f"{names[kind]}")
 
 
-def _validate_options(spec: CampaignSpec) -> None:
+def _swept_frequency(spec: CampaignSpec) -> bool:
+    """Whether the forcing frequency is swept: an axis over omega_h (or over the model's own
+    frequency, omega of duffing and mathieu), or a limit search, which sweeps omega_h."""
+    from ..models import get_model
+
+    names = {"omega_h", get_model(spec.model).frequency} - {None}
+    return spec.task == "limit" or any(a.name in names for a in spec.axes)
+
+
+def _validate_options(spec: CampaignSpec, new: bool = True) -> None:
     from ..analysis.limit import DEFAULT_TOL
 
     def bad(name, value, allowed):
@@ -327,15 +339,17 @@ def _validate_options(spec: CampaignSpec) -> None:
     if spec.task == "limit" and any(a.name == "omega_h" for a in spec.axes):
         bad("task", spec.task,
             "orbit when omega_h is an axis (a limit search sweeps omega_h itself)")
-    if spec.omega_h is not None and (spec.task == "limit" or
-                                     any(a.name == "omega_h" for a in spec.axes)):
-        bad("omega_h", spec.omega_h, "none when omega_h is an axis or a limit is searched (the "
-            "frequency is swept: a fixed omega_h would be ignored)")
+    # rules of new specs only: a stored spec keeps those it was made under
+    if new and spec.omega_h is not None and _swept_frequency(spec):
+        bad("omega_h", spec.omega_h, "none when the frequency is an axis or a limit is "
+            "searched (the frequency is swept: a fixed omega_h would be ignored)")
     lo, hi = spec.limit_range
-    if not OMEGA_H_MIN <= lo < hi <= OMEGA_H_MAX:
+    if not 0 < lo < hi:
+        bad("limit_range", spec.limit_range, "[A, B] with 0 < A < B")
+    if new and not OMEGA_H_MIN <= lo < hi <= OMEGA_H_MAX:
         bad("limit_range", spec.limit_range, f"[A, B] with {OMEGA_H_MIN:g} <= A < B <= "
             f"{OMEGA_H_MAX:g} ({OMEGA_H_WHY})")
-    if spec.limit_method == "sweep" and not spec.limit_tol >= 1e-9 * (hi - lo):
+    if new and spec.limit_method == "sweep" and not spec.limit_tol >= 1e-9 * (hi - lo):
         bad("limit_tol", spec.limit_tol, f"a number from {1e-9 * (hi - lo):.3g} (1e-9 of the "
             "range) with limit_method = \"sweep\"")
     if spec.limit_method not in DEFAULT_TOL:
@@ -362,7 +376,9 @@ _SECTIONS_OF_TOML = {
 }
 
 
-def spec_from_toml_text(text: str, source: str = "spec") -> CampaignSpec:
+def spec_from_toml_text(text: str, source: str = "spec", stored: bool = False) -> \
+        CampaignSpec:
+    """The spec of TOML ``text`` (``stored``: the spec kept in a campaign file)."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -390,7 +406,7 @@ def spec_from_toml_text(text: str, source: str = "spec") -> CampaignSpec:
     if not isinstance(params, dict):
         raise ParameterError(f"campaign spec '{source}': 'params' = {params!r} is not a table: "
                              "write it as [params]")
-    return build_spec(model, axes, params, **opts)
+    return build_spec(model, axes, params, stored=stored, **opts)
 
 
 def load_spec(path: str | Path) -> CampaignSpec:

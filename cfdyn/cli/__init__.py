@@ -8,6 +8,13 @@ imported inside the commands so that ``cfdyn --help`` starts quickly.
 
 from __future__ import annotations
 
+import sys
+
+from ..interrupts import install as _install_interrupts
+
+if sys.argv and sys.argv[0].rsplit("/", 1)[-1] == "cfdyn":
+    _install_interrupts()  # the console script: handlers before anything slow is imported
+
 try:
     from . import (  # noqa: F401  (the modules register the commands)
         campaigns,
@@ -20,15 +27,19 @@ try:
     )
     from .common import app
 except KeyboardInterrupt:  # Ctrl-C while the command line loads: no traceback here either
-    import sys
-
     print("Error: interrupted while starting: nothing was done", file=sys.stderr)
     raise SystemExit(130) from None
 
 
 def main() -> None:
-    """Console-script entry point."""
-    app(prog_name="cfdyn")
+    """Console-script entry point: an interrupt at any moment, typer building the command
+    included, ends in one line and exit status 130."""
+    _install_interrupts()
+    try:
+        app(prog_name="cfdyn")
+    except KeyboardInterrupt:
+        print("Error: interrupted while starting: nothing was done", file=sys.stderr)
+        raise SystemExit(130) from None
 
 
 __all__ = ["app", "main"]

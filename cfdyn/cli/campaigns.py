@@ -121,6 +121,7 @@ def campaign_resume(
 
     workers, plot = check_workers(workers), plot_path(plot)
     data = load_campaign(file)
+    check_figures(data.spec, plot)
     open_cluster(scheduler, cluster, workers)
     run_and_report(file, data, workers, quiet, as_json, plot)
 
@@ -154,4 +155,17 @@ def campaign_show(file: Annotated[Path, typer.Argument(help="Campaign HDF5 file.
     from ..campaign import open_campaign
 
     plot = plot_path(plot)
-    report(open_campaign(file), as_json, plot)
+    camp = open_campaign(file)
+    check_figures(camp.spec, plot)
+    report(camp, as_json, plot)
+
+
+def check_figures(spec, plot) -> None:
+    """Every figure a campaign's ``--plot`` makes (one per value of axis 2 for a two-axis
+    orbit diagram) is new: checked before any work, as ``--plot`` itself is."""
+    if plot is None:
+        return
+    from ..plotting.campaign_figures import figure_paths
+
+    for p in figure_paths(spec, plot):
+        plot_path(p, "--plot (one of its figures)")

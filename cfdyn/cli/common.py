@@ -18,6 +18,7 @@ from typing import Annotated
 import typer
 from typer.core import TyperGroup
 
+from .. import interrupts
 from ..errors import CfdynError, IntegrationError
 from ..interrupts import terminate_as_interrupt
 
@@ -43,6 +44,8 @@ class OneLineGroup(TyperGroup):
         previous = None
         if threading.current_thread() is threading.main_thread():
             previous = signal.signal(signal.SIGTERM, terminate_as_interrupt)
+        _REPORTED["line"] = False
+        interrupts.reset()
         try:
             rv = super().main(args=args, prog_name=prog_name, complete_var=complete_var,
                               standalone_mode=False, **extra)
@@ -55,14 +58,18 @@ class OneLineGroup(TyperGroup):
                 exc.ctx.parent is not None else ""
             typer.echo(f"Error: {msg}{where}", err=True)
             rv = 2
-        except typer.Abort:
-            typer.echo("Error: interrupted", err=True)
+        except (typer.Abort, KeyboardInterrupt):
             rv = INTERRUPTED
         finally:
             # a process that ends here keeps the handler: a SIGTERM while it exits is no
             # silent kill (rc -15) in the middle of writing a figure or closing a cluster
             if previous is not None and not standalone_mode:
                 signal.signal(signal.SIGTERM, previous)
+            interrupts.reset()  # an in-process caller (a test) goes on afresh
+        if rv == INTERRUPTED and not _REPORTED["line"]:  # stopped while typer parsed the
+            # arguments (it turns the interrupt into exit 130 without a word)
+            typer.echo("Error: interrupted before the command started: nothing was done",
+                       err=True)
         if not standalone_mode:
             return rv
         sys.exit(rv if isinstance(rv, int) else 0)
@@ -74,10 +81,12 @@ app = typer.Typer(
     no_args_is_help=True,
     help="cfdyn: nonlinear dynamics of curve-face gear drives (Cai & Lin's model).",
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # help shown as written: rich would turn 'a:b:n' into an emoji
 )
 
 ModelOpt = Annotated[
-    str, typer.Option("--model", "-m", help="bending-torsion (default), torsional or sdof.")
+    str, typer.Option("--model", "-m", help="bending-torsion (5 DOF, the default), torsional "
+                      "or sdof (gear pairs); duffing, lorenz or mathieu (textbook systems).")
 ]
 SetOpt = Annotated[
     list[str] | None,
@@ -101,9 +110,35 @@ StepsOpt = Annotated[int | None, typer.Option(
 PlotOpt = Annotated[Path | None, typer.Option(help="Save the figure (PNG or PDF).")]
 
 
+_REPORTED = {"line": False}  # whether this command printed its error line
+
+
 def fail(message: str, code: int) -> None:
     typer.echo(f"Error: {message}", err=True)
+    _REPORTED["line"] = True
     raise typer.Exit(code)
+
+
+def command_name(func) -> str:
+    """The command as typed (``continue``, ``map``, ``campaign resume``), for messages."""
+    import click
+
+    ctx = click.get_current_context(silent=True)
+    if ctx is not None and ctx.command_path:
+        return ctx.command_path.split(" ", 1)[-1] if " " in ctx.command_path else \
+            ctx.command_path
+    return func.__name__.replace("_", " ")
+
+
+def interrupted_line(name: str, exc) -> str:
+    """The line of an interrupt (``cfdyn.errors.Interrupted``): where it stopped, and where
+    what was computed is kept or that nothing is (never a result)."""
+    text = str(exc) or "interrupted"
+    if not text.startswith(name + ":") and "cfdyn campaign resume" not in text:
+        text = f"{name}: {text}"
+    if not getattr(exc, "kept", False):
+        text += "; no result is given and nothing was written (run it again)"
+    return text
 
 
 def reports_errors(func):
@@ -119,6 +154,7 @@ def reports_errors(func):
         from ..errors import Interrupted, RunFailed
 
         try:
+            interrupts.check()  # one that typer's argument parsing swallowed
             with warnings.catch_warnings():
                 warnings.simplefilter("error")
                 warnings.filterwarnings("ignore", category=DeprecationWarning)
@@ -128,23 +164,23 @@ def reports_errors(func):
                 finally:
                     close_cluster()
         except Interrupted as exc:
-            fail(str(exc), INTERRUPTED)
+            fail(interrupted_line(command_name(func), exc), INTERRUPTED)
         except (IntegrationError, RunFailed) as exc:
             fail(str(exc), 1)
         except CfdynError as exc:
             fail(str(exc), 2)
         except KeyboardInterrupt:
-            fail(f"{func.__name__.replace('_', ' ')}: interrupted before it finished: no result "
-                 "is given and nothing was kept (run it again)", INTERRUPTED)
+            fail(f"{command_name(func)}: interrupted before it finished: no result is given "
+                 "(run it again)", INTERRUPTED)
         except (typer.Exit, _click_exc.ClickException, typer.Abort):
             raise
         except (ArithmeticError, RuntimeWarning) as exc:
-            fail(f"{func.__name__.replace('_', ' ')}: the values given overflow ({exc}): "
+            fail(f"{command_name(func)}: the values given overflow ({exc}): "
                   "allowed are magnitudes whose products stay finite", 2)
         except MemoryError:
-            fail(f"{func.__name__.replace('_', ' ')}: out of memory; ask for a smaller run", 1)
+            fail(f"{command_name(func)}: out of memory; ask for a smaller run", 1)
         except Exception as exc:  # a defect: say where, in one line, and keep the exit status
-            fail(f"{func.__name__.replace('_', ' ')} failed unexpectedly: "
+            fail(f"{command_name(func)} failed unexpectedly: "
                   f"{type(exc).__name__}: {' '.join(str(exc).split())[:300]} (a cfdyn defect: "
                   "please report it with the command line)", 1)
 
@@ -189,15 +225,41 @@ def derived_figure(plot, data, scratch: bool = False):
 
 
 def write_new(path, write, name: str = "--out") -> None:
-    """``write(path)`` under the writer lock of ``path`` (``campaign/lock.py``), refused if the
-    file appeared meanwhile (another run made it): no writer ever replaces another's file."""
-    from .. import validate
-    from ..campaign.lock import WriterLock
-    from ..interrupts import deferred
+    """``write`` a new file at ``path`` without ever replacing one: the file is written
+    whole beside it and then linked into place, which fails if ``path`` exists by then
+    (another run made it, a campaign being written included).  An interrupt while it is
+    written waits until it is complete; the line then says the file is there."""
+    import os
+    import tempfile
 
-    with WriterLock(path), deferred():
-        validate.new_file(name, path, (Path(path).suffix.lower(),))
-        write(path)
+    from .. import validate
+    from ..campaign.lock import WriterLock, lock_path
+    from ..errors import Interrupted, ParameterError
+
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        with interrupts.deferred():
+            validate.new_file(name, path, (path.suffix.lower(),))
+            if lock_path(path).exists():  # a campaign run's lock: refused while it is held
+                with WriterLock(path):
+                    pass
+            write(Path(tmp))
+            try:
+                os.link(tmp, path)
+            except FileExistsError:
+                raise ParameterError(f"option '{name}' = {path} exists: "
+                                     f"{validate.NO_OVERWRITE}; another run made it while this "
+                                     "one computed") from None
+            except OSError:  # a file system without hard links: the check above must do
+                os.replace(tmp, path)
+    except KeyboardInterrupt:
+        raise Interrupted(f"interrupted; {path} was written before it stopped and is complete",
+                          kept=True) from None
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
 
 
 def check_workers(workers):
@@ -242,7 +304,7 @@ def _main(
 
 
 campaign_app = typer.Typer(help="Run, inspect and resume campaigns stored in HDF5.",
-                           no_args_is_help=True)
+                           no_args_is_help=True, rich_markup_mode=None)
 app.add_typer(campaign_app, name="campaign")
 
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")]

@@ -99,22 +99,28 @@ def continue_branch(
                               max_points=max_points, steps_per_mesh=steps_per_mesh,
                               switch=switch)
     except Interrupted as exc:  # what is computed goes to --out, marked; nothing is shown
-        raise Interrupted(f"continue: {exc}; " + _keep_interrupted(exc.partial, out_path, inst,
-                                                                   omega_h)) from None
+        kept = _keep_interrupted(exc.partial, out_path, inst, omega_h)
+        raise Interrupted(f"{exc}; {kept}" if kept else str(exc), kept=bool(kept)) from None
+    tree = [b for _, b in branch.tree()]
+    if out_path is not None:  # stored before the folds are followed: an interrupt keeps it
+        from ..orbits.branch import save_branches
+        from ..params import as_dict
+
+        write_new(out_path, lambda p: save_branches(p, branch, as_dict(inst.params), omega_h))
     curves = []
     if follow_axis is not None:
         from ..api import fold_curves
 
         a = follow_axis
-        curves = fold_curves(inst, a["name"], a["start"], a["stop"], points=a["points"],
-                             omega_range=tuple(sorted((start, stop))),
-                             steps_per_mesh=steps_per_mesh)
-    tree = [b for _, b in branch.tree()]
-    if out_path is not None:
-        from ..orbits.branch import save_branches
-        from ..params import as_dict
-
-        write_new(out_path, lambda p: save_branches(p, branch, as_dict(inst.params), omega_h))
+        try:
+            curves = fold_curves(inst, a["name"], a["start"], a["stop"], points=a["points"],
+                                 omega_range=tuple(sorted((start, stop))),
+                                 steps_per_mesh=steps_per_mesh)
+        except KeyboardInterrupt:
+            where = f"the branch is in {out_path}" if out_path else "nothing was written"
+            raise Interrupted(f"interrupted while following the folds in {a['name']}: no fold "
+                              f"curve is given; {where} (run it again for the curves)",
+                              kept=True) from None
     if plot is not None and len(branch):
         draw(inst, branch, param, plot, camp)
     if plot is not None and curves:
@@ -186,14 +192,15 @@ def _keep_interrupted(branch, out_path, inst, omega_h) -> str:
     """Store the branches an interrupt cut (``--out``; their stop reason says interrupted)
     and say where they are, or that nothing is kept."""
     if branch is None or out_path is None or not len(branch):
-        return "nothing is kept: run the command again"
+        return ""
     from ..orbits.branch import save_branches
     from ..params import as_dict
 
     write_new(out_path, lambda p: save_branches(p, branch, as_dict(inst.params), omega_h))
     n = sum(len(b) for _, b in branch.tree())
     return (f"the {n} points computed before are in {out_path}, marked interrupted (not a "
-            "finished branch): run the command again for the whole branch")
+            f"finished branch); for the whole branch remove it (or give another --out) and run "
+            "the command again")
 
 
 def draw(inst, branch, param, plot, camp=None):

@@ -57,7 +57,7 @@ def info(model: ModelOpt = "bending-torsion", set_: SetOpt = None, config: Confi
         elif isinstance(val, float):
             val = f"{val:.6g}"
         typer.echo(f"  {key:32s} {val}")
-    typer.echo("assumed values (not in the paper, MODEL.md section 6): "
+    typer.echo("assumed values (not in the paper, docs/model.md section 6): "
                + ", ".join(f"{n}={out['params'][n]}" for n in out["assumptions"]))
     for w in warnings:
         typer.echo(w)

@@ -255,6 +255,8 @@ def spectrum(
     for p in pk:
         hz = f" ({p['hz']:.1f} Hz)" if "hz" in p else ""
         typer.echo(f"  {p['order']:9.5f} orders{hz}: {p['amplitude']:.4g}  {p['label']}")
+    if plot is not None:
+        typer.echo(f"figure written to {plot}")
 
 
 @app.command()

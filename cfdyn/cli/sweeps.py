@@ -85,10 +85,10 @@ def bifurcation(
     m = get_model(model)
     if param == "omega_h":
         require(m, "forced", "an orbit diagram over omega_h")
-        if omega_h is not None:
-            raise ParameterError(f"option '--omega-h' = {omega_h:g} conflicts with --param "
-                                 "omega_h: the frequency is the swept parameter (--start, "
-                                 "--stop or --values); leave --omega-h out")
+    if param in ("omega_h", m.frequency) and omega_h is not None:
+        raise ParameterError(f"option '--omega-h' = {omega_h:g} conflicts with --param "
+                             f"{param}: the frequency is the swept parameter (--start, "
+                             "--stop or --values); leave --omega-h out")
     workers = check_workers(workers)
     validate.integer("--ic", initial_conditions, 1, 10_000, "random starts per point")
     validate.integer("--points", points, 1, validate.MAX_CAMPAIGN_POINTS)
@@ -121,21 +121,37 @@ def bifurcation(
     run_and_report(out, new_campaign(out, spec), workers, quiet, as_json, plot)
 
 
+def default_or_new(out, plot, default: Path, quiet: bool):
+    """``(campaign file, figure)`` of a command that stores a campaign: ``--out`` (new, checked
+    before) and its figure, or the command's default output, a scratch file replaced when
+    it is finished (``replace_scratch_campaign``)."""
+    if out is not None:
+        return out, derived_figure(plot, out)
+    if default.exists():
+        replace_scratch_campaign(default, quiet=quiet)
+    return default, derived_figure(plot, default, scratch=True)
+
+
 def replace_scratch_campaign(out: Path, quiet: bool = False) -> None:
-    """Remove the default output of ``cfdyn bifurcation`` (a scratch file) before it is made
-    again, under its writer lock (never under a run that is writing it), and only when it
-    is finished: an interrupted one holds work, so it is refused with how to resume it."""
-    from ..campaign import open_campaign
+    """Remove a command's default output (a scratch file) before it is made again, under its
+    writer lock (never under a run that is writing it), and only when it is finished: an
+    interrupted one holds work (points pending, or seams not yet checked), so it is refused
+    with how to resume it; one that cannot be read is refused too, naming it."""
     from ..campaign.lock import WriterLock
+    from ..campaign.runner import load_campaign, unfinished
     from ..errors import ParameterError
 
     with WriterLock(out):
-        c = open_campaign(out).counts()
-        if c["pending"]:
+        try:
+            data = load_campaign(out)
+        except ParameterError as exc:
+            raise ParameterError(f"the default output {out} cannot be read ({exc}): remove "
+                                 "it, or give --out") from None
+        if unfinished(data):
             raise ParameterError(
-                f"the default output {out} holds an unfinished campaign ({c['pending']} points "
-                f"pending): continue it with `cfdyn campaign resume {out}`, remove it, or give "
-                "--out")
+                f"the default output {out} holds an unfinished campaign ({data.done} of "
+                f"{data.total} points done): continue it with `cfdyn campaign resume {out}`, "
+                "remove it, or give --out")
         out.unlink()
         journal = out.with_name(out.name + ".journal")
         if journal.exists():
@@ -254,8 +270,7 @@ def limit(
                           transient=transient, record=record, limit_range=tuple(range_),
                           limit_tol=tol, limit_method=method,
                           name="reverse-contact limit chart")
-        out = validate.not_existing("--out", out or Path("results") / "limit_chart.h5")
-        plot = derived_figure(plot, out)
+        out, plot = default_or_new(out, plot, Path("results") / "limit_chart.h5", as_json)
         open_cluster(scheduler, cluster, workers)
         run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
         camp = open_campaign(out)
@@ -298,13 +313,14 @@ def limit(
                      transient=transient, record=record, method=method)
     if plot is not None:
         from ..params import make_params
+        from ..plotting.captions import ASSUMED_NOTE
         from ..plotting.limits import plot_limit_search
         from ..plotting.response import gear_values
 
         plot.parent.mkdir(parents=True, exist_ok=True)
         params = make_params(model, values)
-        title = f"{model} model, " + (gear_values(params) + "\n* assumed value (MODEL.md "
-                                      "section 6)" if hasattr(params, "k") else "")
+        title = f"{model} model, " + (gear_values(params) + ASSUMED_NOTE
+                                      if hasattr(params, "k") else "")
         if res.method == "grazing":
             from ..plotting.branches import plot_branch
 
@@ -434,8 +450,7 @@ def regime_map(
     spec = build_spec(model, [parse_over(x, "--x"), parse_over(y, "--y")], values,
                       direction=direction, transient=transient, record=record,
                       segments=segments, name="regime map")
-    out = validate.not_existing("--out", out or Path("results") / "map.h5")
-    plot = derived_figure(plot, out)
+    out, plot = default_or_new(out, plot, Path("results") / "map.h5", as_json)
     if grazing and (spec.axes[0].name != "omega_h" or len(spec.axes[1].values) < 2):
         from ..errors import ParameterError
 

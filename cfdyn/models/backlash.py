@@ -1,4 +1,4 @@
-"""The backlash nonlinearity shared by every model with a gap (MODEL.md Eq. 12, unit half gap).
+"""The backlash nonlinearity shared by every model with a gap (docs/model.md Eq. 12, unit half gap).
 
 Jitted with ``inline="always"``: each model's cached driver inlines them, so there is one
 definition.  numba invalidates a cached driver only when its own file changes, so an edit here

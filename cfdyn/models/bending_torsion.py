@@ -1,4 +1,4 @@
-"""The 5-DOF bending-torsion model of the curve-face gear pair (MODEL.md section 3).
+"""The 5-DOF bending-torsion model of the curve-face gear pair (docs/model.md section 3).
 
 Dimensionless states (lengths over b, time tau = omega_n t, ' = d/dtau)::
 
@@ -15,7 +15,7 @@ backlash Eq. 12 with unit half gap, damping always acting (Eq. 25)::
     F = kbar(tau) f(delta) + 2 zeta_m delta'
 
 Equations of motion (Eq. 25 with its sign slips fixed so that action equals reaction, Eq. 32
-with the nominal mesh force of MODEL.md section 2)::
+with the nominal mesh force of docs/model.md section 2)::
 
     x1'' + 2 zeta_x1 x1' + kappa_x1 x1 = -c mu1 F          mu_j = me0 / m_j
     y1'' + 2 zeta_y1 y1' + kappa_y1 y1 = -s mu1 F          kappa_ij = k_ij / (m_j omega_n^2)

@@ -1,9 +1,9 @@
 """Time-dependent coefficients of the gear models as functions of the pinion angle.
 
-Every coefficient that the equations of motion need (MODEL.md sections 1-5) depends on time only
-through the pinion angle ``phi1 = omega1 t`` and the mesh phase; speed enters as the factors
-``nu = omega1/omega_n = omega_h/z1`` and ``nu^2``, applied in the kernel.  So one table per step
-phase serves a whole sweep over omega_h at a fixed number of steps per mesh period.
+Every coefficient that the equations of motion need (docs/model.md sections 1-5) depends on
+time only through the pinion angle ``phi1 = omega1 t`` and the mesh phase; speed enters as the
+factors ``nu = omega1/omega_n = omega_h/z1`` and ``nu^2``, applied in the kernel.  So one table
+per step phase serves a whole sweep over omega_h at a fixed number of steps per mesh period.
 
 Columns (dimensionless; derivatives are with respect to phi1):
 
@@ -14,7 +14,7 @@ C_DCOS     d cos(alpha_n)/d phi1 = -sin(alpha_n) d alpha_n/d phi1
 C_DSIN     d sin(alpha_n)/d phi1 =  cos(alpha_n) d alpha_n/d phi1
 C_KBAR     k_m / k_mm: series (Eqs. 26-27) or exact rectangular wave, contact ratio Eq. 28
 C_MINV     me0 / me, me = I1 I2 / (I2 rb1^2 + I1 rb2^2)                   (Eq. 32)
-C_FA       T2 / (rb2 k_mm b): static part of the nominal mesh force        (MODEL.md 2)
+C_FA       T2 / (rb2 k_mm b): static part of the nominal mesh force        (docs/model.md 2)
 C_FB       I2 omega_n^2 r'(phi1) / (R rb2 k_mm b): inertial part, times nu^2 (Eq. 31)
 C_E        e / b = (e0 + e_r cos(Theta + phi_e)) / b                         (Eq. 9)
 C_E1       d(e/b)/d phi1, times nu in the kernel

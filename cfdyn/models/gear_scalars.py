@@ -1,4 +1,4 @@
-"""The scalar kernel parameters of the two gear models (MODEL.md section 5), layout ``P_*``.
+"""The scalar kernel parameters of the two gear models (docs/model.md section 5), layout ``P_*``.
 
 ``prm = [nu, nu^2, 2 zeta_m, 2 zeta_x1, 2 zeta_y1, 2 zeta_x2, 2 zeta_y2, kappa_x1, kappa_y1,
 kappa_x2, kappa_y2, mu1, mu2]`` with ``nu = omega_h / z1``, ``2 zeta_ij = c_ij / (m_j omega_n)``,

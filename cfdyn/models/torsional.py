@@ -1,7 +1,7 @@
 """The torsional gear model: supports rigid, the relative torsional coordinate p alone.
 
 Dimensionless states ``y = [p, p']`` (p over b, tau = omega_n t).  With the coefficients of
-``gear_coefficients`` (MODEL.md sections 2-5)::
+``gear_coefficients`` (docs/model.md sections 2-5)::
 
     delta  = p - e,                delta' = p' - nu e_1
     F      = kbar(tau) f(delta) + 2 zeta_m delta'
@@ -9,7 +9,7 @@ Dimensionless states ``y = [p, p']`` (p over b, tau = omega_n t).  With the coef
 
 At k = 0 with a constant stiffness this is exactly the classic single-DOF gear pair
 ``delta'' + 2 zeta delta' + f(delta) = F_m + e_r omega_h^2 cos(omega_h tau + phi_e)``
-(MODEL.md section 3), which the test suite checks against the ``sdof`` model.
+(docs/model.md section 3), which the test suite checks against the ``sdof`` model.
 """
 
 from __future__ import annotations

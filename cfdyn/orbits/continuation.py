@@ -54,7 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import validate
+from .. import interrupts, validate
 from ..errors import CfdynError, Interrupted, ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK
 from ..models import require
@@ -406,6 +406,7 @@ def _orbit_extent(orbit):
 
 
 def _record(prob, branch, pt: _Point):
+    interrupts.check()  # an interrupt a C callback swallowed stops the branch here
     n = pt.u.size - 1
     lo, hi, regime = pt.extent
     branch.parameter.append(float(pt.u[n] * prob.width))

@@ -48,20 +48,21 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path
     if over is not None:
         plot_sweep_over(over, ax)
     periods = sorted({b.period for _, b in branch.tree()})
-    kinds, styles = set(), set()
+    kinds, styles = set(), {p: set() for p in periods}
     span = np.ptp([p for _, b in branch.tree() for p in b.parameter] or [0.0]) or 1.0
     labelled: list[float] = []  # parameters of the special points labelled so far
     for _, b in branch.tree():
         color = BRANCH_COLORS[periods.index(b.period) % len(BRANCH_COLORS)]
-        styles |= _draw_one(ax, b, color, 0.03 * span, labelled)
+        styles[b.period] |= _draw_one(ax, b, color, 0.03 * span, labelled)
         kinds |= {sp.kind for sp in b.special}
+    # one legend entry per line drawn: the period's colour, solid stable and dashed unstable
     for period in periods:
         name = label if (label and period == branch.period) else f"period-{period} branch"
-        ax.plot([], [], "-", lw=1.4, label=f"{name} (max and min of {value})",
-                color=BRANCH_COLORS[periods.index(period) % len(BRANCH_COLORS)])
-    for st in sorted(styles, reverse=True):
-        ax.plot([], [], "-" if st else "--", color="k", lw=1.0,
-                label="stable" if st else "unstable")
+        for st in sorted(styles[period], reverse=True):
+            ax.plot([], [], "-" if st else "--", lw=1.4,
+                    label=f"{name}, {'stable' if st else 'unstable'} "
+                          f"(max and min of {value})",
+                    color=BRANCH_COLORS[periods.index(period) % len(BRANCH_COLORS)])
     for kind in sorted(kinds):
         marker, c = MARKERS.get(kind, ("x", "k"))
         ax.plot([], [], marker, color=c, mfc="none", mew=1.4, ls="none",

@@ -8,6 +8,17 @@ from pathlib import Path
 from .captions import campaign_caption
 
 
+def figure_paths(spec, png: Path) -> list[Path]:
+    """The files ``campaign_figures`` writes for a campaign of ``spec``: ``png``, or one per
+    value of axis 2 for a two-axis orbit diagram (``PNG_<axis2>NNN.png``)."""
+    png = Path(png)
+    if spec.task == "limit" or len(spec.axes) == 1 or spec.axes[0].name == "omega_h":
+        return [png]
+    name = spec.axes[1].name
+    return [png.with_name(f"{png.stem}_{name}{i2:03d}{png.suffix}")
+            for i2 in range(spec.axes[1].size)]
+
+
 def campaign_figures(camp, png: Path) -> list[Path]:
     """Draw the campaign's figure(s) to ``png`` (one file per axis-2 value for a two-axis
     orbit diagram); returns the files written."""
@@ -43,8 +54,7 @@ def orbit_diagrams(camp, png: Path) -> list[Path]:
         plot_orbit_diagram(camp, png, title=campaign_caption(camp.spec), rpm_per_unit=rpm)
         return [png]
     out = []
-    for i2, v in enumerate(camp.axis2):
-        p = png.with_name(f"{png.stem}_{camp.spec.axes[1].name}{i2:03d}{png.suffix}")
+    for i2, (v, p) in enumerate(zip(camp.axis2, figure_paths(camp.spec, png), strict=True)):
         title = campaign_caption(camp.spec) + f"; {camp.spec.axes[1].name} = {v:g}"
         plot_orbit_diagram(camp, p, rpm_per_unit=rpm, title=title,
                            branch_filter=lambda br, i2=i2: br["index2"] == i2)

@@ -1,18 +1,18 @@
 """Figure captions that name what is shown: the model, its fixed values (assumed ones starred,
-MODEL.md section 6) and the integration settings."""
+docs/model.md section 6) and the integration settings."""
 
 from __future__ import annotations
 
 import dataclasses
 
-ASSUMED_NOTE = "\n* assumed value (MODEL.md section 6)"
+ASSUMED_NOTE = "\n* assumed value (docs/model.md section 6)"
 GEAR_KEYS = ("k", "n1", "z1", "z2", "T2", "b", "e_r")
-GEAR_UNITS = {"T2": (1.0, " N m"), "b": (1e3, " mm"), "e_r": (1e6, " um")}
+GEAR_UNITS = {"T2": (1.0, " N m"), "b": (1e3, " mm"), "e_r": (1e6, " µm")}
 
 
 def fixed_values(params, gear: bool, swept=(), star: bool = True) -> tuple[str, bool]:
     """``"k = 0.1*, n1 = 1*, ..."`` and whether a starred value is in it: the gear's defining
-    values (SI, b in mm and e_r in um) or every numeric value of another model, without the
+    values (SI, b in mm and e_r in µm) or every numeric value of another model, without the
     ``swept`` ones; assumed values starred when ``star``."""
     from ..params import assumed_names
 

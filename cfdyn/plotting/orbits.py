@@ -22,23 +22,53 @@ def plot_periodic_orbit(orbit, record, path=None):
     axes[0].legend(loc="lower right", fontsize=8)
     plot_phase_diagram(record.delta, record.ddelta, ax=axes[1], color="C0", ls=style,
                        label=label, names=names)
-    ax = axes[2]
-    t = np.linspace(0.0, 2.0 * np.pi, 400)
-    ax.plot(np.cos(t), np.sin(t), color="0.5", lw=0.8, label="unit circle")
-    mu = orbit.multipliers
-    ax.plot(mu.real, mu.imag, "o", color="C3", ms=5, label="Floquet multipliers")
-    ax.axhline(0.0, color="0.8", lw=0.6)
-    ax.axvline(0.0, color="0.8", lw=0.6)
-    ax.set_aspect("equal")
-    ax.set_xlim(-1.3, 1.3)
-    ax.set_ylim(-1.3, 1.3)
-    ax.set_xlabel("Re $\\mu$")
-    ax.set_ylabel("Im $\\mu$")
-    ax.set_title(f"multipliers: largest |$\\mu$| = {orbit.spectral_radius:.3g}", fontsize=10)
-    ax.legend(loc="upper right", fontsize=7)
+    plot_multipliers(orbit.multipliers, axes[2])
     fig.suptitle(parameter_caption(record.system) + f"\nperiod-{orbit.period} orbit by "
                  f"shooting, {verdict}, closes to {orbit.residual:.1e}", fontsize=9)
     if path is not None:
         fig.savefig(path, dpi=150)
         plt.close(fig)
     return fig
+
+
+LOG_RADIUS_BELOW = 0.05  # largest |mu| under which the plain plane would show a dot at 0
+
+
+def plot_multipliers(mu, ax):
+    """Floquet multipliers against the unit circle.  Where every |mu| is below
+    ``LOG_RADIUS_BELOW`` (strongly damped gears: 1e-19 and less) they are drawn on a
+    log-radius plane instead, the angle kept and ``|mu| = 10^-D`` ... ``1`` mapped to radius
+    0 ... 1, with a circle per decade step, so that they do not all sit on the origin."""
+    mu = np.asarray(mu, dtype=complex)
+    r = np.abs(mu)
+    t = np.linspace(0.0, 2.0 * np.pi, 400)
+    largest = float(r.max()) if r.size else 0.0
+    ax.plot(np.cos(t), np.sin(t), color="0.5", lw=0.8, label="unit circle, |$\\mu$| = 1")
+    if r.size and largest < LOG_RADIUS_BELOW:
+        decades = int(min(np.ceil(-np.log10(max(float(r[r > 0].min(initial=largest)),
+                                                   1e-300))), 300))
+        decades = max(decades, 2)
+        step = max(1, int(np.ceil(decades / 4)))
+        for k in range(step, decades, step):
+            rho = 1.0 - k / decades
+            ax.plot(rho * np.cos(t), rho * np.sin(t), color="0.8", lw=0.6)
+            ax.annotate(f"$10^{{-{k}}}$", (rho * np.cos(0.8), rho * np.sin(0.8)), fontsize=7,
+                        color="0.4")
+        rho = np.clip(1.0 + np.log10(np.maximum(r, 1e-300)) / decades, 0.0, None)
+        ang = np.angle(mu)
+        ax.plot(rho * np.cos(ang), rho * np.sin(ang), "o", color="C3", ms=5,
+                label="Floquet multipliers (log radius)")
+        ax.set_xlabel(f"log radius 1 + log$_{{10}}$|$\\mu$|/{decades}, angle arg $\\mu$")
+        ax.set_ylabel("")
+    else:
+        ax.plot(mu.real, mu.imag, "o", color="C3", ms=5, label="Floquet multipliers")
+        ax.set_xlabel("Re $\\mu$")
+        ax.set_ylabel("Im $\\mu$")
+    ax.axhline(0.0, color="0.8", lw=0.6)
+    ax.axvline(0.0, color="0.8", lw=0.6)
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.3, 1.3)
+    ax.set_ylim(-1.3, 1.3)
+    ax.set_title(f"multipliers: largest |$\\mu$| = {largest:.3g}", fontsize=10)
+    ax.legend(loc="upper right", fontsize=7)
+    return ax

@@ -33,15 +33,24 @@ def plot_section(section, ax=None, color="C3", label=None, orbit=None,
     return ax
 
 
+def observable_label(observable: str, names: AxisNames) -> str:
+    """The axis name of a recorded observable: delta/b (or the model's first state), its
+    rate, the dimensionless mesh force, or a state by its name."""
+    named = {"delta": names.value, "ddelta": names.rate,
+             "force": "dimensionless mesh force"}
+    return named.get(observable, f"state ${observable}$")
+
+
 def plot_spectrum(spec, ax=None, max_order: float = 6.0, peaks=None,
                   names: AxisNames = GEAR_NAMES):
-    """Amplitude of delta/b against frequency in mesh orders (log scale), peaks labelled."""
+    """Amplitude of the spectrum's observable (delta/b, its rate, the mesh force or a state)
+    against frequency in mesh orders (log scale), peaks labelled."""
     ax = ax or plt.gca()
     sel = spec.orders <= max_order
     amp = np.maximum(spec.amplitude[sel], 1e-12)
     ax.semilogy(spec.orders[sel], amp, lw=0.8, color="C0")
     ax.set_xlabel(names.frequency)
-    ax.set_ylabel(f"amplitude of {names.value}")
+    ax.set_ylabel(f"amplitude of {observable_label(spec.observable, names)}")
     ax.set_title(f"spectrum ({spec.window} window, whole forcing periods)", fontsize=10)
     ax.set_xlim(0, max_order)
     top = amp.max()

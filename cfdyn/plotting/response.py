@@ -89,7 +89,7 @@ def plot_phase_diagram(delta, ddelta, ax=None, label=None, names: AxisNames = GE
 
 
 def parameter_caption(system) -> str:
-    """One line naming the model and the values shown; assumed values (MODEL.md 6) starred."""
+    """One line naming the model and the values shown; assumed values (docs/model.md 6) starred."""
     p = system.params
     if not system.model.gear_geometry:
         import dataclasses
@@ -101,17 +101,17 @@ def parameter_caption(system) -> str:
         head = f"{system.name} model" + ("" if freq is None else
                                          f", {freq} = {system.omega_h:g}")
         vals = ", ".join(f"{f.name} = {fmt(getattr(p, f.name))}" for f in dataclasses.fields(p)
-                         if f.name != freq)
+                         if f.name != freq and getattr(p, f.name) != ())  # empty: not shown
         return f"{head}, {vals}"
     return (
         rf"{system.name} model, $\omega_h$ = {system.omega_h:g} ({system.rpm:,.0f} rpm pinion), "
-        + gear_values(p) + "\n* assumed value (not in the paper, MODEL.md section 6); "
+        + gear_values(p) + "\n* assumed value (not in the paper, docs/model.md section 6); "
         f"forcing period = {system.mesh_per_period} mesh periods"
     )
 
 
 def gear_values(p) -> str:
-    """The gear's defining values for a caption; assumed ones starred (MODEL.md 6)."""
+    """The gear's defining values for a caption; assumed ones starred (docs/model.md 6)."""
     return (rf"k = {p.k:g}*, $n_1$ = {p.n1}*, $z_1/z_2$ = {p.z1}/{p.z2}, $T_2$ = {p.T2:g} N m, "
             rf"b = {p.b * 1e3:g} mm*, $e_r$ = {p.e_r * 1e6:g} µm*")
 
