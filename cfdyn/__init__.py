@@ -11,6 +11,21 @@ Figures are in ``cfdyn.plotting``.  The names load on first use, so that ``impor
 ``cfdyn --help`` do not pay for numba.
 """
 
+import sys as _sys
+
+if _sys.argv and _sys.argv[0].rsplit("/", 1)[-1] == "cfdyn":
+    # the console script is starting: an interrupt before the command line has its own
+    # handlers (cfdyn.interrupts) ends here, in one line, with nothing done
+    import os as _os
+    import signal as _signal
+
+    def _stop_while_starting(signum, frame):
+        _os.write(2, b"Error: interrupted while starting: nothing was done\n")
+        _os._exit(130)
+
+    for _s in (_signal.SIGINT, _signal.SIGTERM):
+        _signal.signal(_s, _stop_while_starting)
+
 from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
 

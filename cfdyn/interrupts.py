@@ -39,10 +39,21 @@ def terminate_as_interrupt(signum, frame):
 
 def install() -> None:
     """The command line's handlers (main thread): SIGINT and SIGTERM both interrupt, for the
-    whole life of the process, its exit included."""
+    whole life of the command; an interrupt that a C callback swallows is not reported as
+    "Exception ignored" (``check`` raises it again)."""
+    import sys
+
     if _main_thread():
         for s in (signal.SIGINT, signal.SIGTERM):
             signal.signal(s, terminate_as_interrupt)
+    default_hook = sys.unraisablehook
+
+    def hook(unraisable):
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            return
+        default_hook(unraisable)
+
+    sys.unraisablehook = hook
 
 
 def reset() -> None:
@@ -106,10 +117,10 @@ def _deliver(signum: int, handler) -> None:
 
 
 @contextlib.contextmanager
-def deferred():
-    """SIGINT and SIGTERM held back while the block runs, then delivered as they would have
-    been (an interrupt, or whatever their disposition was: ignored, the default) once it is
-    complete; main thread only, elsewhere the block runs as it is."""
+def deferred(signals=(signal.SIGINT, signal.SIGTERM)):
+    """``signals`` (SIGINT and SIGTERM) held back while the block runs, then delivered as
+    they would have been (an interrupt, or whatever their disposition was: ignored, the
+    default) once it is complete; main thread only, elsewhere the block runs as it is."""
     if not _main_thread():
         yield
         return
@@ -118,7 +129,7 @@ def deferred():
     def hold(signum, frame):
         received.append(signum)
 
-    previous = {s: signal.signal(s, hold) for s in (signal.SIGINT, signal.SIGTERM)}
+    previous = {s: signal.signal(s, hold) for s in signals}
     try:
         yield
     finally:

@@ -32,6 +32,7 @@ import concurrent.futures as cf
 import contextlib
 import logging
 import os
+import signal
 
 from ..errors import ExecutorLost, ParameterError
 
@@ -132,7 +133,7 @@ class DaskExecutor:
         """The client of ``scheduler``, or of a LocalCluster of ``local_workers``."""
         from distributed import Client, LocalCluster
 
-        from ..interrupts import sigint_ignored
+        from ..interrupts import deferred, sigint_ignored
 
         if scheduler is not None:
             try:
@@ -144,7 +145,9 @@ class DaskExecutor:
                                      ) from None
             return cls(client)
         n = local_workers or min(2, os.cpu_count() or 1)
-        with sigint_ignored():  # the nannies and workers: Ctrl-C is the runner's to handle
+        # the nannies and workers ignore Ctrl-C (the runner's to handle); a SIGTERM while the
+        # cluster starts waits until it has started, and then stops it cleanly
+        with sigint_ignored(), deferred((signal.SIGTERM,)):
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                    host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                    silence_logs=logging.CRITICAL)

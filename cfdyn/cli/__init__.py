@@ -40,6 +40,13 @@ def main() -> None:
     except KeyboardInterrupt:
         print("Error: interrupted while starting: nothing was done", file=sys.stderr)
         raise SystemExit(130) from None
+    finally:
+        # the command is over (its result printed, its files closed): a signal while the
+        # interpreter shuts down must not turn that into a kill (exit -2 or -15)
+        import signal
+
+        for s in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(s, signal.SIG_IGN)
 
 
 __all__ = ["app", "main"]

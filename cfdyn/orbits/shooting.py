@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import validate
+from .. import interrupts, validate
 from ..errors import ParameterError, RunFailed
 from ..integrate.rk4 import STATUS_OK, STATUS_TEXT
 from ..models import System, require
@@ -123,6 +123,7 @@ def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAUL
     eye = np.eye(system.n_states)
     where = f"omega_h = {system.omega_h:g}, period {period}"
     for it in range(max_iter + 1):
+        interrupts.check()  # an interrupt that a C callback swallowed stops it here
         yT, M, status = monodromy(system, y, period)
         cost += period
         if status != STATUS_OK:
