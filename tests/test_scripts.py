@@ -31,8 +31,10 @@ def test_a_sweep_from_a_script_without_a_main_guard_runs_once(tmp_path):
     ref = tmp_path / "ref.h5"
     cfdyn.sweep(cfdyn.model("sdof", zeta=0.05), "omega_h", np.linspace(0.5, 0.9, 6), out=ref,
                 workers=1, transient=20, record=4)
+    # provenance of when and from where: the script imports the installed cfdyn, this
+    # process may import the source tree (another git_commit)
     assert_same_h5(ref, tmp_path / "s.h5", ignore=("created_utc", "checkpoint_utc",
-                                                   "command_line"))
+                                                   "command_line", "git_commit"))
 
 
 def test_version_prints_one_line():

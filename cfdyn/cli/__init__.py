@@ -35,9 +35,14 @@ def main() -> None:
     """Console-script entry point: an interrupt at any moment, typer building the command
     included, ends in one line and exit status 130."""
     _install_interrupts()
+    code = 0
     try:
         app(prog_name="cfdyn")
+    except SystemExit as exc:
+        code = exc.code
+        raise
     except KeyboardInterrupt:
+        code = 130
         print("Error: interrupted while starting: nothing was done", file=sys.stderr)
         raise SystemExit(130) from None
     finally:
@@ -47,6 +52,21 @@ def main() -> None:
 
         for s in (signal.SIGINT, signal.SIGTERM):
             signal.signal(s, signal.SIG_IGN)
+        if code == 130:
+            _forget_swallowed_interrupt()
+
+
+def _forget_swallowed_interrupt() -> None:
+    """An interrupt that landed inside C code running Python source (``PyRun_String``, as
+    some extensions do) leaves the interpreter's "unhandled KeyboardInterrupt" mark set, and
+    the interpreter then ends by killing itself with SIGINT (exit -2) instead of exiting
+    with the 130 we report; running an empty string the same way clears the mark."""
+    import ctypes
+
+    try:
+        ctypes.pythonapi.PyRun_SimpleString(b"")
+    except (AttributeError, OSError):  # another interpreter: nothing to clear
+        pass
 
 
 __all__ = ["app", "main"]
