@@ -26,7 +26,7 @@ What a model provides
 ``gear_geometry``
     True for the curve-face gear models: rpm, mesh orders, the geometry checks and the pitch
     curve apply.
-Kernels (numba, STYLE.md pattern: the drivers are ``cache=True`` and inline the generic loops)
+Kernels (numba; the drivers are ``cache=True`` and inline the generic loops)
     ``rhs(y, tab, row, stage, prm, dydt) -> delta`` in place (cached, for Python callers such as
     the scipy reference); ``jvp(y, v, tab, row, stage, prm, out)``, the Jacobian-vector product;
     ``observe(y, tab, row, stage, prm) -> (delta/b, d(delta/b)/dtau, force)``;
