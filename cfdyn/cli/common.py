@@ -124,9 +124,8 @@ def command_name(func) -> str:
     import click
 
     ctx = click.get_current_context(silent=True)
-    if ctx is not None and ctx.command_path:
-        return ctx.command_path.split(" ", 1)[-1] if " " in ctx.command_path else \
-            ctx.command_path
+    if ctx is not None and ctx.command_path:  # "cfdyn campaign resume" -> "campaign resume"
+        return ctx.command_path.partition(" ")[2] or ctx.command_path
     return func.__name__.replace("_", " ")
 
 

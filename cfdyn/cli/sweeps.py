@@ -93,10 +93,7 @@ def bifurcation(
     validate.integer("--ic", initial_conditions, 1, 10_000, "random starts per point")
     validate.integer("--points", points, 1, validate.MAX_CAMPAIGN_POINTS)
     validate.integer("--segments", segments, 1, 10_000)
-    scratch = out is None  # the default output: a scratch file, replaced when finished
-    out = data_path(out, resume=True) if out is not None else Path("results") / \
-        f"bifurcation_{param}.h5"
-    plot = derived_figure(plot_path(plot), out, scratch=scratch)
+    out, plot = data_path(out, resume=True), plot_path(plot)
     if observable != "delta":
         raise ParameterError(f"option '--observable' = {observable} is not allowed: allowed is "
                              "delta")
@@ -115,8 +112,7 @@ def bifurcation(
                       record=record, steps_per_mesh=steps_per_mesh, section=section,
                       lyapunov=lyapunov, omega_h=omega_h, segments=segments,
                       name=f"orbit diagram over {param}")
-    if scratch and out.exists():
-        replace_scratch_campaign(out, quiet=as_json)
+    out, plot = default_or_new(out, plot, Path("results") / f"bifurcation_{param}.h5", as_json)
     open_cluster(scheduler, cluster, workers)
     run_and_report(out, new_campaign(out, spec), workers, quiet, as_json, plot)
 
