@@ -30,7 +30,16 @@ from .response import DEFAULT_RECORD_PERIODS, DEFAULT_TRANSIENT_PERIODS, Record
 
 @dataclass(frozen=True)
 class ModelInstance:
-    """A registered model with validated parameter values (``cfdyn.model``)."""
+    """A registered model with validated parameter values (``cfdyn.model``).
+
+    Attributes:
+        model: the registered model (``cfdyn.models.contract.Model``): its states, parameter
+            class and capabilities.
+        params: the validated parameter set (``cfdyn.params``): SI units for the gear models
+            (lengths in m, torque in N m, stiffness in N/m; ``alpha_u`` in degrees, phases in
+            rad), dimensionless for ``sdof`` and the textbook models.
+        name: the model's name in the registry (``cfdyn.REGISTRY``).
+    """
 
     model: Model
     params: Any
@@ -40,23 +49,59 @@ class ModelInstance:
         return self.model.name
 
     def at(self, omega_h: float | None = None, steps_per_mesh: int | None = None) -> System:
-        """The system bound at ``omega_h`` (default: the model's own)."""
+        """The system bound at ``omega_h`` (default: the model's own).
+
+        Args:
+            omega_h: the dimensionless mesh frequency Omega_h/omega_n (for Duffing and Mathieu
+                their forcing frequency ``omega``; none for Lorenz); None: the model's default
+                (0.3 for the gears and ``sdof``).
+            steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a
+                mesh period and a step of at most 0.06 in tau).
+
+        Returns:
+            System: the model bound at that frequency (coefficient tables, rest state, step).
+        """
         from .models import build_system
 
         return build_system(self.model, omega_h, params=self.params,
                             steps_per_mesh=steps_per_mesh)
 
     def with_values(self, **values) -> ModelInstance:
-        """A copy with some parameter values changed (validated)."""
+        """A copy with some parameter values changed (validated).
+
+        Args:
+            **values: parameter values by name, in the units of the parameter set (as for
+                ``cfdyn.model``).
+        """
         return ModelInstance(self.model, replace(self.params, **values))
 
+    def __repr__(self) -> str:
+        from .params import changed_values
+
+        return f"<ModelInstance {self.name} ({changed_values(self.name, self.params)})>"
+
     def values(self) -> dict:
-        """Every parameter value, by name."""
+        """Every parameter value, by name, in the units of the parameter set (SI for the gear
+        models, ``alpha_u`` in degrees; dimensionless for ``sdof`` and the textbook models)."""
         return as_dict(self.params)
 
 
 def model(name: str = "bending-torsion", **values) -> ModelInstance:
-    """The model ``name`` of the registry with parameter ``values`` (the names of ``--set``)."""
+    """The model ``name`` of the registry with parameter ``values`` (the names of ``--set``).
+
+    Args:
+        name: a model of the registry (``cfdyn.REGISTRY``): bending-torsion, torsional, sdof,
+            duffing, mathieu or lorenz.
+        **values: parameter values by name (``cfdyn.params``), in SI units for the gear models:
+            lengths in m (``module``, ``b``, ``e0``, ``e_r``), ``T2`` in N m, masses in kg,
+            inertias in kg m^2, stiffnesses in N/m, damping in N s/m, ``alpha_u`` in degrees,
+            phases in rad, ``k``, ``eps_mm`` and tooth counts dimensionless; every parameter of
+            ``sdof`` (lengths over the half backlash b, forces over k_mm b) and of the textbook
+            models is dimensionless.
+
+    Returns:
+        ModelInstance: the model with its validated values.
+    """
     m = get_model(name)
     return ModelInstance(m, make_params(m.name, values))
 
@@ -78,7 +123,30 @@ def simulate(target, omega_h: float | None = None, transient: int = DEFAULT_TRAN
              periods: int = DEFAULT_RECORD_PERIODS, samples_per_mesh: int | None = None,
              y0=None, steps_per_mesh: int | None = None) -> Record:
     """Integrate from rest (or ``y0``), drop ``transient`` forcing periods, record ``periods``
-    (``cfdyn simulate``).  Raises IntegrationError, with the partial record, on divergence."""
+    (``cfdyn simulate``).  Raises IntegrationError, with the partial record, on divergence.
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
+        omega_h: the dimensionless mesh frequency Omega_h/omega_n (for Duffing and Mathieu
+            their forcing frequency ``omega``); None: that of a bound ``System``, else the
+            model's default (0.3 for the gears and ``sdof``).
+        transient: forcing periods integrated from the start and dropped (default 30).
+        periods: forcing periods recorded (default 2).
+        samples_per_mesh: samples per mesh period in the record (about: the stride divides the
+            steps per mesh period); None: every RK4 step.
+        y0: the start state at tau = 0, dimensionless: one value per state in the order of
+            ``System.state_names`` (lengths over the half backlash b, velocities d/dtau);
+            None: at rest at the static deflection.
+        steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a mesh
+            period and a step of at most 0.06 in tau).
+
+    Returns:
+        Record: ``tau`` (dimensionless time omega_n t), the dimensionless states, ``delta``
+            (delta/b), ``ddelta`` (d(delta/b)/dtau) and ``force`` (mesh force over k_mm b).
+
+    Raises:
+        IntegrationError: the response diverged (``.partial`` holds the record up to there).
+    """
     from . import validate
     from .response import simulate as run
 
@@ -93,7 +161,30 @@ def classify(target, omega_h: float | None = None, transient: int = 200, periods
              max_period: int = 32, tol: float = 1e-5, lyapunov: bool = True,
              steps_per_mesh: int | None = None):
     """Motion type with its evidence, and the contact regime (``cfdyn classify``).  Given a
-    ``Record``, classifies that record as it is (transient and periods do not apply)."""
+    ``Record``, classifies that record as it is (transient and periods do not apply).
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System``, a model name, or a
+            ``Record`` (then analysed as recorded).
+        omega_h: the dimensionless mesh frequency Omega_h/omega_n (for Duffing and Mathieu
+            their forcing frequency ``omega``); None: that of a bound ``System``, else the
+            model's default (0.3 for the gears and ``sdof``); unused for a ``Record``.
+        transient: forcing periods dropped before the record.
+        periods: forcing periods recorded and classified.
+        max_period: the largest n of period-n, in forcing periods.
+        tol: the section-repeat tolerance, relative to the attractor's extent in each state
+            (dimensionless).
+        lyapunov: whether the largest Lyapunov exponent is computed as evidence.
+        steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a mesh
+            period and a step of at most 0.06 in tau).
+
+    Returns:
+        Classification: the label (period-n counted in forcing periods, quasi-periodic,
+            chaotic, ...), its confidence, the period in forcing periods, the largest Lyapunov
+            exponent per forcing period with its uncertainty, the 0-1 test's K (dimensionless,
+            0 to 1), the off-grid spectral lines, the contact regime (min and max of delta/b,
+            time fractions), ``omega_h`` (dimensionless) and ``rpm`` (rev/min of the pinion).
+    """
     from . import validate
     from .analysis.classify import Policy, classify_record
     from .analysis.classify import classify as run
@@ -109,7 +200,24 @@ def classify(target, omega_h: float | None = None, transient: int = 200, periods
 def poincare(target, omega_h: float | None = None, section: str = "forcing",
              transient: int = 100, periods: int = 200, steps_per_mesh: int | None = None):
     """Stroboscopic Poincare section at the forcing or mesh period (``cfdyn poincare``).  Given
-    a ``Record``, the section of that record (its samples at whole periods)."""
+    a ``Record``, the section of that record (its samples at whole periods).
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System``, a model name, or a
+            ``Record`` (then analysed as recorded).
+        omega_h: the dimensionless mesh frequency Omega_h/omega_n (for Duffing and Mathieu
+            their forcing frequency ``omega``); None: that of a bound ``System``, else the
+            model's default (0.3 for the gears and ``sdof``); unused for a ``Record``.
+        section: ``"forcing"`` or ``"mesh"``: the state at every forcing or every mesh period.
+        transient: forcing periods dropped.
+        periods: forcing periods recorded.
+        steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a mesh
+            period and a step of at most 0.06 in tau).
+
+    Returns:
+        Section: ``tau`` (dimensionless time), the dimensionless ``states``, ``delta``
+            (delta/b) and ``ddelta`` (d(delta/b)/dtau) at each section point.
+    """
     from .analysis.poincare import Section, stroboscopic
 
     if isinstance(target, Record):
@@ -132,7 +240,26 @@ def spectrum(target, omega_h: float | None = None, observable: str = "delta",
              window: str = "rect", transient: int = 100, periods: int = 20,
              steps_per_mesh: int | None = None):
     """Amplitude spectrum over whole forcing periods (``cfdyn spectrum``); of a ``Record`` as
-    it is."""
+    it is.
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System``, a model name, or a
+            ``Record`` (then analysed as recorded).
+        omega_h: the dimensionless mesh frequency Omega_h/omega_n (for Duffing and Mathieu
+            their forcing frequency ``omega``); None: that of a bound ``System``, else the
+            model's default (0.3 for the gears and ``sdof``); unused for a ``Record``.
+        observable: ``"delta"`` (delta/b), ``"ddelta"`` (d(delta/b)/dtau), ``"force"`` (mesh
+            force over k_mm b) or a state name (dimensionless).
+        window: ``"rect"`` or ``"hann"`` (amplitude-corrected).
+        transient: forcing periods dropped.
+        periods: forcing periods analysed (64 samples a mesh period).
+        steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a mesh
+            period and a step of at most 0.06 in tau).
+
+    Returns:
+        Spectrum: one-sided amplitudes, in the observable's unit, against the frequency in
+            mesh orders (multiples of the mesh frequency) and, for the gear models, in Hz.
+    """
     from .analysis.spectrum import check_observable, check_window, record_spectrum
 
     check_window(window)
@@ -147,7 +274,26 @@ def spectrum(target, omega_h: float | None = None, observable: str = "delta",
 def lyapunov(target, omega_h: float | None = None, n_exponents: int | None = 1,
              transient: int = 50, periods: int = 200, steps_per_mesh: int | None = None):
     """The largest Lyapunov exponents from the variational equations (Benettin); given a
-    ``Record``, started from its final state with no further transient."""
+    ``Record``, started from its final state with no further transient.
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System``, a model name, or a
+            ``Record`` (then analysed as recorded).
+        omega_h: the dimensionless mesh frequency Omega_h/omega_n (for Duffing and Mathieu
+            their forcing frequency ``omega``); None: that of a bound ``System``, else the
+            model's default (0.3 for the gears and ``sdof``); unused for a ``Record``.
+        n_exponents: how many exponents, largest first (1 to the number of states; None: all).
+        transient: forcing periods dropped before the exponents are averaged (none for a
+            ``Record``).
+        periods: forcing periods the exponents are averaged over.
+        steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a mesh
+            period and a step of at most 0.06 in tau).
+
+    Returns:
+        LyapunovResult: the exponents per unit tau (dimensionless time; ``.per_forcing_period``
+            per forcing period), their convergence estimate per unit tau, and the running
+            estimates.
+    """
     from . import validate
     from .analysis.lyapunov import lyapunov_spectrum
 
@@ -255,7 +401,40 @@ def sweep(target, param: str, values, out, direction: str = "both", omega_h=None
     """Orbit diagram over ``param`` continued up and/or down (``cfdyn bifurcation``): a
     one-axis campaign written to ``out`` (HDF5) and returned read back (``Campaign``).
     ``executor``: where the points run (default the process pool; e.g. a ``DaskExecutor``,
-    shut down by the caller)."""
+    shut down by the caller).
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
+        param: the swept parameter: ``"omega_h"`` (the dimensionless mesh frequency) or
+            a numeric model parameter, in its unit (SI for the gear
+            models, ``alpha_u`` in degrees).
+        values: the values of ``param``, in its unit (dimensionless for omega_h).
+        out: the new HDF5 file the campaign is written to (``.h5``).
+        direction: ``"up"``, ``"down"`` or ``"both"``: continued along increasing and/or
+            decreasing values, each point starting from the state the previous one ended in.
+        omega_h: the fixed dimensionless mesh frequency when ``param`` is not omega_h (None:
+            the model's default).
+        initial_conditions: above 1, that many random starts per point (spread 1 in delta/b),
+            without continuation.
+        transient: forcing periods dropped at each point (at least ``min_mesh_periods`` = 400
+            mesh periods).
+        record: forcing periods analysed at each point (at least a quarter of
+            ``min_mesh_periods`` mesh periods).
+        section: the section stored per point, in delta/b: ``"forcing"`` or ``"mesh"``
+            (stroboscopic) or ``"max"`` (the maxima of delta/b).
+        lyapunov: whether each point gets its largest Lyapunov exponent, per forcing period
+            (slower).
+        workers: worker processes (None: min(2, CPU count)).
+        progress: None or a function ``progress(done, total)``, counted in points.
+        executor: where the points run (default the process pool; e.g. a ``DaskExecutor``,
+            shut down by the caller).
+        **options: any other option of a campaign spec by name (docs/campaigns.md), e.g.
+            ``segments=4``, ``steps_per_mesh`` (RK4 steps per mesh period), ``max_period``
+            (forcing periods), ``tol`` (section repeat, relative).
+
+    Returns:
+        Campaign: the campaign read back from ``out``.
+    """
     from .campaign import build_spec
 
     out, workers = _campaign_args(out, workers, progress, executor)
@@ -275,7 +454,28 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
                transient: int = 40, record: int = 20, workers: int | None = None,
                progress=None, executor=None):
     """Regime map over two axes (``cfdyn map``): ``x = ("omega_h", values)`` is continued,
-    ``y = (name, values)`` has one branch per value; returns the ``Campaign``."""
+    ``y = (name, values)`` has one branch per value; returns the ``Campaign``.
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
+        x: ``(name, values)``, axis 1, continued: ``"omega_h"`` (dimensionless) or
+            a numeric model parameter, in its unit (SI for the gear
+            models, ``alpha_u`` in degrees).
+        y: ``(name, values)``, axis 2, one branch per value: a numeric model parameter, in
+            its unit (SI for the gear models, ``alpha_u`` in degrees).
+        out: the new HDF5 file the campaign is written to (``.h5``).
+        direction: ``"up"``, ``"down"`` or ``"both"`` along axis 1.
+        transient: forcing periods dropped at each point.
+        record: forcing periods analysed at each point.
+        workers: worker processes (None: min(2, CPU count)).
+        progress: None or a function ``progress(done, total)``, counted in points.
+        executor: where the points run (default the process pool; e.g. a ``DaskExecutor``,
+            shut down by the caller).
+
+    Returns:
+        Campaign: the campaign read back from ``out`` (per point the contact regime, min and
+            max of delta/b, rpm in rev/min).
+    """
     from .campaign import build_spec
 
     out, workers = _campaign_args(out, workers, progress, executor)
@@ -295,7 +495,26 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
     (``tol`` 1e-8; the sweep's value, with the reason, where the orbit loses stability
     first), ``"sweep"`` brackets them by bisection over brute-force sweeps (``tol`` 1e-3).
     ``transient``: forcing periods from rest before the first point (both methods) and a
-    sweep's trial; ``record``: a sweep's recorded periods (the grazing method's fallback)."""
+    sweep's trial; ``record``: a sweep's recorded periods (the grazing method's fallback).
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
+        omega_range: ``(a, b)``: the range of the dimensionless mesh frequency omega_h searched
+            (within 0.01 to 1000).
+        tol: the location tolerance, in omega_h (dimensionless); None: 1e-8 for
+            ``"grazing"``, 1e-3 for ``"sweep"``.
+        transient: forcing periods from rest before the first point, and of a sweep's trial.
+        record: forcing periods recorded by a sweep's trial.
+        steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a mesh
+            period and a step of at most 0.06 in tau).
+        method: ``"grazing"`` or ``"sweep"``.
+
+    Returns:
+        LimitResult: the boundaries (kind, direction, ``omega_h`` (dimensionless), its
+            uncertainty in omega_h, ``rpm`` in rev/min, the bracket in omega_h) and
+            ``rpm_per_omega_h`` (rev/min per unit omega_h); with ``method="grazing"`` also
+            ``.branch``.
+    """
     from . import validate
     from .analysis.limit import find_limits, limit_method
 
@@ -323,7 +542,32 @@ def periodic_orbit(target, omega_h: float | None = None, period: int = 1, y0=Non
                    tol: float = 1e-10, settle: int = 200, steps_per_mesh: int | None = None):
     """A period-``period`` orbit by shooting, with its Floquet multipliers (``cfdyn orbit``).
     ``y0``: a start state at tau = 0, or a previous ``Orbit`` (continuing from it); default
-    the state after ``settle`` forcing periods from rest."""
+    the state after ``settle`` forcing periods from rest.
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
+        omega_h: the dimensionless mesh frequency Omega_h/omega_n (for Duffing and Mathieu
+            their forcing frequency ``omega``); None: that of a bound ``System``, else the
+            model's default (0.3 for the gears and ``sdof``).
+        period: the orbit's period, in forcing periods.
+        y0: the start state at tau = 0, dimensionless: one value per state in the order of
+            ``System.state_names`` (lengths over the half backlash b, velocities d/dtau);
+            or a previous ``Orbit``; None: the state after ``settle`` forcing periods from rest.
+        tol: Newton's tolerance on max |P^n(y) - y|, relative to the problem's natural scale
+            (dimensionless; the states are in units of b).
+        settle: forcing periods from rest to the default start.
+        steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a mesh
+            period and a step of at most 0.06 in tau).
+
+    Returns:
+        Orbit: a state on the orbit at tau = 0 (dimensionless), its residual (in units of b),
+            Floquet multipliers (dimensionless), stability, min and max of delta/b and contact
+            regime.
+
+    Raises:
+        RunFailed: Newton did not converge, ``M - I`` is singular (a fold) or the orbit
+            diverged.
+    """
     from . import validate
     from .orbits.shooting import Orbit
     from .orbits.shooting import periodic_orbit as run
@@ -441,7 +685,32 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
     Neimark-Sacker points, and why it stopped; with ``switch=True`` also the period-doubled
     branches (``Branch.switched``).  ``options``: ``switch``, ``ds``, ``ds_min``, ``ds_max``,
     ``max_points``, ``tol``, ``loc_tol``, ``settle``, ``steps_per_mesh``, ``y0``, ``fast``
-    (contracting stretches by natural-parameter steps, ``cfdyn.orbits.contracting``)."""
+    (contracting stretches by natural-parameter steps, ``cfdyn.orbits.contracting``).
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
+        parameter: the continued parameter: ``"omega_h"`` (the dimensionless mesh frequency) or
+            a numeric model parameter, in its unit (SI for the gear
+            models, ``alpha_u`` in degrees).
+        start: the first value of ``parameter``, in its unit.
+        stop: the value it is continued towards, in its unit.
+        omega_h: the fixed dimensionless mesh frequency when ``parameter`` is not the
+            frequency (None: the model's default).
+        period: the orbits' period, in forcing periods.
+        **options: ``switch`` (the period-doubled branches too), ``ds``, ``ds_min``, ``ds_max``
+            (arclength steps, in units of the range ``|stop - start|``), ``max_points`` (a
+            count), ``tol`` (Newton's, relative to the problem's scale), ``loc_tol`` (special
+            points located to it, in the parameter's unit), ``settle`` (forcing periods),
+            ``steps_per_mesh`` (RK4 steps per mesh period), ``y0`` (a start state at tau = 0,
+            dimensionless, or an ``Orbit``), ``fast``, ``max_period`` (of switched branches, in
+            forcing periods), ``grid_scale`` (at least 1: a coarser walk grid).
+
+    Returns:
+        Branch: per point ``parameter`` (in its unit), ``states`` at tau = 0
+            (dimensionless), Floquet ``multipliers`` (dimensionless), ``stable``,
+            ``min_delta`` and ``max_delta`` (delta/b), ``regime``, ``steps_per_mesh``; the
+            special points; ``stop_reason``.
+    """
     from .orbits.continuation import continuation as run
 
     inst = _instance(target)
@@ -455,7 +724,28 @@ def limit_curves(target, name: str, start: float, stop: float, points: int = 11,
                  omega_range: tuple[float, float] = (0.05, 1.5)):
     """The limit (a grazing point of the period-1 orbit) followed in ``name`` from ``start``
     to ``stop`` (``cfdyn limit --method grazing --over``): a list of ``(label, LimitCurve)``,
-    one curve per value of ``by = (name2, values)`` (one curve, label "", without it)."""
+    one curve per value of ``by = (name2, values)`` (one curve, label "", without it).
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
+        name: the followed parameter: a numeric model parameter, in its unit (SI for the gear
+            models, ``alpha_u`` in degrees).
+        start: the first value of ``name``, in its unit.
+        stop: the last value of ``name``, in its unit.
+        points: values of ``name`` along the curve (a count).
+        by: ``(name2, values)``: one curve per value of another parameter, in its unit; None:
+            one curve.
+        kind: ``"reverse-contact grazing"`` (min delta/b through -1) or ``"separation
+            grazing"`` (min delta/b through +1).
+        omega_range: ``(a, b)``: the range of the dimensionless mesh frequency omega_h where
+            the limit is sought.
+
+    Returns:
+        list: ``(label, LimitCurve)`` pairs; per point of a curve the value of ``name`` (in
+            its unit), the limit ``omega_h`` (dimensionless), the grazing orbit's state
+            (dimensionless) and multipliers, and ``rpm_per_omega_h`` (rev/min per unit
+            omega_h).
+    """
     from . import validate
     from .orbits.grazing import LEVELS
     from .orbits.limit_curve import grazing_curve
@@ -509,7 +799,24 @@ def fold_curves(target, name: str, start: float, stop: float, points: int = 11,
                 omega_range: tuple[float, float] = (0.05, 1.5),
                 steps_per_mesh: int | None = None):
     """Every fold of the period-1 branch over ``omega_range`` at ``name = start`` followed in
-    ``name`` to ``stop`` (``cfdyn continue --follow``): a list of ``LimitCurve``."""
+    ``name`` to ``stop`` (``cfdyn continue --follow``): a list of ``LimitCurve``.
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
+        name: the followed parameter: a numeric model parameter, in its unit (SI for the gear
+            models, ``alpha_u`` in degrees).
+        start: the first value of ``name``, in its unit.
+        stop: the last value of ``name``, in its unit.
+        points: values of ``name`` along each curve (a count).
+        omega_range: ``(a, b)``: the range of the dimensionless mesh frequency omega_h where
+            the folds are sought.
+        steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a mesh
+            period and a step of at most 0.06 in tau).
+
+    Returns:
+        list: one ``LimitCurve`` per fold: per value of ``name`` (in its unit) the fold's
+            ``omega_h`` (dimensionless), the orbit's state (dimensionless) and multipliers.
+    """
     from .orbits.limit_curve import fold_curves as run
 
     inst = _instance(target)
@@ -520,7 +827,15 @@ def fold_curves(target, name: str, start: float, stop: float, points: int = 11,
 
 
 def open_campaign(path):
-    """Read a campaign's HDF5 file back (``Campaign``: labelled arrays, spec, provenance)."""
+    """Read a campaign's HDF5 file back (``Campaign``: labelled arrays, spec, provenance).
+
+    Args:
+        path: the campaign's HDF5 file (a str or ``pathlib.Path``).
+
+    Returns:
+        Campaign: per point the motion label, period (forcing periods), contact regime, min
+            and max of delta/b, rpm (rev/min) and section points (delta/b).
+    """
     from . import validate
     from .campaign import open_campaign as _open
 
@@ -530,7 +845,18 @@ def open_campaign(path):
 def resume(path, workers: int | None = None, progress=None, executor=None):
     """Finish an interrupted campaign (``cfdyn campaign resume``) and return it read back;
     ``executor``: e.g. ``cfdyn.campaign.dask_executor.DaskExecutor.connect(...)`` (shut down
-    by the caller)."""
+    by the caller).
+
+    Args:
+        path: the campaign's HDF5 file (a str or ``pathlib.Path``).
+        workers: worker processes (None: min(2, CPU count)).
+        progress: None or a function ``progress(done, total)``, counted in points.
+        executor: where the points run (default the process pool; e.g. a ``DaskExecutor``,
+            shut down by the caller).
+
+    Returns:
+        Campaign: the finished campaign read back from ``path``.
+    """
     from . import validate
     from .campaign import load_campaign, open_campaign, run_campaign
 

@@ -15,7 +15,15 @@ class GeometryError(ParameterError):
 
 
 class IntegrationError(CfdynError, RuntimeError):
-    """The integration diverged; carries the status, the step and what was computed before."""
+    """The integration diverged; carries the status, the step and what was computed before.
+
+    Attributes:
+        status: the integrator's status code (``cfdyn.integrate.rk4.STATUS_TEXT``: a
+            non-finite state, or ``|delta/b|`` beyond the bound).
+        step: the RK4 step counter where it diverged (times ``System.dt``: tau,
+            dimensionless); -1 when unknown.
+        partial: the ``Record`` up to there (dimensionless, as every record), or None.
+    """
 
     def __init__(self, message: str, status: int = 0, step: int = -1, partial=None):
         super().__init__(message)

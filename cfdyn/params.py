@@ -356,6 +356,31 @@ def make_params(model: str, values: Mapping[str, Any] | None = None):
     return params
 
 
+def parameter_label(model: str, name: str) -> tuple[str, str]:
+    """(CF ``long_name``, UDUNITS ``units``) of a sweep or continuation parameter of
+    ``model``: omega_h (dimensionless), or a parameter with its description and unit from
+    the table above."""
+    from .io.netcdf import cf_units
+
+    if name == "omega_h":
+        return ("dimensionless mesh frequency omega_h = omega_m / omega_n", "1")
+    spec = specs(PARAM_CLASSES[model]).get(name) if model in PARAM_CLASSES else None
+    if spec is None:
+        return (name, "1")
+    return (f"{name}: {spec.doc}", cf_units(spec.unit))
+
+
+def changed_values(model: str, values) -> str:
+    """The parameter values of ``model`` that differ from its defaults, as
+    ``"name=value, ..."`` (``"defaults"`` where none does), for the short reprs of results:
+    ``values`` a parameter set or a dict of names to values."""
+    defaults = as_dict(PARAM_CLASSES[model]())
+    given = as_dict(values) if dataclasses.is_dataclass(values) else dict(values)
+    out = [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+           for k, v in given.items() if k in defaults and defaults[k] != v]
+    return ", ".join(out) if out else "defaults"
+
+
 def replace(params, **changes):
     """A validated copy of ``params`` with some values changed (used by sweeps)."""
     sp = specs(type(params))

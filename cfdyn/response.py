@@ -22,6 +22,27 @@ class Record:
 
     ``delta`` is delta/b, ``ddelta`` is d(delta/b)/dtau, ``force`` the mesh force over k_mm b.
     ``j0`` is the step counter of the first sample; sample ``i`` is at step ``j0 + i*stride``.
+    (For the textbook models, tau is their own dimensionless time and ``delta`` their first
+    state.)
+
+    Attributes:
+        system: the bound ``System`` it was integrated on (model, parameters, omega_h, step).
+        tau: ``(n,)`` sample times, dimensionless (tau = omega_n t): ``(j0 + i*stride) dt``.
+        states: ``(n, n_states)`` the dimensionless states at the samples, in the order of
+            ``system.state_names`` (lengths over the half backlash b, velocities d/dtau).
+        delta: ``(n,)`` the dynamic transmission error over the half backlash, delta/b
+            (dimensionless).
+        ddelta: ``(n,)`` its rate d(delta/b)/dtau (dimensionless).
+        force: ``(n,)`` the mesh force over k_mm b (dimensionless; times k_mm b it is in N).
+        stride: RK4 steps between samples.
+        j0: the step counter of the first sample.
+        status: the integrator's status: 0 ok, else how it diverged
+            (``cfdyn.integrate.rk4.STATUS_TEXT``).
+        final_state: ``(n_states,)`` the dimensionless state after the last step.
+        final_step: the step counter after the last step.
+        ok: True when the run did not diverge.
+        samples_per_period: samples per forcing period.
+        samples_per_mesh: samples per mesh period.
     """
 
     system: System
@@ -47,6 +68,43 @@ class Record:
     @property
     def samples_per_mesh(self) -> int:
         return self.system.steps_per_mesh // self.stride
+
+    def to_xarray(self):
+        """The record as an ``xarray.Dataset`` over ``tau`` (dimensionless time) and
+        ``state_variable``: ``delta_over_b``, ``ddelta_over_b``, ``mesh_force`` (over k_mm b)
+        and ``states``, dimensionless, with CF ``long_name`` and ``units``; the system's
+        model, omega_h, rpm and step as attributes (the layout of ``simulate --out``)."""
+        import xarray as xr
+
+        from .io.netcdf import CONVENTIONS
+        from .params import as_dict
+
+        s = self.system
+
+        def a(long_name):
+            return {"long_name": long_name, "units": "1"}
+
+        data = {"delta_over_b": ("tau", self.delta, a("dynamic transmission error over the "
+                                                      "half backlash, delta/b")),
+                "ddelta_over_b": ("tau", self.ddelta, a("d(delta/b)/dtau")),
+                "mesh_force": ("tau", self.force, a("mesh force over k_mm b")),
+                "states": (("tau", "state_variable"), self.states, a("dimensionless states"))}
+        coords = {"tau": ("tau", self.tau, a("dimensionless time tau = omega_n t")),
+                  "state_variable": ("state_variable", list(s.state_names),
+                                     {"long_name": "state variable"})}
+        attrs = {"Conventions": CONVENTIONS, "model": s.name, "omega_h": s.omega_h,
+                 "steps_per_mesh": s.steps_per_mesh, "stride": self.stride,
+                 "status": self.status, "params": str(as_dict(s.params))}
+        if s.rpm is not None:
+            attrs["rpm"] = s.rpm
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def __repr__(self) -> str:
+        n = self.tau.size
+        span = f", tau {self.tau[0]:.6g} to {self.tau[-1]:.6g}" if n else ""
+        periods = n / self.samples_per_period if self.samples_per_period else 0
+        return (f"<Record {self.system.describe()}: {n} samples ({periods:g} forcing "
+                f"periods{span}), {'ok' if self.ok else 'diverged'}>")
 
 
 def _as_state(system: System, y0) -> np.ndarray:

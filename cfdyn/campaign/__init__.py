@@ -22,6 +22,33 @@ class Campaign:
     ``period``, ``regime`` (0 no impact, 1 single-sided, 2 double-sided impact), ``min_delta``,
     ``max_delta``, ``fraction_back``, ``fraction_separated``, ``lyapunov``, ``zero_one_K``,
     ``rpm``; ``sections[b, i, :n_sections[b, i]]`` the section points.
+
+    Per-point arrays (``campaign["name"]``, shape ``(n_branch, n1)``), with their units:
+    ``period`` in forcing periods (-1: none); ``regime`` a code (-1 for a model without
+    backlash); ``min_delta``, ``max_delta`` the extremes of delta/b (dimensionless: dynamic
+    transmission error over the half backlash b); ``fraction_back``, ``fraction_separated``
+    fractions of the recorded time (0 to 1); ``lyapunov`` the largest exponent per forcing
+    period (NaN unless computed); ``zero_one_K`` the 0-1 test's K (0 to 1); ``rpm`` the pinion
+    speed in rev/min (NaN for the non-gear models); ``sections`` in delta/b, NaN-padded;
+    ``final_state`` the dimensionless state each point ended in. Limit campaigns also have
+    ``limit_up``, ``limit_down``, ``separation_up``, ``separation_down`` in omega_h
+    (dimensionless) and ``limit_rpm_up``, ``limit_rpm_down``, ``separation_rpm_up`` in
+    rev/min.
+
+    Attributes:
+        path: the campaign's HDF5 file.
+        spec: the campaign's spec (``CampaignSpec``): model, axes, fixed parameter values (SI
+            units, ``alpha_u`` in degrees), integration and analysis options (transient and
+            record in forcing periods).
+        spec_text: the spec as TOML text, as stored.
+        branches: per branch, its ``direction`` (up, down, ic), ``ic`` (initial-condition
+            number) and ``index2`` (axis-2 index).
+        arrays: the per-point arrays above, by name.
+        attrs: the file's attributes: provenance (versions, commit, command line, UTC times).
+        axis_name: the name of axis 1 (``"omega_h"`` or a model parameter).
+        axis: the values of axis 1, in its unit (dimensionless for omega_h; SI for a gear
+            parameter, ``alpha_u`` in degrees).
+        axis2: the values of axis 2, in its unit, or None.
     """
 
     path: Path
@@ -62,6 +89,37 @@ class Campaign:
 
     def regime_name(self, code: int) -> str:
         return REGIME_NAMES.get(int(code), "n/a")
+
+    def to_xarray(self):
+        """The campaign as an ``xarray.Dataset`` over ``(branch, <axis 1>)`` (and
+        ``section``, ``state_variable``), with CF units and flag meanings (``tables.py``)."""
+        from .tables import campaign_dataset
+
+        return campaign_dataset(self)
+
+    def to_dataframe(self):
+        """The per-point table as a ``pandas.DataFrame``, one row per point, ``status`` and
+        ``regime`` as names (``tables.py``)."""
+        from .tables import campaign_dataframe
+
+        return campaign_dataframe(self)
+
+    def __repr__(self) -> str:
+        from ..params import changed_values
+
+        axes = " x ".join(f"{a.name} {_span(a.values)}" for a in self.spec.axes)
+        directions = ", ".join(sorted({b["direction"] for b in self.branches}))
+        c = self.counts()
+        return (f"<Campaign '{self.path}': {self.spec.name}, {self.spec.model} "
+                f"({changed_values(self.spec.model, self.spec.params)}); {axes}; "
+                f"{len(self.branches)} branches ({directions}); {c['done']} of {c['total']} "
+                f"points done, {c['failed']} failed>")
+
+
+def _span(values) -> str:
+    """An axis in a few characters: ``0.1 to 1.5 (57 values)``."""
+    v = np.asarray(values)
+    return f"{v[0]:g} to {v[-1]:g} ({v.size} values)" if v.size > 1 else f"{v[0]:g}"
 
 
 def open_campaign(path) -> Campaign:

@@ -17,9 +17,14 @@ the results since the last checkpoint, never the campaign's arrays (``CampaignSt
 
 HDF5 layout::
 
-    /                     attrs: spec (TOML text), model, name, cfdyn_version, git_commit,
-                                 library versions, command_line, created_utc, checkpoint_utc
-    /axes/<name>          sweep values (dimension scales); /axes/branch (branch numbers)
+    /                     attrs: Conventions (CF), title, spec (TOML text), model, name,
+                                 cfdyn_version, git_commit, library versions, command_line,
+                                 created_utc, checkpoint_utc
+    /<axis name>, /branch, /section, /state_variable
+                          the dimensions (netCDF-4 dimension scales, ``cfdyn.io.netcdf``):
+                          sweep values, branch numbers, section index, state names; each
+                          hard-linked into the groups below that use it
+    /axes/<name>          sweep values; /axes/branch (branch numbers) (links to the above)
     /branches/direction   (n_branch,) "up" | "down" | "ic"; /branches/ic, /branches/index2
     /points/status        (n_branch, n1) int8: 0 pending, 1 done, 2 failed
     /points/reason        (n_branch, n1) failure reason (UTF-8, at most 200 bytes)
@@ -28,6 +33,11 @@ HDF5 layout::
             lyapunov, zero_one_K, rpm, n_sections                     (n_branch, n1)
     /points/sections      (n_branch, n1, max_sections) float64, NaN-padded
     /points/final_state   (n_branch, n1, n_states) the state each point ended in (continuation)
+
+Every dataset carries CF ``long_name`` and ``units`` (``fields.py``), ``status`` and ``regime``
+their ``flag_values``/``flag_meanings``, so ``xr.open_datatree(path, engine="h5netcdf")`` and
+``xr.open_dataset(path, group="points", engine="h5netcdf")`` read a campaign as it is (files
+before 0.3 lack the labels; ``Campaign.to_xarray`` reads those too).
 
 ``n1`` is the length of axis 1; with two axes each branch belongs to one value of axis 2
 (``/branches/index2``).  Per-point datasets are chunked (one branch, up to 256 points) and
@@ -50,6 +60,7 @@ import h5py
 import numpy as np
 
 from ..errors import ParameterError
+from ..io import netcdf
 from ..provenance import provenance
 from .journal import reset_journal
 from .point import LABEL_LEN, STATUS_DONE, STATUS_FAILED, STATUS_PENDING
@@ -226,9 +237,18 @@ def spec_digest(spec_text: str) -> str:
 
 
 def _layout(f: h5py.File, state: CampaignState) -> None:
-    """Attributes, axes, branches and empty (fill-valued, unallocated) per-point datasets."""
+    """Attributes, dimensions, branches and empty (fill-valued, unallocated) per-point
+    datasets, labelled as netCDF-4 with CF attributes (``cfdyn.io.netcdf``,
+    ``fields.py``): each dimension's coordinate is written once at the root and hard-linked
+    into ``/axes`` (where readers find the sweep values), ``/branches`` and ``/points``."""
+    from ..models import get_model
+    from ..params import parameter_label as axis_label
+    from .fields import point_label
+
     spec = state.spec
     a = f.attrs
+    a["Conventions"] = netcdf.CONVENTIONS
+    a["title"] = spec.name
     a["spec"] = state.spec_text
     a["spec_sha256"] = spec_digest(state.spec_text)
     a["model"] = spec.model
@@ -237,26 +257,44 @@ def _layout(f: h5py.File, state: CampaignState) -> None:
         if k != "spec_sha256":
             a[k] = v
     a["checkpoint_utc"] = provenance()["created_utc"]
-    ax = f.create_group("axes")
-    for axis in spec.axes:
-        ds = ax.create_dataset(axis.name, data=np.asarray(axis.values))
-        ds.make_scale(axis.name)
-    bs = ax.create_dataset("branch", data=np.arange(len(state.branches)))
-    bs.make_scale("branch")
+    scales = {axis.name: netcdf.dimension(f, axis.name, np.asarray(axis.values),
+                                          *axis_label(spec.model, axis.name))
+              for axis in spec.axes}
+    bs = netcdf.dimension(f, "branch", np.arange(len(state.branches)),
+                          "branch number (one continued sweep each)")
+    section = netcdf.dimension(f, "section", np.arange(spec.max_sections),
+                               "index of the Poincare section point")
+    names = get_model(spec.model).state_names
+    states = netcdf.dimension(f, "state_variable", list(names) if len(names) == state.n_states
+                              else [f"y{k}" for k in range(state.n_states)],
+                              "state variable (dimensionless, docs/model.md)")
+    netcdf.link(f.create_group("axes"), *scales.values(), bs)
     g = f.create_group("branches")
-    g.create_dataset("direction", data=np.array(
-        [b["direction"] for b in state.branches], dtype=h5py.string_dtype()))
-    g.create_dataset("ic", data=np.array([b["ic"] for b in state.branches]))
-    g.create_dataset("index2", data=np.array([b["index2"] for b in state.branches]))
+    table = {"direction": (np.array([b["direction"] for b in state.branches],
+                                    dtype=h5py.string_dtype()),
+                           "direction of continuation (up, down, or ic: random starts)"),
+             "ic": (np.array([b["ic"] for b in state.branches]),
+                    "initial-condition number (0: continued from the previous point)"),
+             "index2": (np.array([b["index2"] for b in state.branches]),
+                        "index of the branch's value on axis 2 (0 with one axis)")}
+    for name, (values, long_name) in table.items():
+        ds = g.create_dataset(name, data=values)
+        netcdf.describe(ds, long_name)
+        netcdf.attach(ds, bs)
+    netcdf.link(g, bs)
     p = f.create_group("points")
     nb, n1 = state.status.shape
+    x1 = scales[spec.axes[0].name]
+    trailing = {"sections": section, "final_state": states}
     for name, (dtype, fill, extra) in point_fields(spec, state.n_states).items():
         ds = p.create_dataset(name, shape=(nb, n1, *extra), dtype=dtype, fillvalue=fill,
                               chunks=(1, min(n1, CHUNK_POINTS), *extra), **COMPRESSION)
-        ds.dims[0].attach_scale(bs)
-        ds.dims[1].attach_scale(ax[spec.axes[0].name])
+        netcdf.attach(ds, bs, x1, *((trailing[name],) if extra else ()))
+        long_name, units, more = point_label(name, spec)
+        netcdf.describe(ds, long_name, units, coordinates="direction ic index2", **more,
+                        **(netcdf.TEXT if np.dtype(dtype).kind == "S" else {}))
     p["label"].attrs["max_length"] = LABEL_LEN
-
+    netcdf.link(p, bs, x1, section, states, *(g[k] for k in table))
 
 
 def _replace_atomically(path: Path, fill) -> None:

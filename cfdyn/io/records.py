@@ -6,6 +6,7 @@ Layout of ``cfdyn simulate --out FILE.h5``::
                              mesh_per_period, stride, status, params (JSON), warnings (JSON),
                              provenance (cfdyn_version, git_commit, ..., created_utc)
     /tau              (n,)         dimensionless time
+    /state_variable   (n_state,)   the states' names (the dimension of /states)
     /states           (n, n_state) dimensionless states; attr 'names'
     /delta_over_b     (n,)         delta/b
     /ddelta_over_b    (n,)         d(delta/b)/dtau
@@ -24,6 +25,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..params import as_dict
 from ..provenance import provenance
+from . import netcdf
 
 
 def write_record(path: str | Path, record, extra: dict | None = None) -> Path:
@@ -50,13 +52,27 @@ def write_record(path: str | Path, record, extra: dict | None = None) -> Path:
                 a[key] = val
             for key, val in (extra or {}).items():
                 a[key] = json.dumps(val) if isinstance(val, (dict, list)) else val
+            a["Conventions"] = netcdf.CONVENTIONS
+            a["title"] = f"response of {sysm.name} at omega_h = {sysm.omega_h:g}"
             kw = {"compression": "gzip", "compression_opts": 4} if record.tau.size > 1000 else {}
-            f.create_dataset("tau", data=record.tau, **kw)
+            tau = f.create_dataset("tau", data=record.tau, **kw)
+            tau.make_scale("tau")
+            netcdf.describe(tau, "dimensionless time tau = omega_n t", "1")
+            names = netcdf.dimension(f, "state_variable", list(sysm.state_names),
+                                     "state variable (dimensionless, docs/model.md)")
             ds = f.create_dataset("states", data=record.states, **kw)
             ds.attrs["names"] = json.dumps(list(sysm.state_names))
-            f.create_dataset("delta_over_b", data=record.delta, **kw)
-            f.create_dataset("ddelta_over_b", data=record.ddelta, **kw)
-            ds = f.create_dataset("mesh_force", data=record.force, **kw)
+            netcdf.attach(ds, tau, names)
+            netcdf.describe(ds, "dimensionless states", "1")
+            series = {"delta_over_b": (record.delta, "dynamic transmission error over the half "
+                                       "backlash, delta/b"),
+                      "ddelta_over_b": (record.ddelta, "d(delta/b)/dtau"),
+                      "mesh_force": (record.force, "mesh force over k_mm b")}
+            for name, (values, long_name) in series.items():
+                ds = f.create_dataset(name, data=values, **kw)
+                netcdf.attach(ds, tau)
+                netcdf.describe(ds, long_name, "1")
+            ds = f["mesh_force"]
             ds.attrs["unit"] = "k_mm b"
             if sysm.scales is not None:
                 p = sysm.params

@@ -13,6 +13,9 @@ REGISTRY: dict[str, Model] = {
     m.MODEL.name: m.MODEL
     for m in (bending_torsion, torsional, sdof, duffing, lorenz, mathieu)
 }
+"""The registered models by name (``Model`` records of ``cfdyn.models.contract``): the gear
+models ``bending-torsion`` and ``torsional`` (parameters in SI units, ``alpha_u`` in degrees),
+``sdof`` and the textbook ``duffing``, ``lorenz`` and ``mathieu`` (dimensionless)."""
 DEFAULT_MODEL = bending_torsion.NAME
 
 

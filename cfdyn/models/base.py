@@ -125,7 +125,45 @@ def phase_grid(steps_per_mesh: int, mesh_per_period: int, z1: int):
 
 @dataclass
 class System:
-    """A model bound to its parameters, a mesh frequency and a step."""
+    """A model bound to its parameters, a mesh frequency and a step.
+
+    Times are dimensionless (tau = omega_n t), lengths in units of the half backlash b.
+
+    Attributes:
+        model: the registered model (``cfdyn.models.contract.Model``).
+        params: the validated parameter set (``cfdyn.params``): SI units for the gear models
+            (``alpha_u`` in degrees), dimensionless for ``sdof`` and the textbook models.
+        omega_h: the dimensionless mesh frequency Omega_h/omega_n it is bound at (the forcing
+            frequency ``omega`` for Duffing and Mathieu; 2 pi for the autonomous Lorenz
+            system, whose mesh period is one time unit).
+        steps_per_mesh: RK4 steps per mesh period.
+        mesh_per_period: mesh periods per forcing period (18 for the default gear).
+        table: ``(rows, 3, n_coef)`` the dimensionless coefficients at the 3 stage points of
+            every step of one forcing period.
+        prm: the kernel's dimensionless scalar parameters.
+        static_state: the dimensionless start state at tau = 0 when none is given (the gears
+            and ``sdof``: at rest at the static deflection, lengths over b, velocities d/dtau).
+        coefficients_at: the dimensionless coefficients ``(n_coef,)`` at any tau (for the
+            reference integrator).
+        scales: the gear's dimensional scales (``cfdyn.derived.GearScales``: omega_n in
+            rad/s, me0 in kg, rpm per unit omega_h); None for the other models.
+        warnings: the parameter warnings that remain (e.g. of ``allow_invalid_geometry``).
+        bound: ``|delta/b|`` (in units of b) beyond which the response is called diverged.
+        scale: the natural size of the response, in units of b (``natural_scale``).
+        constants: the gear models' constant vector g (``gear_coefficients``), None
+            otherwise.
+        table_finite: whether the table is known to be finite (None: checked on creation).
+        name: the model's name.
+        state_names: the names of the dimensionless states.
+        n_states: the number of states.
+        dt: the step in tau (dimensionless): the mesh period ``2 pi / omega_h`` over
+            ``steps_per_mesh``.
+        steps_per_period: RK4 steps per forcing period.
+        forcing_period: the forcing period in tau (dimensionless).
+        rpm: the pinion speed at omega_h in rpm (rev/min) for the gear models, None otherwise.
+        pinion_teeth: z1 of the gear models, None otherwise.
+        has_backlash: True for the models whose delta/b has contact regimes.
+    """
 
     model: Model
     params: Any
@@ -195,3 +233,18 @@ class System:
     def has_backlash(self) -> bool:
         """True for the models whose delta/b has contact regimes (the model says)."""
         return self.model.backlash
+
+    def describe(self) -> str:
+        """The model, the parameter values that differ from its defaults and where it is
+        bound, in one line: ``bending-torsion (k=0.2) at omega_h = 0.45 (13274 rpm)``."""
+        from ..params import changed_values
+
+        where = "" if self.model.frequency is None else (
+            f" at {self.model.frequency} = {self.omega_h:g}"
+            + ("" if self.rpm is None else f" ({self.rpm:.0f} rpm)"))
+        return f"{self.name} ({changed_values(self.name, self.params)}){where}"
+
+    def __repr__(self) -> str:
+        return (f"<System {self.describe()}: {self.n_states} states, {self.steps_per_mesh} "
+                f"steps per mesh period, {self.mesh_per_period} mesh periods per forcing "
+                "period>")

@@ -14,6 +14,8 @@ HDF5 layout (``save_branches``)::
                           of campaigns (versions, commit, command line, UTC time)
     /branches/<k>/        one group per branch, depth first; attrs period, stop_reason,
                           parent (index, -1 for the first), origin_parameter, forcing_periods
+        point (n,)  state_variable (N,)  multiplier (N,): its dimensions (netCDF-4), and
+        special/special (m,); every dataset with CF long_name and units
         parameter (n,)  state (n, N)  multipliers (n, N) complex  stable (n,)
         min_delta (n,)  max_delta (n,)  regime (n,) text  steps_per_mesh (n,)
         special/  kind (m,) text  parameter (m,)  multipliers (m, N)  state (m, N)
@@ -35,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io import netcdf
 from .floquet import as_records, is_stable
 
 FORMAT = "cfdyn-branches"
@@ -42,7 +45,25 @@ FORMAT = "cfdyn-branches"
 
 @dataclass
 class SpecialPoint:
-    """A located bifurcation point: its type, parameter value, multipliers and orbit."""
+    """A located bifurcation point: its type, parameter value, multipliers and orbit.
+
+    Attributes:
+        kind: ``"fold"``, ``"period-doubling"``, ``"neimark-sacker"``, or a grazing
+            (``"separation grazing"``: min delta/b through +1, ``"reverse-contact
+            grazing"``: through -1).
+        parameter: the value of the continued parameter there, in its unit (dimensionless for
+            omega_h; SI for a gear parameter, ``alpha_u`` in degrees).
+        multipliers: the Floquet multipliers of the orbit there (complex, dimensionless).
+        state: a state on the orbit at tau = 0, dimensionless (lengths over the half
+            backlash b, velocities d/dtau).
+        min_delta: the smallest delta/b over the orbit (dimensionless).
+        max_delta: the largest delta/b over the orbit (dimensionless).
+        steps_per_mesh: RK4 steps per mesh period of the grid it was located on.
+        after: the index of the branch point it was located after (-1: unknown).
+        smooth: False where the multiplier jumps across the unit circle.
+        slope: at a grazing, the sign of d(min delta/b)/d(parameter) there.
+        stable: True when every multiplier lies inside the unit circle.
+    """
 
     kind: str
     parameter: float
@@ -68,7 +89,34 @@ class SpecialPoint:
 
 @dataclass
 class Branch:
-    """A continued branch of period-n orbits (see the module docstring)."""
+    """A continued branch of period-n orbits (see the module docstring).
+
+    The per-point lists have one entry per point of the branch (``len(branch)``).
+
+    Attributes:
+        model: the model's name.
+        parameter_name: the continued parameter (``"omega_h"`` or a model parameter).
+        period: the orbits' period, in forcing periods.
+        parameter: per point, the value of the continued parameter, in its unit
+            (dimensionless for omega_h; SI for a gear parameter, ``alpha_u`` in degrees).
+        states: per point, a state on the orbit at tau = 0, dimensionless (lengths over the
+            half backlash b, velocities d/dtau).
+        multipliers: per point, the Floquet multipliers (complex, dimensionless), by
+            decreasing modulus.
+        min_delta: per point, the smallest delta/b over the orbit (dimensionless).
+        max_delta: per point, the largest delta/b over the orbit (dimensionless).
+        regime: per point, the contact regime (None for a model without backlash).
+        steps_per_mesh: per point, RK4 steps per mesh period of its grid.
+        special: the located special points (``SpecialPoint``), along the branch.
+        stop_reason: why the branch ended.
+        forcing_periods: forcing periods integrated for the whole branch.
+        origin: the period doubling this branch was switched from (None for the first).
+        switched: the branches switched from its period doublings.
+        failed: True when a failure (Newton, divergence, interrupt) stopped it, not its end.
+        rejoined_at: where a switched branch collapsed onto its parent, in the parameter's
+            unit (None otherwise).
+        stable: per point, True when every multiplier lies inside the unit circle.
+    """
 
     model: str
     parameter_name: str
@@ -94,6 +142,34 @@ class Branch:
 
     def __len__(self) -> int:
         return len(self.parameter)
+
+    def to_xarray(self, tree: bool = False):
+        """The branch as an ``xarray.Dataset`` over ``point`` (coordinate ``parameter``), or
+        with ``tree=True`` an ``xarray.DataTree`` of it and the branches switched from it
+        (``branch_tables.py``)."""
+        from .branch_tables import branch_dataset, branch_tree
+
+        return branch_tree(self) if tree else branch_dataset(self)
+
+    def to_dataframe(self):
+        """One row per point: parameter, stability, spectral radius, extremes of delta/b,
+        contact regime (``pandas.DataFrame``, ``branch_tables.py``)."""
+        from .branch_tables import branch_dataframe
+
+        return branch_dataframe(self)
+
+    def __repr__(self) -> str:
+        n = len(self)
+        span = (f", {self.parameter_name} {min(self.parameter):.6g} to "
+                f"{max(self.parameter):.6g}" if n else "")
+        kinds: dict[str, int] = {}
+        for p in self.special:
+            kinds[p.kind] = kinds.get(p.kind, 0) + 1
+        special = ", ".join(f"{v} {k}" for k, v in kinds.items()) or "no special points"
+        switched = f", {len(self.switched)} switched" if self.switched else ""
+        return (f"<Branch period-{self.period} of {self.model} over {self.parameter_name}: "
+                f"{n} points{span}, {int(self.stable.sum()) if n else 0} stable; {special}"
+                f"{switched}; {self.stop_reason or 'running'}>")
 
     def tree(self) -> list[tuple[int, Branch]]:
         """This branch and every branch switched from it, depth first, as (parent index,
@@ -136,6 +212,8 @@ def save_branches(path, branch: Branch, params: dict, omega_h: float | None = No
 
     def fill(f):
         a = f.attrs
+        a["Conventions"] = netcdf.CONVENTIONS
+        a["title"] = f"branches of period-n orbits of {branch.model} over {branch.parameter_name}"
         a["format"] = FORMAT
         a["model"] = branch.model
         a["parameter_name"] = branch.parameter_name
@@ -151,33 +229,81 @@ def save_branches(path, branch: Branch, params: dict, omega_h: float | None = No
 
 
 def _write_branch(g, b: Branch, parent: int) -> None:
+    """One branch group, labelled as netCDF-4 (``cfdyn.io.netcdf``): dimensions ``point``,
+    ``state_variable`` and ``multiplier`` in the group, ``special`` in its ``special/`` group."""
     import h5py
+
+    from ..models import get_model
+    from ..params import parameter_label
 
     text = h5py.string_dtype()
     n_states = b.states[0].size if b.states else (b.origin.state.size if b.origin else 0)
     g.attrs.update({"period": b.period, "stop_reason": b.stop_reason, "parent": parent,
                     "origin_parameter": np.nan if b.origin is None else b.origin.parameter,
                     "forcing_periods": b.forcing_periods, "failed": b.failed})
-    g["parameter"] = np.asarray(b.parameter, dtype=float)
-    g["state"] = np.asarray(b.states, dtype=float).reshape(len(b), n_states)
-    g["multipliers"] = np.asarray(b.multipliers, dtype=complex).reshape(len(b), n_states)
-    g["stable"] = b.stable
-    g["min_delta"] = np.asarray(b.min_delta, dtype=float)
-    g["max_delta"] = np.asarray(b.max_delta, dtype=float)
-    g["regime"] = np.array([r or "" for r in b.regime], dtype=text)
-    g["steps_per_mesh"] = np.asarray(b.steps_per_mesh, dtype=np.int64)
+    names = get_model(b.model).state_names
+    point = netcdf.dimension(g, "point", np.arange(len(b)), "index of the point on the branch")
+    state = netcdf.dimension(g, "state_variable", list(names) if len(names) == n_states else
+                             [f"y{k}" for k in range(n_states)],
+                             "state variable (dimensionless, docs/model.md)")
+    mode = netcdf.dimension(g, "multiplier", np.arange(n_states),
+                            "index of the Floquet multiplier, by decreasing modulus")
+    p_name, p_units = parameter_label(b.model, b.parameter_name)
+    per_point = {
+        "parameter": (np.asarray(b.parameter, dtype=float), p_name, p_units),
+        "state": (np.asarray(b.states, dtype=float).reshape(len(b), n_states),
+                  "state on the orbit at tau = 0", "1"),
+        "multipliers": (np.asarray(b.multipliers, dtype=complex).reshape(len(b), n_states),
+                        "Floquet multipliers of the orbit (eigenvalues of the monodromy matrix)",
+                        "1"),
+        "stable": (b.stable, "orbit stable (every multiplier inside the unit circle)", None),
+        "min_delta": (np.asarray(b.min_delta, dtype=float), "minimum of delta/b over the orbit",
+                      "1"),
+        "max_delta": (np.asarray(b.max_delta, dtype=float), "maximum of delta/b over the orbit",
+                      "1"),
+        "regime": (np.array([r or "" for r in b.regime], dtype=text),
+                   "contact regime of the orbit", None),
+        "steps_per_mesh": (np.asarray(b.steps_per_mesh, dtype=np.int64),
+                           "RK4 steps per mesh period of the grid the point was computed on",
+                           "1"),
+    }
+    _write_table(g, per_point, point, state, mode)
     s = g.create_group("special")
     m = len(b.special)
-    s["kind"] = np.array([p.kind for p in b.special], dtype=text)
-    s["parameter"] = np.array([p.parameter for p in b.special], dtype=float)
-    s["multipliers"] = np.array([p.multipliers for p in b.special],
-                                dtype=complex).reshape(m, n_states)
-    s["state"] = np.array([p.state for p in b.special], dtype=float).reshape(m, n_states)
-    s["min_delta"] = np.array([p.min_delta for p in b.special], dtype=float)
-    s["max_delta"] = np.array([p.max_delta for p in b.special], dtype=float)
-    s["after"] = np.array([p.after for p in b.special], dtype=np.int64)
-    s["smooth"] = np.array([p.smooth for p in b.special], dtype=bool)
-    s["slope"] = np.array([p.slope for p in b.special], dtype=float)
+    special = netcdf.dimension(s, "special", np.arange(m), "index of the special point")
+    ps = b.special
+    _write_table(s, {
+        "kind": (np.array([p.kind for p in ps], dtype=text),
+                 "type of the special point (fold, period doubling, Neimark-Sacker, grazing)",
+                 None),
+        "parameter": (np.array([p.parameter for p in ps], dtype=float), p_name, p_units),
+        "multipliers": (np.array([p.multipliers for p in ps], dtype=complex).reshape(
+            m, n_states), "Floquet multipliers at the special point", "1"),
+        "state": (np.array([p.state for p in ps], dtype=float).reshape(m, n_states),
+                  "state on the orbit at tau = 0", "1"),
+        "min_delta": (np.array([p.min_delta for p in ps], dtype=float),
+                      "minimum of delta/b over the orbit", "1"),
+        "max_delta": (np.array([p.max_delta for p in ps], dtype=float),
+                      "maximum of delta/b over the orbit", "1"),
+        "after": (np.array([p.after for p in ps], dtype=np.int64),
+                  "index of the branch point it lies after (-1: unknown)", "1"),
+        "smooth": (np.array([p.smooth for p in ps], dtype=bool),
+                   "multiplier crosses the unit circle smoothly (false: it jumps)", None),
+        "slope": (np.array([p.slope for p in ps], dtype=float),
+                  "grazing: sign of d(min delta/b)/d(parameter) there", "1"),
+    }, special, state, mode)
+
+
+def _write_table(g, columns: dict, row, state, mode) -> None:
+    """Datasets of one row per point (``row``): a column of ``(n,)`` values over ``row``,
+    states ``(n, N)`` over ``(row, state_variable)``, multipliers over ``(row, multiplier)``; the
+    parameter is their auxiliary coordinate."""
+    for name, (values, long_name, units) in columns.items():
+        ds = g.create_dataset(name, data=values)
+        trailing = () if ds.ndim == 1 else (mode if name == "multipliers" else state,)
+        netcdf.attach(ds, row, *trailing)
+        netcdf.describe(ds, long_name, units,
+                        **({"coordinates": "parameter"} if name != "parameter" else {}))
 
 
 def load_branches(path) -> Branch:

@@ -56,7 +56,28 @@ def monodromy(system: System, y0, periods: int = 1):
 @dataclass
 class Orbit:
     """A periodic orbit: a state on it at ``tau = 0``, its period in forcing periods, how well
-    it closes, and its stability."""
+    it closes, and its stability.
+
+    Attributes:
+        system: the bound ``System`` (model, parameters, omega_h, step) it is an orbit of.
+        period: its period, in forcing periods.
+        state: ``(n_states,)`` a state on the orbit at tau = 0, dimensionless (lengths over
+            the half backlash b, velocities d/dtau).
+        residual: ``max |P^n(y) - y|`` over the states at the solution, in units of b (the
+            problem's length unit).
+        iterations: Newton iterations taken.
+        multipliers: the Floquet multipliers (complex, dimensionless), by decreasing modulus.
+        min_delta: the smallest delta/b over the orbit (dimensionless).
+        max_delta: the largest delta/b over the orbit (dimensionless).
+        regime: the contact regime (no impact, single-sided or double-sided impact); None for
+            a model without backlash.
+        forcing_periods: forcing periods integrated to find it (the tangent ones included).
+        history: the residual at each Newton iteration, in units of b.
+        monodromy: ``(n_states, n_states)`` the monodromy matrix ``M = dP^n/dy`` at the state
+            (dimensionless).
+        stable: True when every multiplier lies inside the unit circle.
+        spectral_radius: the largest modulus of the multipliers (dimensionless).
+    """
 
     system: System
     period: int
@@ -78,6 +99,13 @@ class Orbit:
     @property
     def spectral_radius(self) -> float:
         return float(np.max(np.abs(self.multipliers)))
+
+    def __repr__(self) -> str:
+        regime = f", {self.regime}" if self.regime else ""
+        return (f"<Orbit period-{self.period} of {self.system.describe()}: "
+                f"{'stable' if self.stable else 'unstable'}, max |mu| = "
+                f"{self.spectral_radius:.4g}, delta/b {self.min_delta:.4g} to "
+                f"{self.max_delta:.4g}{regime}, residual {self.residual:.1e}>")
 
     def as_dict(self) -> dict:
         s = self.system

@@ -1,0 +1,100 @@
+"""A continued branch as labelled data: ``Branch.to_xarray`` (an ``xarray.Dataset``, or with
+``tree=True`` an ``xarray.DataTree`` of the branch and those switched from it, laid out as
+the file of ``save_branches``) and ``Branch.to_dataframe`` (one row per point).
+
+Units: the parameter in its own (``cfdyn.params.parameter_label``), states and delta/b
+dimensionless (docs/model.md), multipliers dimensionless complex numbers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..io.netcdf import CONVENTIONS
+from ..params import parameter_label
+
+
+def branch_dataset(branch):
+    """One branch (not those switched from it) as an ``xarray.Dataset`` over ``point``
+    (coordinate ``parameter``), ``state_variable`` and ``multiplier``; its special points
+    over ``special``."""
+    import xarray as xr
+
+    from ..models import get_model
+
+    n = len(branch)
+    N = branch.states[0].size if branch.states else (
+        branch.origin.state.size if branch.origin else 0)
+    names = get_model(branch.model).state_names
+    p_name, p_units = parameter_label(branch.model, branch.parameter_name)
+    mu = np.asarray(branch.multipliers, dtype=complex).reshape(n, N)
+    sp = branch.special
+    data = {
+        "state": (("point", "state_variable"), np.asarray(branch.states, float).reshape(n, N),
+                  _a("state on the orbit at tau = 0", "1")),
+        "multipliers": (("point", "multiplier"), mu,
+                        _a("Floquet multipliers, by decreasing modulus", "1")),
+        "max_abs_multiplier": ("point", np.abs(mu).max(axis=1) if N else np.full(n, np.nan),
+                               _a("spectral radius of the monodromy matrix", "1")),
+        "stable": ("point", branch.stable,
+                   _a("orbit stable (every multiplier inside the unit circle)")),
+        "min_delta": ("point", np.asarray(branch.min_delta, float),
+                      _a("minimum of delta/b over the orbit", "1")),
+        "max_delta": ("point", np.asarray(branch.max_delta, float),
+                      _a("maximum of delta/b over the orbit", "1")),
+        "regime": ("point", np.array([r or "" for r in branch.regime], str),
+                   _a("contact regime of the orbit")),
+        "steps_per_mesh": ("point", np.asarray(branch.steps_per_mesh, np.int64),
+                           _a("RK4 steps per mesh period of the point's grid", "1")),
+        "special_kind": ("special", np.array([p.kind for p in sp], str),
+                         _a("type of the special point")),
+        "special_parameter": ("special", np.array([p.parameter for p in sp], float),
+                              _a(p_name, p_units)),
+        "special_multipliers": (("special", "multiplier"),
+                                np.array([p.multipliers for p in sp], complex).reshape(
+                                    len(sp), N),
+                                _a("Floquet multipliers at the special point", "1")),
+        "special_min_delta": ("special", np.array([p.min_delta for p in sp], float),
+                              _a("minimum of delta/b over the orbit", "1")),
+        "special_max_delta": ("special", np.array([p.max_delta for p in sp], float),
+                              _a("maximum of delta/b over the orbit", "1")),
+    }
+    coords = {"point": ("point", np.arange(n), _a("index of the point on the branch")),
+              "parameter": ("point", np.asarray(branch.parameter, float), _a(p_name, p_units)),
+              "state_variable": ("state_variable", list(names) if len(names) == N else
+                                 [f"y{k}" for k in range(N)],
+                                 _a("state variable (dimensionless, docs/model.md)")),
+              "multiplier": ("multiplier", np.arange(N),
+                             _a("index of the Floquet multiplier, by decreasing modulus")),
+              "special": ("special", np.arange(len(sp)), _a("index of the special point"))}
+    attrs = {"Conventions": CONVENTIONS, "model": branch.model,
+             "parameter_name": branch.parameter_name, "period": branch.period,
+             "stop_reason": branch.stop_reason, "failed": int(branch.failed),
+             "forcing_periods": branch.forcing_periods,
+             "origin_parameter": np.nan if branch.origin is None else branch.origin.parameter}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def branch_tree(branch):
+    """The branch and every branch switched from it as an ``xarray.DataTree``: nodes
+    ``0``, ``1``, ... depth first, as in the file; each node's ``parent`` attribute is the
+    index of the branch it was switched from (-1 for the first)."""
+    import xarray as xr
+
+    nodes = {}
+    for k, (parent, b) in enumerate(branch.tree()):
+        ds = branch_dataset(b)
+        ds.attrs["parent"] = parent
+        nodes[f"/{k}"] = ds
+    return xr.DataTree.from_dict(nodes)
+
+
+def branch_dataframe(branch):
+    """One row per point of the branch: the parameter, stability, spectral radius, extremes
+    of delta/b, contact regime and grid (``pandas.DataFrame``, indexed by ``point``)."""
+    ds = branch_dataset(branch).drop_dims(["special", "state_variable", "multiplier"])
+    return ds.to_dataframe()
+
+
+def _a(long_name: str, units: str | None = None) -> dict:
+    return {"long_name": long_name, **({"units": units} if units is not None else {})}
