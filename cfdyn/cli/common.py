@@ -307,6 +307,24 @@ campaign_app = typer.Typer(help="Run, inspect and resume campaigns stored in HDF
 app.add_typer(campaign_app, name="campaign")
 
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")]
+QuietLinesOpt = Annotated[bool, typer.Option(
+    "--quiet", "-q", help="Print no result lines, only warnings (to stderr) and errors; the "
+                          "files asked for are still written and --json still prints.")]
+
+
+class ResultLines:
+    """What a single-point command prints: its result lines unless ``--quiet``; warnings
+    always (on stderr when quiet, so that a quiet run's stdout stays empty)."""
+
+    def __init__(self, quiet: bool):
+        self.quiet = quiet
+
+    def __call__(self, text: str) -> None:
+        if not self.quiet:
+            typer.echo(text)
+
+    def warning(self, text: str) -> None:
+        typer.echo(text, err=self.quiet)
 WorkersOpt = Annotated[int | None, typer.Option(help="Worker processes (default: all cores, "
                                                      "at most one per branch).")]
 SegmentsOpt = Annotated[int, typer.Option(

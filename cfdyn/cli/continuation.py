@@ -11,6 +11,8 @@ from .common import (
     JsonOpt,
     ModelOpt,
     PlotOpt,
+    QuietLinesOpt,
+    ResultLines,
     SetOpt,
     StepsOpt,
     app,
@@ -54,9 +56,11 @@ def continue_branch(
         help="Q=a:b:n: follow every fold of the omega_h branch in the parameter Q (the "
              "boundaries of the hysteresis region), drawn to PLOT with _folds added.")] = None,
     as_json: JsonOpt = False,
+    quiet: QuietLinesOpt = False,
 ):
     """Pseudo-arclength continuation of a periodic orbit: stable and unstable orbits, around
     folds, with folds, period doublings and Neimark-Sacker points located on the branch."""
+    say = ResultLines(quiet)
     from .. import validate
     from ..api import continuation
     from ..api import model as make_model
@@ -145,22 +149,22 @@ def continue_branch(
             st = b.stable
             where = "" if b.origin is None else (f" (switched at the period doubling at "
                                                  f"{param} = {b.origin.parameter:.10g})")
-            typer.echo(f"{model}: {len(b)} points of the period-{b.period} branch over {param}"
-                       f"{where} ({int(st.sum())} stable, {int((~st).sum())} unstable); "
-                       f"{b.stop_reason}")
+            say(f"{model}: {len(b)} points of the period-{b.period} branch over {param}"
+                f"{where} ({int(st.sum())} stable, {int((~st).sum())} unstable); "
+                f"{b.stop_reason}")
             for sp in b.special:
                 note = "" if sp.smooth else (" (non-smooth: the multiplier jumps across the "
                                              "unit circle here)")
-                typer.echo(f"  {sp.kind} at {param} = {sp.parameter:.10g}{note}")
+                say(f"  {sp.kind} at {param} = {sp.parameter:.10g}{note}")
         for i, c in enumerate(curves):
             pts = ", ".join(f"{q:g}: {w:.6f}" for q, w in zip(c.values, c.omega_h,
                                                                strict=True))
-            typer.echo(f"fold {i + 1} followed in {c.name} (omega_h at each value): {pts}; "
-                       f"{c.stop_reason}")
+            say(f"fold {i + 1} followed in {c.name} (omega_h at each value): {pts}; "
+                f"{c.stop_reason}")
         if out_path is not None:
-            typer.echo(f"branches written to {out_path}")
+            say(f"branches written to {out_path}")
         if plot is not None and len(branch):
-            typer.echo(f"figure written to {plot}")
+            say(f"figure written to {plot}")
     failed = [b for b in tree if b.failed]
     if failed:
         kept = (f"the {sum(len(b) for b in tree)} points computed are in the output"

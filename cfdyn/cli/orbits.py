@@ -12,6 +12,8 @@ from .common import (
     ModelOpt,
     OmegaOpt,
     PlotOpt,
+    QuietLinesOpt,
+    ResultLines,
     SetOpt,
     StepsOpt,
     app,
@@ -42,9 +44,11 @@ def orbit(
     steps_per_mesh: StepsOpt = None,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
+    quiet: QuietLinesOpt = False,
 ):
     """Periodic orbit by shooting: Newton on the stroboscopic map with the monodromy matrix;
     Floquet multipliers, stability, the extent of delta/b and the contact regime."""
+    say = ResultLines(quiet)
     from ..models import build_system, require
     from ..orbits.shooting import periodic_orbit
 
@@ -65,12 +69,12 @@ def orbit(
     rpm = f" ({system.rpm:,.0f} rpm)" if system.rpm is not None else ""
     verdict = "stable" if o.stable else "unstable"
     regime = f", {o.regime}" if o.regime else ""
-    typer.echo(f"{system.name} at {system.model.frequency} = {system.omega_h:g}{rpm}: period-"
-               f"{o.period} orbit, {verdict} (largest |multiplier| {o.spectral_radius:.4g}); "
-               f"closes to {o.residual:.2g} after {o.iterations} Newton iterations; delta/b in "
-               f"[{o.min_delta:.4f}, {o.max_delta:.4f}]{regime}")
-    typer.echo("  multipliers: " + ", ".join(
+    say(f"{system.name} at {system.model.frequency} = {system.omega_h:g}{rpm}: period-"
+        f"{o.period} orbit, {verdict} (largest |multiplier| {o.spectral_radius:.4g}); "
+        f"closes to {o.residual:.2g} after {o.iterations} Newton iterations; delta/b in "
+        f"[{o.min_delta:.4f}, {o.max_delta:.4f}]{regime}")
+    say("  multipliers: " + ", ".join(
         f"{m.real:.4g}{m.imag:+.4g}i" if abs(m.imag) > 0 else f"{m.real:.4g}"
         for m in o.multipliers))
     if plot is not None:
-        typer.echo(f"figure written to {plot}")
+        say(f"figure written to {plot}")

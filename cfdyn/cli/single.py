@@ -16,6 +16,8 @@ from .common import (
     OmegaOpt,
     PeriodsOpt,
     PlotOpt,
+    QuietLinesOpt,
+    ResultLines,
     SetOpt,
     StepsOpt,
     TransientOpt,
@@ -62,8 +64,10 @@ def simulate(
         help="Save the response panel: time history, phase diagram, Poincare section at the "
              "forcing period (100 more periods) and spectrum.")] = None,
     as_json: JsonOpt = False,
+    quiet: QuietLinesOpt = False,
 ):
     """Integrate the response at one mesh frequency: time history, phase diagram, HDF5 record."""
+    say = ResultLines(quiet)
     from ..analysis.contact import contact_regime
     from ..integrate.rk4 import STATUS_TEXT
     from ..models import build_system
@@ -113,15 +117,15 @@ def simulate(
         print_json(result)
         return
     rpm = f" ({system.rpm:,.0f} rpm)" if system.rpm is not None else ""
-    typer.echo(f"{system.name}: {system.model.frequency or 'omega_h'} = {system.omega_h:g}{rpm}, "
-               f"delta/b in [{contact.min_delta:.4f}, {contact.max_delta:.4f}], "
-               f"{contact.regime}, status {result['status']}")
+    say(f"{system.name}: {system.model.frequency or 'omega_h'} = {system.omega_h:g}{rpm}, "
+        f"delta/b in [{contact.min_delta:.4f}, {contact.max_delta:.4f}], "
+        f"{contact.regime}, status {result['status']}")
     for w in system.warnings:
-        typer.echo(w)
+        say.warning(w)
     if out is not None:
-        typer.echo(f"record written to {out}")
+        say(f"record written to {out}")
     if plot is not None:
-        typer.echo(f"figure written to {plot}")
+        say(f"figure written to {plot}")
 
 
 def response_panel(system, record, plot: Path, classification=None) -> None:
@@ -160,8 +164,10 @@ def poincare(
     steps_per_mesh: StepsOpt = None,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
+    quiet: QuietLinesOpt = False,
 ):
     """Poincare section: stroboscopic at the forcing or mesh period, or a hyperplane."""
+    say = ResultLines(quiet)
     from .. import validate
     from ..analysis import poincare as pc
     from ..errors import ParameterError
@@ -200,10 +206,10 @@ def poincare(
     if as_json:
         print_json(out)
         return
-    typer.echo(f"{sec.kind}: {len(sec)} points; delta/b in [{sec.delta.min():.6g}, "
-               f"{sec.delta.max():.6g}]" if len(sec) else f"{sec.kind}: no points")
+    say(f"{sec.kind}: {len(sec)} points; delta/b in [{sec.delta.min():.6g}, "
+        f"{sec.delta.max():.6g}]" if len(sec) else f"{sec.kind}: no points")
     if plot is not None:
-        typer.echo(f"figure written to {plot}")
+        say(f"figure written to {plot}")
 
 
 @app.command()
@@ -222,8 +228,10 @@ def spectrum(
     peaks: Annotated[int, typer.Option(help="Number of labelled peaks.")] = 12,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
+    quiet: QuietLinesOpt = False,
 ):
     """Amplitude spectrum over whole forcing periods, in mesh orders and Hz, peaks labelled."""
+    say = ResultLines(quiet)
     from .. import validate
     from ..analysis.spectrum import check_observable, check_window, record_spectrum
     from ..response import simulate as run
@@ -251,12 +259,12 @@ def spectrum(
     if as_json:
         print_json(out)
         return
-    typer.echo(f"spectrum of {observable}: resolution {spec.orders[1]:.4g} mesh orders")
+    say(f"spectrum of {observable}: resolution {spec.orders[1]:.4g} mesh orders")
     for p in pk:
         hz = f" ({p['hz']:.1f} Hz)" if "hz" in p else ""
-        typer.echo(f"  {p['order']:9.5f} orders{hz}: {p['amplitude']:.4g}  {p['label']}")
+        say(f"  {p['order']:9.5f} orders{hz}: {p['amplitude']:.4g}  {p['label']}")
     if plot is not None:
-        typer.echo(f"figure written to {plot}")
+        say(f"figure written to {plot}")
 
 
 @app.command()
@@ -275,8 +283,10 @@ def classify(
     steps_per_mesh: StepsOpt = None,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
+    quiet: QuietLinesOpt = False,
 ):
     """Motion type (period-n, quasi-periodic, chaotic) with its evidence, and contact regime."""
+    say = ResultLines(quiet)
     from ..analysis.classify import Policy
     from ..analysis.classify import classify as run_classify
 
@@ -301,8 +311,8 @@ def classify(
     lam = ("" if c.lyapunov_per_period is None
            else f"; largest exponent {c.lyapunov_per_period:.4g} per forcing period")
     K = "" if c.zero_one_K is None else f"; 0-1 test K = {c.zero_one_K:.3f}"
-    typer.echo(f"{system.name} at omega_h = {system.omega_h:g}{rpm}: {c.label} "
-               f"({c.confidence} confidence){lam}{K}; {c.off_grid_lines} off-grid spectral "
-               f"lines; {c.contact.get('regime', 'no backlash')}")
+    say(f"{system.name} at omega_h = {system.omega_h:g}{rpm}: {c.label} "
+        f"({c.confidence} confidence){lam}{K}; {c.off_grid_lines} off-grid spectral "
+        f"lines; {c.contact.get('regime', 'no backlash')}")
     for d in c.disagreements:
-        typer.echo(f"  disagreement: {d}")
+        say(f"  disagreement: {d}")

@@ -146,13 +146,19 @@ def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = No
     """Curves of ``cfdyn.orbits.limit_curve.LimitCurve`` (``what``: "limit" for grazing
     curves, stable solid and unstable dashed; "fold" for fold curves, all solid): omega_h, in
     rpm where the model has a gear geometry, against the followed parameter, one curve per
-    label; values without a point are named under the title."""
+    label.  Values without a point are drawn where they are, in the curve's colour, at the
+    edge of the axes: a triangle at the top where the range holds no such point (no reverse
+    contact), a cross at the bottom where the geometry is invalid or the search failed; a
+    bar marks the last valid geometry."""
     stability = what == "limit"
     fig, ax = plt.subplots(figsize=(8.5, 5.2), constrained_layout=True)
     use_rpm = any(r is not None for c in curves for r in c.rpm_per_omega_h)
-    gaps = []
+    at_edge = ax.get_xaxis_transform()  # x in data, y in axes fractions
+    drawn = {"dashed": False, "none": False, "invalid": False, "failed": False, "edge": False}
+    placed: dict[tuple[bool, float], int] = {}
     for k, (c, lab) in enumerate(zip(curves, labels, strict=True)):
         color = f"C{k % 10}"
+        name = f"{c.kind} {lab}".strip()
         if len(c):
             q = np.asarray(c.values)
             y = np.asarray(c.omega_h) * (np.asarray(c.rpm_per_omega_h, dtype=float)
@@ -162,36 +168,44 @@ def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = No
             for i in range(len(q) - 1):
                 if seg[i] != seg[i + 1]:
                     continue
-                ls = "-" if (stable[i] and stable[i + 1]) or not stability else "--"
-                ax.plot(q[i:i + 2], y[i:i + 2], ls, color=color,
-                        label=f"{c.kind} {lab}".strip() if first else None)
+                dashed = stability and not (stable[i] and stable[i + 1])
+                drawn["dashed"] |= dashed
+                ax.plot(q[i:i + 2], y[i:i + 2], "--" if dashed else "-", color=color,
+                        label=name if first else None)
                 first = False
-            ax.plot(q, y, "o", ms=3, color=color, label=None if not first else
-                    f"{c.kind} {lab}".strip())
-        short = {}
+            ax.plot(q, y, "o", ms=3, color=color, label=name if first else None)
         for v, why in c.gaps:
-            short.setdefault("invalid geometry" if "geometry" in why else
-                             "no reverse contact in the range" if "reverse-contact" in why
-                             else why if len(why) < 30 else "failed", []).append(v)
-        gaps += [f"{lab + ': ' if lab else ''}{what} at {c.name} = "
-                 + (f"{vs[0]:g}" if len(vs) == 1 else f"{min(vs):g}-{max(vs):g} "
-                    f"({len(vs)} values)") for what, vs in short.items()]
+            kind = ("invalid" if "geometry" in why or "allowed" in why else
+                    "none" if why.startswith("no ") else "failed")
+            drawn[kind] = True
+            stacked = placed.get((kind == "none", v), 0)  # markers at one value: stacked
+            placed[(kind == "none", v)] = stacked + 1
+            lift = 0.045 * stacked
+            ax.plot([v], [0.96 - lift if kind == "none" else 0.04 + lift],
+                    "^" if kind == "none" else "x",
+                    ms=7, mew=2, color=color, transform=at_edge, clip_on=False)
         for e in c.edges:
             i = c.values.index(e)
+            drawn["edge"] = True
             ax.plot([e], [np.asarray(c.omega_h)[i] * (c.rpm_per_omega_h[i] if use_rpm else 1)],
                     "|", ms=14, mew=2, color=color)
-            gaps.append(f"{lab + ': ' if lab else ''}geometry valid up to {c.name} = {e:.4f}")
-    if stability:
+    grey = {"color": "0.3", "ls": "none"}
+    if drawn["dashed"]:
         ax.plot([], [], "-", color="k", label="stable orbit")
         ax.plot([], [], "--", color="k", label="unstable orbit")
+    if drawn["none"]:
+        ax.plot([], [], "^", **grey, label=f"no {curves[0].kind} in the searched range")
+    if drawn["invalid"]:
+        ax.plot([], [], "x", mew=2, **grey, label="invalid geometry or value (not computed)")
+    if drawn["failed"]:
+        ax.plot([], [], "x", mew=2, **grey, label="search failed")
+    if drawn["edge"]:
+        ax.plot([], [], "|", ms=10, mew=2, **grey, label="last valid geometry")
     from .branches import parameter_label
 
     ax.set_xlabel(parameter_label(curves[0].name, unit) if curves else "")
     ax.set_ylabel(f"{what} pinion speed [rpm]" if use_rpm else f"{what} " + r"$\omega_h$")
-    note = ""
-    if gaps:
-        note = "\n" + "; ".join(gaps)
-    ax.set_title(wrap_title(title + note, 120), fontsize=8)
+    ax.set_title(wrap_title(title, 120), fontsize=8)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     if path is not None:

@@ -1,0 +1,101 @@
+"""What the command line prints and draws (issue 21): ``-q`` on every computing command, and
+the limit-curve chart with its gaps drawn where they are instead of listed in the title."""
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from cfdyn.cli import app
+
+SINGLE_POINT = {
+    "simulate": ["simulate", "--model", "sdof", "--omega-h", "0.9", "--transient", "5",
+                 "--periods", "2"],
+    "poincare": ["poincare", "--model", "sdof", "--omega-h", "0.9"],
+    "spectrum": ["spectrum", "--model", "sdof", "--omega-h", "0.9"],
+    "classify": ["classify", "--model", "sdof", "--omega-h", "0.9"],
+    "orbit": ["orbit", "--model", "sdof", "--omega-h", "0.9"],
+    "continue": ["continue", "--model", "duffing", "--param", "omega", "--start", "0.8",
+                 "--stop", "0.85"],
+}
+
+
+def _run(args):
+    return CliRunner().invoke(app, args, catch_exceptions=False)
+
+
+@pytest.mark.parametrize("command", sorted(SINGLE_POINT))
+def test_quiet_prints_nothing_but_json_still_prints(command):
+    loud = _run(SINGLE_POINT[command])
+    assert loud.exit_code == 0 and loud.stdout.strip(), loud.output
+    quiet = _run([*SINGLE_POINT[command], "-q"])
+    assert quiet.exit_code == 0 and quiet.stdout == "", quiet.stdout
+    as_json = _run([*SINGLE_POINT[command], "-q", "--json"])
+    assert as_json.exit_code == 0
+    doc = json.loads(as_json.stdout)
+    assert isinstance(doc, dict) and doc
+
+
+def test_quiet_simulate_still_writes_the_file(tmp_path):
+    out = tmp_path / "r.h5"
+    res = _run([*SINGLE_POINT["simulate"], "-q", "--out", str(out)])
+    assert res.exit_code == 0 and res.stdout == "" and out.stat().st_size > 0
+
+
+def _curve(kind="reverse-contact grazing", values=(0.1, 0.2), omega=(0.4, 0.3),
+           gaps=(), edges=(), stable=True):
+    from cfdyn.orbits.limit_curve import LimitCurve
+
+    mu = np.array([0.5, 0.1]) if stable else np.array([1.5, 0.1])
+    return LimitCurve("bending-torsion", kind, "k", values=list(values), omega_h=list(omega),
+                      multipliers=[mu for _ in values], rpm_per_omega_h=[29_000.0] * len(values),
+                      segment=[0] * len(values), gaps=list(gaps), edges=list(edges),
+                      states=[np.zeros(2) for _ in values])
+
+
+def _markers(ax, marker):
+    return [line for line in ax.get_lines() if line.get_marker() == marker
+            and len(line.get_xdata())]
+
+
+def test_limit_curve_chart_draws_its_gaps_and_keeps_a_short_title():
+    import matplotlib.pyplot as plt
+
+    from cfdyn.plotting.limits import plot_limit_curves
+
+    none = "no reverse-contact grazing in omega_h 0.05-1.5"
+    bad = "invalid geometry: the pressure angle leaves (0, 90) deg"
+    curves = [_curve(gaps=[(0.0, none)]),
+              _curve(values=(0.1, 0.17), gaps=[(0.0, none), (0.2, bad), (0.3, bad)],
+                     edges=[0.17])]
+    fig = plot_limit_curves(curves, ["n1 = 1", "n1 = 2"], title="limit chart")
+    ax = fig.axes[0]
+    assert ax.get_title() == "limit chart"  # the gaps are drawn, not listed above
+    tops = _markers(ax, "^")
+    assert sorted(float(line.get_xdata()[0]) for line in tops) == [0.0, 0.0]
+    # the two triangles at k = 0 side by side, not on top of each other
+    assert len({float(line.get_ydata()[0]) for line in tops}) == 2
+    crosses = _markers(ax, "x")
+    assert sorted(float(line.get_xdata()[0]) for line in crosses) == [0.2, 0.3]
+    assert ax.get_xlim()[0] <= 0.0 and ax.get_xlim()[1] >= 0.3  # k = 0 and 0.3 in view
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "unstable orbit" not in labels and "stable orbit" not in labels  # none dashed
+    assert any("searched range" in t for t in labels)
+    assert any("invalid geometry" in t for t in labels)
+    assert any("last valid geometry" in t for t in labels)
+    plt.close(fig)
+
+
+def test_limit_curve_chart_shows_the_stability_legend_only_with_a_dashed_part():
+    import matplotlib.pyplot as plt
+
+    from cfdyn.plotting.limits import plot_limit_curves
+
+    fig = plot_limit_curves([_curve(stable=False)], [""], title="t")
+    ax = fig.axes[0]
+    assert any(line.get_linestyle() == "--" and len(line.get_xdata()) == 2
+               for line in ax.get_lines())
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "stable orbit" in labels and "unstable orbit" in labels
+    plt.close(fig)
