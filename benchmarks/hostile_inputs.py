@@ -79,11 +79,13 @@ CLASSES = (
     "API hostile values",
     "interrupts (new surfaces)",
     "executor loss",
+    "first hour",
 )
 KINDS = (
     "traceback", "hang/timeout", "accepted nonsense", "multi-line error", "leaked warning",
     "NaN in json", "wrong exit code", "late refusal", "file modified", "missing figure",
     "vague message", "wrong label", "setup failed", "wrong exception", "processes left",
+    "wrong output",
 )
 HUGE_INT = "99999999999999999999"  # 1e20 as an integer literal
 
@@ -118,6 +120,9 @@ class Case:
     names2: tuple[str, ...] = ()  # and one of these too (an option and 'exists')
     extra: tuple = ()  # more files written after the setup: ((name, bytes), ...)
     py: bool = False  # args run as ``python ARGS`` (an API snippet), not the command line
+    script: bool = False  # args run as ``python ARGS`` (a script file), judged as a command
+    out_has: tuple[str, ...] = ()  # an ok case's stdout holds each of these
+    out_not: str | None = None  # ... and nothing that matches this regular expression
 
 
 def small(cmd: str, model: str | None, *args: str, skip=()) -> list[str]:
@@ -907,7 +912,7 @@ class Survey:
         before = _digest(cwd / case.unchanged) if case.unchanged else None
         existing = {p for p in cwd.rglob("*")}
         rc, out, err, timed_out, dt = self.run(case.args, cwd, case.timeout,
-                                               entry=[] if case.py else None)
+                                               entry=[] if case.py or case.script else None)
         res.update(rc=rc, seconds=round(dt, 2), stderr=err[-2000:], stdout=out[-1000:])
         res["result"], res["detail"] = judge(case, rc, out, err, timed_out, cwd, before,
                                              existing, dt)
@@ -1008,6 +1013,11 @@ def judge(case: Case, rc, out, err, timed_out, cwd: Path, before, existing,
         return "vague message", f"names none of {case.names2}: {first[:200]}"
     if case.not_words and rc != 0 and any(w in first for w in case.not_words):
         return "vague message", f"misleading: {first[:200]}"
+    if rc == 0 and case.out_has and not all(w in out for w in case.out_has):
+        return "wrong output", f"stdout lacks {[w for w in case.out_has if w not in out]}: " \
+            f"{out.strip()[:150]}"
+    if rc == 0 and case.out_not and re.search(case.out_not, out):
+        return "wrong output", f"stdout has {re.search(case.out_not, out).group(0)!r}"
     return "pass", ""
 
 
@@ -1367,6 +1377,69 @@ def api_cases() -> list[Case]:
         timeout = 20.0 if "--grazing" in args else 30.0 if "--scheduler" in args else None
         cases.append(Case(what, c, args, "refuse", names=names, no_outputs=True,
                           timeout=timeout))
+    return cases
+
+
+# ----------------------------------------------------------------------------- first hour
+COMMANDS = ("info", "simulate", "poincare", "spectrum", "classify", "orbit", "bifurcation",
+            "limit", "map", "continue", "bench", "clear-cache", "campaign")
+CAMPAIGN_COMMANDS = ("run", "status", "show", "resume")
+# emoji and other pictographs (rich's :name: shortcodes), never in help text
+PICTOGRAPHS = "[\U0001F000-\U0001FAFF\u2600-\u27BF]"
+SNIPPET = """import numpy as np, cfdyn
+m = cfdyn.model("sdof", zeta=0.05)
+c = cfdyn.sweep(m, "omega_h", np.linspace(0.5, 0.7, 4), out="s.h5", transient=5, record=4,
+                workers=2)
+print(c)
+print(c.to_dataframe()["label"].tolist())
+"""
+
+
+def first_hour_cases() -> list[Case]:
+    """Class 'first hour' (issue 21): ``--version``, every ``--help`` (no pictograph, a:b:n
+    shown as typed), a sweep from a plain script on the process pool (no main guard), the
+    labelled files, and the default (grazing) limit method with hostile values."""
+    c = CLASSES[12]
+    cases = [Case("--version", c, ["--version"], "ok", out_has=("cfdyn ",)),
+             Case("--help", c, ["--help"], "ok", out_has=("Usage",), out_not=PICTOGRAPHS)]
+    for cmd in COMMANDS:
+        has = ("a:b:n",) if cmd in ("limit", "map", "continue") else ("Usage",)
+        cases.append(Case(f"{cmd} --help", c, [cmd, "--help"], "ok", out_has=has,
+                          out_not=PICTOGRAPHS))
+    for sub in CAMPAIGN_COMMANDS:
+        cases.append(Case(f"campaign {sub} --help", c, ["campaign", sub, "--help"], "ok",
+                          out_has=("Usage",), out_not=PICTOGRAPHS))
+    cases.append(Case("a sweep from a script without a main guard (2 workers)", c,
+                      ["snippet.py"], "ok", setup=("file", "snippet.py", SNIPPET.encode()),
+                      script=True, out_has=("<Campaign", "8 of 8 points done"), timeout=300))
+    opened = ("import xarray as xr, cfdyn, numpy as np\n"
+              "cfdyn.sweep(cfdyn.model('sdof'), 'omega_h', [0.5, 0.6], out='s.h5', "
+              "transient=2, record=2, workers=1)\n"
+              "t = xr.open_datatree('s.h5', engine='h5netcdf')\n"
+              "print(sorted(t['points'].dims), t['points']['regime'].attrs['flag_meanings'])\n")
+    cases.append(Case("xarray opens a campaign as it is", c, ["snippet.py"], "ok",
+                      setup=("file", "snippet.py", opened.encode()), script=True,
+                      out_has=("'branch'", "'omega_h'", "double_sided_impact")))
+    lim = ["limit", "--model", "sdof", "--transient", "2", "--record", "2"]
+    for tol, expect in (("0", "refuse"), ("-1e-9", "refuse"), ("nan", "refuse"),
+                        ("inf", "refuse"), ("1e-20", "refuse"), ("0.5", "refuse"),
+                        (HUGE_INT, "refuse"), ("1e-6", "ok")):
+        cases.append(Case(f"limit (grazing) --tol {tol}", c, [*lim, "--tol", tol], expect,
+                          names=("--tol",), no_outputs=True))
+    for rng, expect in ((("0.5", "0.4"), "refuse"), (("0", "1"), "refuse"),
+                        (("0.3", "0.3"), "refuse"), (("nan", "1"), "refuse"),
+                        (("0.3", "1e308"), "refuse"), (("0.6", "0.9"), "ok")):
+        cases.append(Case(f"limit (grazing) --range {' '.join(rng)}", c,
+                          [*lim, "--range", *rng], expect, names=("--range",),
+                          no_outputs=True))
+    for model in ("duffing", "lorenz", "mathieu"):
+        cases.append(Case(f"limit (grazing) --model {model}", c, ["limit", "--model", model],
+                          "refuse", names=(model, "backlash", "--model"), no_outputs=True))
+    cases.append(Case("limit (grazing) --tol 1e-2 (a sweep's width)", c, [*lim, "--tol", "1e-2"],
+                      "refuse", names=("--tol",), no_outputs=True))
+    cases.append(Case("limit (grazing) --json --plot L.png", c,
+                      [*lim, "--range", "0.6", "0.9", "--json", "--plot", "L.png"], "ok",
+                      png="L.png"))
     return cases
 
 
@@ -1748,7 +1821,7 @@ def warm20(survey: Survey) -> float:
 def all_cases(param_specs) -> list[Case]:
     return (grid_cases() + set_cases(param_specs) + nonsense_cases() + textbook_cases()
             + path_cases() + size_cases() + spec_cases() + damaged_cases()
-            + overwrite_cases() + damaged20_cases() + api_cases())
+            + overwrite_cases() + damaged20_cases() + api_cases() + first_hour_cases())
 
 
 def param_specs_of(survey: Survey) -> dict:

@@ -181,9 +181,9 @@ def test_record_file_in_xarray_equals_the_record(files):
 
 
 def _strip_labels(path):
-    """The layout before 0.3: the sweep values and branch numbers only in /axes (dimension
-    scales there, attached to the first two axes), no section or state dimensions, no CF
-    attributes."""
+    """The layout before the labels (December 2026): the sweep values and branch numbers
+    only in /axes (dimension scales there, attached to the first two axes), no section or
+    state dimensions, no CF attributes."""
     cf = ("long_name", "units", "flag_values", "flag_meanings", "coordinates", "_Encoding")
     with h5py.File(path, "r+") as f:
         dims = [k for k, v in f.items() if isinstance(v, h5py.Dataset)]
@@ -218,7 +218,7 @@ def test_files_before_the_labels_still_open_and_convert(files, tmp_path):
     _strip_labels(old)
     with h5py.File(old, "r") as f:
         assert "section" not in f and "Conventions" not in f.attrs
-        assert not f["points/sections"].dims[2].keys()  # unlabelled, as before 0.3
+        assert not f["points/sections"].dims[2].keys()  # unlabelled, as before the labels
     new, camp = cfdyn.open_campaign(files["sweep"]), cfdyn.open_campaign(old)
     for name in ("status", "label", "regime", "min_delta", "sections", "final_state"):
         np.testing.assert_array_equal(camp[name], new[name], err_msg=name)

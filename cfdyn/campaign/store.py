@@ -37,7 +37,7 @@ HDF5 layout::
 Every dataset carries CF ``long_name`` and ``units`` (``fields.py``), ``status`` and ``regime``
 their ``flag_values``/``flag_meanings``, so ``xr.open_datatree(path, engine="h5netcdf")`` and
 ``xr.open_dataset(path, group="points", engine="h5netcdf")`` read a campaign as it is (files
-before 0.3 lack the labels; ``Campaign.to_xarray`` reads those too).
+written before December 2026 lack the labels; ``Campaign.to_xarray`` reads those too).
 
 ``n1`` is the length of axis 1; with two axes each branch belongs to one value of axis 2
 (``/branches/index2``).  Per-point datasets are chunked (one branch, up to 256 points) and

@@ -2,9 +2,9 @@
 ``Campaign.to_dataframe`` (the per-point table as a ``pandas.DataFrame``).
 
 Built from the campaign read back (journal of an unfinished run merged in), so files of
-every layout convert, those written before the netCDF labels (0.3) included.  The variables
-carry the attributes of the file (``fields.py``): CF ``long_name``, ``units`` and, for
-``status`` and ``regime``, ``flag_values``/``flag_meanings``.
+every layout convert, those written before the netCDF labels (December 2026) included.  The
+variables carry the attributes of the file (``fields.py``): CF ``long_name``, ``units`` and,
+for ``status`` and ``regime``, ``flag_values``/``flag_meanings``.
 """
 
 from __future__ import annotations
