@@ -15,11 +15,13 @@ variational equations, ``dG/dq`` by central differences of the map in the parame
 integrations of the state alone).  The tangent is the null vector of ``[M - I, dG/dq]``,
 oriented along the previous one, so the branch goes around folds.
 
-The corrector is a chord (simplified) Newton method: it keeps the factorised ``J`` of the
-previous branch point and needs only the map ``P^n`` (the state alone, a seventh of the cost
-of the 5-DOF tangent run) per iteration; it refreshes ``J`` at the current iterate when the
-contraction is slower than ``CHORD_RATE``.  The monodromy is integrated once per accepted
-point, at the solution, for the multipliers and the next tangent.
+The corrector is a quasi-Newton method: it starts from the bordered ``J`` of the previous
+branch point, needs only the map ``P^n`` (the state alone, a seventh of the cost of the 5-DOF
+tangent run) per iteration, and updates ``J`` by Broyden's rank-one formula after each step;
+it recomputes ``J`` at the current iterate (monodromy and ``dG/dq``) when the contraction is
+slower than ``CHORD_RATE``, at most ``MAX_REFRESHES`` times (``_correct``).  The monodromy
+is integrated once per accepted point, at the solution, for the multipliers and the next
+tangent.
 
 Step control: a step that converges without a refresh in at most 5 iterations lengthens the
 next by 1.5 (up to ``ds_max``); one that needs a refresh keeps its length.  A step fails when
@@ -42,8 +44,9 @@ followed by natural-parameter steps (a map and a Newton step with a fresh monodr
 until max |mu| would pass ``contracting.RHO_FAST``; then the arclength goes on from there.
 
 Special points (``floquet``) are detected by a sign change between neighbouring points of a
-test function and located by the secant method along the arclength (each trial a corrected
-point) to ``loc_tol`` in the parameter.  At a period doubling, ``switch`` starts the branch of
+test function and located along the arclength by regula falsi with the Illinois modification
+and a final secant step (``roots.illinois``; each trial a corrected point) to ``loc_tol`` in
+the parameter.  At a period doubling, ``switch`` starts the branch of
 period-2n orbits from the critical (multiplier -1) eigenvector and continues it the same way,
 recursively, so a cascade can be followed.
 """
@@ -66,7 +69,7 @@ from .grazing import LEVELS, grazing_values, orbit_extent
 from .roots import illinois
 from .shooting import monodromy, periodic_orbit, stroboscopic_map
 
-CHORD_RATE = 0.3  # refresh the chord Jacobian when a step shrinks the residual less than this
+CHORD_RATE = 0.3  # recompute the Jacobian when a step shrinks the residual less than this
 MAX_CHORD_ITERATIONS = 16
 MAX_REFRESHES = 3
 GRAZING_ITERATIONS = 64  # a located trial's second try: Newton at a grazing orbit converges

@@ -3,8 +3,8 @@
 Where every Floquet multiplier lies within ``RHO_FAST`` of zero, ``M - I`` is far from
 singular: the branch is a graph over the parameter (no fold: that needs a multiplier +1) and
 no period doubling or torus point lies on it (a multiplier at -1 or on the circle).  There a
-step needs neither the arclength nor the tangent, and the corrector is cheaper than the chord
-Newton of ``continuation._correct``:
+step needs neither the arclength nor the tangent, and the corrector is cheaper than the
+Broyden-updated Newton of ``continuation._correct``:
 
     y1 = P(y_pred)                       one map: the predictor's error times max |mu|
     y  = y1 + (I - M(y1))^-1 (P(y1) - y1)   one Newton step, M from the variational equations

@@ -12,8 +12,9 @@ its RK4 step (``cfdyn.integrate.rk4.refine_section``: each trial an RK4 sub-step
 the integrator), with delta/b evaluated there from the exact coefficients.  Together with the
 shooting residual this is the extended system of a grazing orbit (orbit, ``delta(t*) = level``,
 ``delta'(t*) = 0``, unknowns state, parameter and ``t*``); continuation solves it nested: ``t*``
-exactly inside the step for each orbit, the orbit by the corrector, and ``g = 0`` by the secant
-method along the arclength (``continuation._locate``) to 1e-8 in the parameter.
+exactly inside the step for each orbit, the orbit by the corrector, and ``g = 0`` by regula
+falsi with the Illinois modification along the arclength (``continuation._locate``,
+``roots.illinois``) to 1e-8 in the parameter.
 
 Smoothness at grazing: the force has a kink at ``delta/b = +-1``, so when the orbit starts to
 cross the boundary the right-hand side is continuous with a jump in its derivative, and the
