@@ -1383,7 +1383,7 @@ def api_cases() -> list[Case]:
 # ----------------------------------------------------------------------------- first hour
 COMMANDS = ("info", "simulate", "poincare", "spectrum", "classify", "orbit", "bifurcation",
             "limit", "map", "continue", "bench", "clear-cache", "campaign")
-CAMPAIGN_COMMANDS = ("run", "status", "show", "resume")
+CAMPAIGN_SUBCOMMANDS = ("run", "status", "show", "resume")
 # emoji and other pictographs (rich's :name: shortcodes), never in help text
 PICTOGRAPHS = "[\U0001F000-\U0001FAFF\u2600-\u27BF]"
 SNIPPET = """import numpy as np, cfdyn
@@ -1406,7 +1406,7 @@ def first_hour_cases() -> list[Case]:
         has = ("a:b:n",) if cmd in ("limit", "map", "continue") else ("Usage",)
         cases.append(Case(f"{cmd} --help", c, [cmd, "--help"], "ok", out_has=has,
                           out_not=PICTOGRAPHS))
-    for sub in CAMPAIGN_COMMANDS:
+    for sub in CAMPAIGN_SUBCOMMANDS:
         cases.append(Case(f"campaign {sub} --help", c, ["campaign", sub, "--help"], "ok",
                           out_has=("Usage",), out_not=PICTOGRAPHS))
     cases.append(Case("a sweep from a script without a main guard (2 workers)", c,
