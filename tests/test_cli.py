@@ -8,6 +8,8 @@ import h5py
 import numpy as np
 import pytest
 
+import cfdyn
+
 
 def run(*args):
     return subprocess.run([sys.executable, "-m", "cfdyn.cli", *args], capture_output=True,
@@ -132,13 +134,27 @@ def test_limit_json_and_no_reverse_contact_message():
 
 
 def test_limit_chart_skips_invalid_geometry_with_the_reason(tmp_path, assert_png):
+    """A sweep-method limit chart over k = 0.1, 0.3 for n1 = 2: the k = 0.1 point's limit and
+    separation onset, up and down, each equal the published grazing values (results/README.md,
+    the limit table: 0.31369074 and 0.293857, by the other method) within the half bracket
+    that --tol 0.01 leaves (0.005; measured 1.3e-3 and 1.4e-3 off), with no hysteresis; each
+    rpm is its own omega_h times the gear's rpm per omega_h; k = 0.3 is skipped with the
+    reason."""
     h5 = tmp_path / "lc.h5"
     res = run("limit", "--method", "sweep", "--over", "k=0.1,0.3", "--over", "n1=2", "--range",
               "0.2", "0.5", "--tol", "0.01", "--transient", "10", "--record", "5", "--out", str(h5),
               "--json")
     assert res.returncode == 0, res.stderr
     rows = json.loads(res.stdout)["rows"]
-    assert rows[0]["limit_up"] is not None and 0.2 < rows[0]["limit_up"] < 0.5
+    row = rows[0]
+    assert (row["k"], row["n1"]) == (0.1, 2)
+    for key, published in (("limit_up", 0.31369074), ("limit_down", 0.31369074),
+                           ("separation_up", 0.293857)):
+        assert abs(row[key] - published) <= 0.5 * 0.01, (key, row[key], published)
+    per = cfdyn.model("bending-torsion", k=0.1, n1=2).at(0.3).scales.rpm_per_omega_h
+    for key in ("limit_up", "limit_down", "separation_up"):
+        rpm = key.replace("_up", "_rpm_up").replace("_down", "_rpm_down")
+        assert row[rpm] == pytest.approx(row[key] * per, rel=1e-12), (key, row)
     assert "pressure angle" in rows[1]["skipped"]
     assert_png(h5.with_suffix(".png"))
 

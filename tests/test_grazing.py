@@ -2,15 +2,20 @@
 against the closed form of the linear response, and ``cfdyn limit --method grazing`` against
 the sweep method."""
 
+import re
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import cfdyn
 from cfdyn.orbits.grazing import REVERSE_GRAZING, SEPARATION_GRAZING
+
+# the default gear by `cfdyn limit`, as the README prints them (10 digits)
+README_LIMIT, README_SEPARATION = 0.4375314276, 0.3938572861
 
 
 def _roots(f, lo, hi, n=4000):
@@ -21,6 +26,41 @@ def _roots(f, lo, hi, n=4000):
 
 def _grazings(branch, kind):
     return sorted(sp.parameter for sp in branch.special if sp.kind == kind)
+
+
+def _dop853_extent(system, y=None, periods=2, rtol=1e-10):
+    """``(min, max, end state)`` of delta/b over the last of ``periods`` forcing periods from
+    ``y`` (default: rest), integrated here by scipy's DOP853 without cfdyn's integrators,
+    shooting or extrema code: only the model's right-hand side and its delta/b (the equations,
+    checked in tests/test_integrator.py: static deflection, action = reaction, torsional =
+    sdof) are called, through a plain wrapper with the coefficients evaluated at each time
+    asked.  The extrema are DOP853 events ``d(delta/b)/dtau = 0``.  The default gear contracts
+    by 1e-4 or more a forcing period (max |mu| < 0.06), so one period from a neighbour's state,
+    or three from rest, is on the orbit to 1e-12."""
+    tab = np.empty((1, 3, system.table.shape[2]))
+    dydt = np.empty(system.n_states)
+    model, prm, T = system.model, system.prm, system.forcing_period
+
+    def at(tau, y):
+        tab[0, 0] = system.coefficients_at(tau)
+        return np.ascontiguousarray(y)
+
+    def f(tau, y):
+        model.rhs(at(tau, y), tab, 0, 0, prm, dydt)
+        return dydt.copy()
+
+    def rate(tau, y):
+        return model.observe(at(tau, y), tab, 0, 0, prm)[1]
+
+    y = system.static_state.copy() if y is None else np.asarray(y, float)
+    opts = dict(method="DOP853", rtol=rtol, atol=0.1 * rtol)
+    for _ in range(periods - 1):
+        y = solve_ivp(f, (0.0, T), y, **opts).y[:, -1]
+    sol = solve_ivp(f, (0.0, T), y, events=rate, **opts)
+    assert sol.status == 0 and len(sol.t_events[0]) >= 2
+    d = [model.observe(at(t, z), tab, 0, 0, prm)[0]
+         for t, z in zip(sol.t_events[0], sol.y_events[0], strict=True)]
+    return min(d), max(d), sol.y[:, -1]
 
 
 @pytest.mark.parametrize("case", ["force", "error"])
@@ -82,18 +122,66 @@ def default_limits():
 
 def test_default_gear_grazing_limit_lies_in_the_sweep_bracket(default_limits):
     """The default gear: the reverse-contact limit and the separation onset by grazing each lie
-    inside the bracket that the sweep method refines to 1e-3, up and down; the orbit is stable
-    there (no hysteresis: up and down are the same point)."""
+    inside the bracket that the sweep method (bisection over brute-force sweeps, another
+    algorithm) refines to 1e-3, up and down; the orbit is stable there (no hysteresis: up and
+    down are the same point); and both equal the values the README prints (0.4375314276 and
+    0.3938572861) within the reported uncertainty (measured: 4e-11, the README's rounding)."""
     grazing, sweep = default_limits
-    for kind in ("double-sided impact", "separation"):
+    for kind, readme in (("double-sided impact", README_LIMIT),
+                         ("separation", README_SEPARATION)):
         for d in ("up", "down"):
             g, s = grazing.get(kind, d), sweep.get(kind, d)
             lo, hi = s.bracket
-            assert lo <= g.omega_h <= hi, (kind, d, g.omega_h, s.bracket)
-            assert g.uncertainty <= 1e-8
+            assert hi - lo <= 1e-3 and lo <= g.omega_h <= hi, (kind, d, g.omega_h, s.bracket)
+            assert abs(g.omega_h - readme) <= g.uncertainty, (kind, d, g.omega_h, readme)
     assert grazing.limit_up == grazing.limit_down
     sp = [p for p in grazing.branch.special if p.kind == REVERSE_GRAZING]
     assert len(sp) == 1 and sp[0].stable and abs(sp[0].min_delta + 1.0) < 1e-9
+
+
+@pytest.mark.parametrize("kind,level", [
+    ("double-sided impact", -1.0),
+    pytest.param("separation", 1.0, marks=pytest.mark.xfail(
+        strict=True, raises=AssertionError, reason=(
+            "issue 21: the reported uncertainty (1e-8, the location tolerance) leaves out the "
+            "RK4 grid's error: the ODE's separation grazing lies 4.8e-8 above the reported "
+            "0.3938572861 (min delta/b falls only 0.76 per unit omega_h there, so the grid's "
+            "3.6e-8 in min delta/b moves it that far)"))),
+])
+def test_reported_uncertainty_bounds_the_error_against_the_ode(default_limits, kind, level):
+    """The reported value against the ODE itself, not the RK4 grid it was located on: the
+    smallest delta/b of the orbit integrated by DOP853 here (rtol 1e-10; its min delta/b
+    moves by 2e-10 from rtol 1e-10 to 1e-12) minus the level is positive at the lower end of
+    the reported bracket ``omega_h -+ uncertainty`` and negative at the upper end (min delta/b
+    falls through the level as omega_h rises at both boundaries), so the ODE's grazing lies
+    within the reported uncertainty of the value, the discretisation included.  Reverse
+    contact: min delta/b falls about 240 per unit omega_h, so the grid's 4.9e-7 in min
+    delta/b is 2.0e-9 in omega_h (the ODE's grazing 0.4375314297), inside 1e-8."""
+    grazing, _ = default_limits
+    g = grazing.get(kind, "up")
+    lo, hi = g.bracket
+    assert lo <= g.omega_h <= hi and hi - lo <= 2 * g.uncertainty + 1e-15
+    m = cfdyn.model("bending-torsion")
+    below, _, y = _dop853_extent(m.at(lo), periods=4)  # from rest
+    above, _, _ = _dop853_extent(m.at(hi), y, periods=2)
+    ode = lo + (below - level) / (below - above) * (hi - lo)  # the secant's root, for the message
+    assert below - level > 0 > above - level, (kind, g.omega_h, g.uncertainty, below - level,
+                                               above - level, f"ODE grazing near {ode:.10f}")
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "issue 21: the reported uncertainty (1e-8, the location tolerance) leaves out the RK4 "
+    "grid's error: on the default grid (150 steps a mesh period) the onset is 2.8e-7 below "
+    "the closed form"))
+def test_reported_uncertainty_bounds_the_error_against_the_closed_form():
+    """The linear sdof pair (harmonic force, constant stiffness, zeta 0.05): the separation
+    onset that `cfdyn.limit` reports on the default grid lies within its reported uncertainty
+    of the lower root of the closed form ``F_a / D(w) = F_m`` (the first test above)."""
+    zeta, F_m, F_a = 0.05, 0.1, 0.05
+    exact = _roots(lambda w: F_a / np.hypot(1 - w * w, 2 * zeta * w) - F_m, 0.55, 0.85)[0]
+    m = cfdyn.model("sdof", zeta=zeta, F_m=F_m, F_a=F_a, e_r=0.0, kappa="", psi="")
+    b = cfdyn.limit(m, omega_range=(0.55, 0.85)).get("separation", "up")
+    assert abs(b.omega_h - exact) <= b.uncertainty, (b.omega_h, exact, b.uncertainty)
 
 
 def test_face_gear_separation_where_newton_is_slow_at_the_grazing_is_found():
@@ -119,9 +207,14 @@ def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
     m = cfdyn.model("sdof", zeta=0.1, F_m=0.1, e_r=0.5, kappa="", psi="")
     grazing = cfdyn.limit(m, omega_range=(0.3, 1.0), method="grazing")
     sweep = cfdyn.limit(m, omega_range=(0.3, 1.0), method="sweep")
-    unstable = [sp.parameter for _, b in grazing.branch.tree() for sp in b.special
+    grazings = [sp for _, b in grazing.branch.tree() for sp in b.special
                 if sp.kind == REVERSE_GRAZING]
-    assert unstable and grazing.limit_up not in unstable
+    assert grazings and not any(sp.stable for sp in grazings)
+    # reporting one of them would be wrong by more than the sweep's own accuracy (measured:
+    # the unstable period-2 orbit grazes at 0.6640, the sweep's bracket is 0.6569-0.6575)
+    lo, hi = sweep.get("double-sided impact", "up").bracket
+    assert all(sp.parameter < lo - (hi - lo) or sp.parameter > hi + (hi - lo)
+               for sp in grazings), ([sp.parameter for sp in grazings], lo, hi)
     assert grazing.limit_up == sweep.limit_up
     assert any("before it grazes" in m and "double-sided" in m for m in grazing.messages)
     assert grazing.get("separation", "up").omega_h == pytest.approx(
@@ -129,14 +222,22 @@ def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
 
 
 def test_limit_command_is_grazing_by_default(tmp_path, assert_png):
-    """`cfdyn limit --plot` (grazing, the default): exit 0, the limit to 10 digits with its
-    rpm, the branch drawn with the grazing points; --method nonsense, and --out without --over
-    (it stores a chart), are refused in one line with exit 2."""
+    """`cfdyn limit --plot` (grazing, the default): exit 0, the limit and the separation onset
+    to 10 digits, each within its printed uncertainty of the README's value, with the
+    README's rpm, the branch drawn with the grazing points; --method nonsense, and --out
+    without --over (it stores a chart), are refused in one line with exit 2."""
     png = tmp_path / "g.png"
     res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--plot", str(png)],
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
-    assert "double-sided impact onset, sweep up: omega_h = 0.43753" in res.stdout
+    for kind, readme, rpm in (("double-sided impact", README_LIMIT, "12,904"),
+                              ("separation", README_SEPARATION, "11,616")):
+        found = re.search(rf"{kind} onset, sweep up: omega_h = ([0-9.]+) \+- ([0-9.e+-]+) = "
+                          rf"([0-9,]+) rpm", res.stdout)
+        assert found, res.stdout
+        w, u = float(found[1]), float(found[2])
+        assert len(found[1]) == 12 and abs(w - readme) <= u, (found[0], readme)
+        assert found[3] == rpm, found[0]
     assert_png(png, min_bytes=30_000)
     for extra, word in ((["--method", "nonsense"], "--method"),
                         (["--out", str(tmp_path / "x.h5")], "--out"),
@@ -221,7 +322,10 @@ def test_stored_grazing_chart_equals_the_closed_form_per_point(tmp_path):
 def test_no_grazing_in_the_range_says_so_with_the_extent_at_both_ends():
     """`cfdyn limit --range 0.1 0.3` (the default gear stays in contact there): exit 0, a
     message naming the range and min and max of delta/b at both ends, each equal to the
-    extent of the periodic orbit shot there independently."""
+    extent of the steady response integrated here by DOP853 from rest (no cfdyn shooting or
+    extrema code), to the 4 digits printed: half a unit of the 4th digit plus 1e-4 for the
+    walk's coarse grid (a step of up to 0.24 in tau; measured 2e-5 off at omega_h = 0.3),
+    and the teeth stay in drive contact there (1 < min <= max)."""
     import json
 
     res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "limit", "--range", "0.1", "0.3",
@@ -232,17 +336,21 @@ def test_no_grazing_in_the_range_says_so_with_the_extent_at_both_ends():
     msg = next(m for m in out["messages"] if "no reverse contact" in m)
     assert "[0.1, 0.3]" in msg and "omega_h = 0.1;" in msg and msg.endswith("omega_h = 0.3")
     m = cfdyn.model("bending-torsion")
-    for w in (0.1, 0.3):
-        orbit = cfdyn.periodic_orbit(m, omega_h=w)
-        assert f"between {orbit.min_delta:.4g} and {orbit.max_delta:.4g} at omega_h = {w:g}" \
-            in msg, (w, msg, orbit.min_delta, orbit.max_delta)
+    for w, periods in ((0.1, 2), (0.3, 3)):  # contraction < 1e-9 and 1e-8 a forcing period
+        found = re.search(rf"between ([0-9.]+) and ([0-9.]+) at omega_h = {w:g}(;|$)", msg)
+        assert found, (w, msg)
+        lo, hi, _ = _dop853_extent(m.at(w), periods=periods, rtol=1e-8)
+        assert 1.0 < lo < hi, (w, lo, hi)
+        for printed, ode in ((found[1], lo), (found[2], hi)):
+            assert abs(float(printed) - ode) <= 5e-4 + 1e-4, (w, msg, lo, hi)
 
 
 def test_walk_on_a_coarse_grid_then_the_default_grid_gives_the_grazing_orbit():
     """The limit is walked on a grid 4 times coarser and each boundary solved again on the
-    default grid of its frequency: there the orbit shot independently (periodic_orbit at that
-    grid) has min delta/b = -1 (reverse contact) and +1 (separation) to 1e-8, it crosses the
-    level between -1e-6 and +1e-6 in omega_h, and the value differs from the walk done on the
+    default grid of its frequency: there the orbit shot afresh (periodic_orbit at that grid,
+    from its own settled start; this is the discrete model, the ODE is checked above) has
+    min delta/b = -1 (reverse contact) and +1 (separation) to 1e-8, it crosses the level
+    between -1e-6 and +1e-6 in omega_h, and the value differs from the walk done on the
     default grids (the previous method) by less than 1e-7 (their grids differ)."""
     from cfdyn.models.base import default_steps_per_mesh
     from cfdyn.orbits.grazing import grazing_limits

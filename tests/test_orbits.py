@@ -159,13 +159,23 @@ def test_orbit_command_json_plot_and_refusals(tmp_path, assert_png):
 
 def test_an_orbit_from_its_neighbour_costs_a_few_forcing_periods():
     """Started from the orbit at a neighbouring omega_h (the continuation use), shooting
-    converges in a few Newton iterations, each one forcing period with the tangent: far
-    fewer forcing periods than the 200+ of a brute-force point."""
+    converges quadratically in 2 Newton iterations (measured residuals 6.8e-3, 1.3e-5,
+    3.5e-11): each iteration is one forcing period with the tangent plus one line-search
+    trial taken at full step, and the extent one more, so 2 n + 2 forcing periods in all
+    (measured 6, against the 203 of the settled start).  The margin is one iteration more
+    (at most 3, so 8 periods): the last residual falls as the 4th power of the first, so a
+    start 2-3 times farther would need a third iteration, and only one some 30 times farther
+    a fourth.  Each residual is at most the square of the one before (measured 0.29 and
+    0.20 times it)."""
     m = cfdyn.model("sdof", zeta=0.05)
     first = cfdyn.periodic_orbit(m, omega_h=0.80)
     nxt = cfdyn.periodic_orbit(m, omega_h=0.81, y0=first)
+    h = nxt.history
     assert nxt.residual <= 1e-10 * nxt.system.scale
-    assert nxt.iterations <= 5 and nxt.forcing_periods <= 15, nxt.history
+    assert len(h) == nxt.iterations + 1 and 1 <= nxt.iterations <= 3, h
+    assert nxt.forcing_periods == 2 * nxt.iterations + 2, (nxt.forcing_periods, h)
+    assert all(b <= a * a for a, b in itertools.pairwise(h)), h
+    assert 20 * nxt.forcing_periods < first.forcing_periods
 
 
 def test_light_damping_sdof_folds_match_the_jumps_of_up_and_down_sweeps(tmp_path):

@@ -33,6 +33,10 @@ def agree(seq, seg, tol):
     and for periodic points the section sets within tol times the extent of delta/b."""
     for k in ("label", "period", "regime", "status"):
         assert np.array_equal(seq[k], seg[k]), k
+    # the rule has points to check: at least half are periodic (measured: all, 82 of 82 on
+    # the sdof pair and 32 of 32 on the gear)
+    periodic = np.asarray(seq["period"]) >= 1
+    assert periodic.sum() >= periodic.size / 2, seq["period"]
     worst = 0.0
     for b in range(seq["status"].shape[0]):
         for i in range(seq["status"].shape[1]):
