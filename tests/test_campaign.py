@@ -1,5 +1,6 @@
 """Campaigns: specs, continuation, HDF5 store, no data lost on kills, worker independence."""
 
+import contextlib
 import json
 import os
 import signal
@@ -10,6 +11,7 @@ import time
 import h5py
 import numpy as np
 import pytest
+from conftest import run_cli, sized
 
 from cfdyn.campaign import (
     build_spec,
@@ -140,65 +142,116 @@ def test_second_writer_is_refused(tmp_path):
 
 KILL_SCRIPT = """
 import sys
-from cfdyn.campaign import build_spec, new_campaign, run_campaign
-from cfdyn.campaign.runner import load_campaign
 from pathlib import Path
+from cfdyn.campaign import new_campaign, run_campaign, spec_from_toml_text
+from cfdyn.campaign.runner import load_campaign
 if __name__ == "__main__":  # spawned workers import this file
-    spec = build_spec("sdof", [{"name": "omega_h", "start": 0.5, "stop": 2.5, "points": 60}],
-                      {}, transient=4000, record=1000, initial_conditions=2)
-    path = Path(sys.argv[1])
-    data = load_campaign(path) if path.exists() else new_campaign(path, spec)
-    run_campaign(path, data, workers=int(sys.argv[2]), checkpoint_seconds=float(sys.argv[3]))
+    path, workers, spec = Path(sys.argv[1]), int(sys.argv[2]), Path(sys.argv[3]).read_text()
+    data = load_campaign(path) if path.exists() else new_campaign(path, spec_from_toml_text(spec))
+    run_campaign(path, data, workers=workers, checkpoint_seconds=0.05,
+                 progress=lambda done, total: print(done, flush=True))
 """
+# the killed campaign: 3 branches (up, down, a random start) of ``points`` sdof points; at the
+# full size (CFDYN_TEST_SIZE=full) 60 points of 4000 + 1000 forcing periods and more kills
+KILLED = sized(dict(points=16, transient=1500, record=400, kills=3),
+               dict(points=60, transient=4000, record=1000, kills=8))
+
+
+class _Progress:
+    """The ``done`` counts a campaign prints as it journals points (after each fsync), read
+    on a thread so that the test can poll them."""
+
+    def __init__(self, proc):
+        import threading
+
+        self.done, self.proc = -1, proc
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.done = max(self.done, int(line))
+
+    def close(self):
+        """After the run and its workers have ended: the reader has seen the end."""
+        self.reader.join(60)
+        self.proc.stdout.close()
+
+    def wait_for(self, done, when_file=None, seconds=600.0):
+        """Poll until ``done`` points are journaled (or ``when_file`` exists); False if the
+        run ended first."""
+        deadline = time.monotonic() + seconds
+        while self.proc.poll() is None:
+            if (when_file is not None and when_file.exists()) or \
+                    (when_file is None and self.done >= done):
+                return True
+            assert time.monotonic() < deadline, "the campaign made no progress"
+            time.sleep(0.01)
+        return False
 
 
 @pytest.mark.slow
 def test_sigkill_at_random_moments_then_resume_equals_uninterrupted(tmp_path):
-    """Kill the writer with SIGKILL at random moments, several times; after each kill the file
-    opens, and resuming finishes it without recomputing finished points; the result equals an
-    uninterrupted run bit for bit."""
+    """Kill the writer with SIGKILL at several moments (while its file is new and the pool
+    starts, then a random 0-3 points after the last kill, at a random instant within a
+    point's time: in a checkpoint, a journal append or waiting on the workers); after each
+    kill the file opens and holds every point the run had reported journaled, and resuming
+    finishes it without losing finished points; the result equals an uninterrupted run bit
+    for bit.  The kills are placed by polling the run's progress, not by sleeping."""
     script = tmp_path / "run.py"
     script.write_text(KILL_SCRIPT)
+    spec = build_spec("sdof", [{"name": "omega_h", "start": 0.5, "stop": 2.5,
+                                "points": KILLED["points"]}], {}, transient=KILLED["transient"],
+                      record=KILLED["record"], initial_conditions=2)
+    (tmp_path / "spec.toml").write_text(spec.to_toml())
     ref = tmp_path / "ref.h5"
-    subprocess.run([sys.executable, str(script), str(ref), "1", "0.05"], check=True)
+    run_campaign(ref, new_campaign(ref, spec), workers=1)
     path = tmp_path / "k.h5"
     rng = np.random.default_rng(7)
-    done_before = 0
-    kills = 0
-    for attempt in range(12):
-        proc = subprocess.Popen([sys.executable, str(script), str(path), "2", "0.05"])
-        time.sleep(float(rng.uniform(0.3, 2.5)))
-        if proc.poll() is not None:
-            break
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
-        kills += 1
-        if path.exists():
-            data = load_campaign(path)  # the file opens, the journal merges
-            assert data.done >= done_before  # nothing finished was lost
-            done_before = data.done
-        if attempt >= 4 and done_before:
-            break
-    assert kills >= 1
-    subprocess.run([sys.executable, str(script), str(path), "2", "0.05"], check=True)
+    done_before, kills = 0, 0
+    for attempt in range(KILLED["kills"]):
+        proc = subprocess.Popen([sys.executable, str(script), str(path), "2",
+                                 str(tmp_path / "spec.toml")], stdout=subprocess.PIPE,
+                                text=True, start_new_session=True)
+        progress = _Progress(proc)
+        try:
+            if attempt == 0:  # the file just made, the workers starting
+                running = progress.wait_for(0, when_file=path)
+            else:
+                running = progress.wait_for(done_before + int(rng.integers(0, 4)))
+                time.sleep(float(rng.uniform(0.0, 0.2)))  # where in a point: not a condition
+            reported = progress.done
+            if not running or proc.poll() is not None:
+                break  # finished before this kill (the kills before it are what counts)
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.wait()
+            kills += 1
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)  # the orphaned workers
+            proc.wait()
+            progress.close()
+        assert path.exists()
+        data = load_campaign(path)  # the file opens, the journal merges
+        assert data.done >= max(done_before, reported)  # nothing journaled was lost
+        done_before = data.done
+    assert kills >= 2 and done_before > 0
+    run_campaign(path, load_campaign(path), workers=1)  # (workers: tested not to matter)
     same(open_campaign(path).arrays, open_campaign(ref).arrays)
 
 
 def test_bifurcation_cli_default_run_writes_file_and_figure(tmp_path, assert_png):
     h5 = tmp_path / "b.h5"
-    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", "--param",
-                          "omega_h", "--start", "0.3", "--stop", "0.5", "--points", "5",
-                          "--transient", "4", "--record", "4", "--out", str(h5), "--json"],
-                         capture_output=True, text=True, timeout=600)
+    res = run_cli("bifurcation", "--param", "omega_h", "--start", "0.3", "--stop", "0.5",
+                  "--points", "5", "--transient", "4", "--record", "4", "--out", h5, "--json",
+                  "--workers", "1")  # the pool: test_parallel_equals_serial_bit_for_bit
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     assert out["done"] == 10 and h5.exists()
     assert_png(h5.with_suffix(".png"))
-    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "campaign", "status", str(h5),
-                          "--json"], capture_output=True, text=True)
+    res = run_cli("campaign", "status", h5, "--json")
     assert json.loads(res.stdout)["pending"] == 0
-    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", "--param", "kk",
-                          "--start", "0", "--stop", "1"], capture_output=True, text=True)
+    res = run_cli("bifurcation", "--param", "kk", "--start", "0", "--stop", "1")
     assert res.returncode == 2 and "did you mean 'k'" in res.stderr
 
 
@@ -247,16 +300,15 @@ def test_folder_run_computes_then_only_redraws(tmp_path, assert_png):
         '# test orbit\n[campaign]\nmodel = "sdof"\n[[axes]]\nname = "omega_h"\n'
         'values = [0.5, 0.8]\n[integration]\ntransient = 5\nrecord = 5\n')
     res = tmp_path / "res"
-    cmd = [sys.executable, "-m", "cfdyn.cli", "campaign", "run", str(specs), "--results",
-           str(res), "--json"]
-    first = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    cmd = ["campaign", "run", specs, "--results", res, "--json", "--workers", "1"]
+    first = run_cli(*cmd)
     assert first.returncode == 0, first.stderr
     for name in ("a_panels.json", "b_orbit.json", "data/b_orbit.h5"):
         assert (res / name).exists(), name
     assert_png(res / "a_panels.png", min_bytes=50_000)
     assert_png(res / "b_orbit.png")
     before = open_campaign(res / "data" / "b_orbit.h5").arrays
-    second = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    second = run_cli(*cmd)
     assert second.returncode == 0, second.stderr
     same(open_campaign(res / "data" / "b_orbit.h5").arrays, before)
     panels = json.loads((res / "a_panels.json").read_text())

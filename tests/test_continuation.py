@@ -5,12 +5,11 @@ that fails keeping what it computed."""
 
 import itertools
 import json
-import subprocess
-import sys
 
 import h5py
 import numpy as np
 import pytest
+from conftest import run_cli
 
 import cfdyn
 from cfdyn.orbits import floquet
@@ -27,12 +26,6 @@ def _cascade(branch):
         if pds:
             out.append((b.period, min(pds)))
     return out
-
-
-@pytest.fixture(scope="module")
-def duffing_cascade():
-    m = cfdyn.model("duffing", delta=0.3, alpha=-1.0, beta=1.0, omega=1.2, gamma=0.2)
-    return m, cfdyn.continuation(m, "gamma", 0.20, 0.2925, switch=True)
 
 
 def test_duffing_period_doublings_bracket_the_brute_force_periods(duffing_cascade):
@@ -109,9 +102,7 @@ def test_test_functions_see_each_crossing_and_nothing_else():
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "cfdyn.cli", "continue", "--model", "duffing",
-                           "--param", "gamma", *args], capture_output=True, text=True,
-                          timeout=900)
+    return run_cli("continue", "--model", "duffing", "--param", "gamma", *args)
 
 
 def test_continue_switch_out_json_and_plot(tmp_path, assert_png):
@@ -120,8 +111,8 @@ def test_continue_switch_out_json_and_plot(tmp_path, assert_png):
     period-1 one; the HDF5 file holds the same three branches, their multipliers and special
     points, and the provenance of campaigns."""
     out, png = tmp_path / "b.h5", tmp_path / "b.png"
-    res = _cli("--start", "0.2", "--stop", "0.289", "--switch", "--out", str(out), "--plot",
-               str(png), "--json")
+    res = _cli("--start", "0.2", "--stop", "0.289", "--switch", "--out", out, "--plot", png,
+               "--json")
     assert res.returncode == 0, res.stderr
     doc = json.loads(res.stdout)
     assert doc["period"] == 1 and doc["switched"][0]["period"] == 2
@@ -168,10 +159,9 @@ def test_continue_follow_draws_the_fold_curves(tmp_path, assert_png):
     followed in zeta in the JSON (3 points each, the lower one rising towards the upper), and
     their figure beside the branch's."""
     png = tmp_path / "b.png"
-    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "continue", "--model", "sdof",
-                          "--set", "zeta=0.02", "--set", "kappa=", "--set", "psi=", "--start",
-                          "0.35", "--stop", "0.9", "--follow", "zeta=0.02:0.1:3", "--plot",
-                          str(png), "--json"], capture_output=True, text=True, timeout=900)
+    res = run_cli("continue", "--model", "sdof", "--set", "zeta=0.02", "--set", "kappa=",
+                  "--set", "psi=", "--start", "0.35", "--stop", "0.9", "--follow",
+                  "zeta=0.02:0.1:3", "--plot", png, "--json")
     assert res.returncode == 0, res.stderr
     curves = json.loads(res.stdout)["fold_curves"]
     assert len(curves) == 2 and all(len(c["points"]) == 3 for c in curves)

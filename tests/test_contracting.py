@@ -5,6 +5,7 @@ min delta/b against central differences."""
 
 import numpy as np
 import pytest
+from conftest import WALK_GRID, counting_stretches
 
 import cfdyn
 from cfdyn.orbits.contracting import RHO_FAST
@@ -16,34 +17,7 @@ from cfdyn.orbits.grazing import (
 )
 from cfdyn.orbits.shooting import monodromy, stroboscopic_map
 
-GRID = 160  # steps per mesh period, fixed: both methods follow the same discrete map
-
-
-def _counting_stretches(monkeypatch):
-    """Record ``(points recorded, finished)`` of every stretch run."""
-    from cfdyn.orbits import contracting
-
-    runs = []
-    original = contracting.stretch
-
-    def counted(prob, branch, pt, cfg, make_point, record):
-        before = len(branch)
-        last, finished = original(prob, branch, pt, cfg, make_point, record)
-        runs.append((len(branch) - before, finished))
-        return last, finished
-
-    monkeypatch.setattr(contracting, "stretch", counted)
-    return runs
-
-
-@pytest.fixture(scope="module")
-def default_gear_walks():
-    m = cfdyn.model("bending-torsion")
-    kw = dict(steps_per_mesh=GRID, loc_tol=1e-10)
-    with pytest.MonkeyPatch.context() as mp:
-        runs = _counting_stretches(mp)
-        fast = cfdyn.continuation(m, "omega_h", 0.3, 0.6, fast=True, **kw)
-    return m, fast, cfdyn.continuation(m, "omega_h", 0.3, 0.6, **kw), runs
+GRID = WALK_GRID  # steps per mesh period of the shared walks (conftest.default_gear_walks)
 
 
 def test_stretch_grazings_equal_the_arclength_ones(default_gear_walks):
@@ -85,7 +59,7 @@ def test_stretch_hands_over_before_bifurcations_and_finds_the_same_ones(monkeypa
     separation grazing, period doublings and folds as the branch without, to 1e-8."""
     m = cfdyn.model("sdof", zeta=0.1, F_m=0.1, e_r=0.5, kappa="", psi="")
     kw = dict(steps_per_mesh=400)
-    runs = _counting_stretches(monkeypatch)
+    runs = counting_stretches(monkeypatch)
     fast = cfdyn.continuation(m, "omega_h", 0.3, 1.0, fast=True, **kw)
     monkeypatch.undo()
     slow = cfdyn.continuation(m, "omega_h", 0.3, 1.0, **kw)

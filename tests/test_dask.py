@@ -1,6 +1,6 @@
-"""The Dask executor: bit-identical results on a 2-worker LocalCluster (loopback only, shut
-down after each test), a killed worker, a killed client then resumed, a scheduler that does
-not answer."""
+"""The Dask executor: bit-identical results on a 2-worker LocalCluster (loopback only; one
+cluster shared by this module's in-process tests, ``conftest.dask_cluster``, shut down after
+the last), a killed worker, a killed client then resumed, a scheduler that does not answer."""
 
 import os
 import signal
@@ -12,6 +12,7 @@ import time
 import h5py
 import numpy as np
 import pytest
+from conftest import run_cli
 
 pytest.importorskip("distributed")
 
@@ -41,8 +42,40 @@ def _same(a, b):
         assert eq, k
 
 
+def _shared(cluster, workers=2):
+    """An executor on the shared LocalCluster with a client of its own (its ``shutdown``
+    closes the client, not the cluster), once the cluster has ``workers`` workers (a worker
+    killed by an earlier test is restarted by its nanny)."""
+    from distributed import Client
+
+    client = Client(cluster, timeout=30)
+    client.wait_for_workers(workers, timeout=120)
+    return DaskExecutor(client)
+
+
+def test_a_local_cluster_of_ours_is_loopback_with_its_workers():
+    """``DaskExecutor.connect(local_workers=2)``: two workers on 127.0.0.1, a dashboard named
+    only where one is served (Dask's needs bokeh), and shut down with the executor."""
+    ex = DaskExecutor.connect(local_workers=2)
+    try:
+        assert ex.workers == 2
+        info = ex.client.scheduler_info()
+        assert ex.address.startswith("tcp://127.0.0.1:")
+        assert all(w.startswith("tcp://127.0.0.1:") for w in info["workers"])
+        import importlib.util
+
+        if importlib.util.find_spec("bokeh") is None:
+            assert ex.dashboard is None
+        else:
+            assert "127.0.0.1" in ex.dashboard
+    finally:
+        ex.shutdown()
+    assert ex.cluster.status.name == "closed"
+
+
 @pytest.mark.parametrize("segmented", [False, True])
-def test_serial_process_pool_and_local_cluster_give_identical_files(tmp_path, segmented):
+def test_serial_process_pool_and_local_cluster_give_identical_files(tmp_path, segmented,
+                                                                    dask_cluster):
     """The same campaign on the serial executor, the process pool and a 2-worker Dask
     LocalCluster: every stored point identical to the bit.  Segmented: the light-damping sdof
     pair in 6 segments up and down, where seams fail and segments are recomputed (the seam
@@ -63,16 +96,8 @@ def test_serial_process_pool_and_local_cluster_give_identical_files(tmp_path, se
             finally:
                 ex.shutdown()
         else:
-            ex = DaskExecutor.connect(local_workers=2)
+            ex = _shared(dask_cluster)
             try:
-                assert ex.workers == 2
-                # a dashboard (loopback) only where one is served: Dask's needs bokeh
-                import importlib.util
-
-                if importlib.util.find_spec("bokeh") is None:
-                    assert ex.dashboard is None
-                else:
-                    assert "127.0.0.1" in ex.dashboard
                 run_campaign(path, data, executor=ex)
             finally:
                 ex.shutdown()
@@ -84,14 +109,14 @@ def test_serial_process_pool_and_local_cluster_give_identical_files(tmp_path, se
             assert '"failed": [{' in f.attrs["seams"]
 
 
-def test_a_killed_worker_loses_nothing(tmp_path):
+def test_a_killed_worker_loses_nothing(tmp_path, dask_cluster):
     """One worker of the LocalCluster exits mid-campaign: Dask runs its tasks elsewhere, the
     campaign completes with every point present once, equal to the serial run."""
     spec = _spec(points=12, transient=4000)  # about 10 s on the serial executor
     ref = tmp_path / "ref.h5"
     run_campaign(ref, new_campaign(ref, spec), executor=SerialExecutor())
     path = tmp_path / "killed.h5"
-    ex = DaskExecutor.connect(local_workers=2)
+    ex = _shared(dask_cluster)
     ex.points_per_task = 3  # the two branches' first chunks may come back together: 6 of 24
     victim = sorted(ex.client.scheduler_info()["workers"])[0]
     seen = {}
@@ -119,13 +144,14 @@ def test_a_killed_worker_loses_nothing(tmp_path):
     _same(_arrays(ref), _arrays(path))
 
 
-def test_scheduler_that_does_not_answer_is_one_line_and_writes_nothing(tmp_path):
-    """`--scheduler` at a port nobody listens on: one line naming it, exit 2, no file."""
+def test_scheduler_that_does_not_answer_is_one_line_and_writes_nothing(tmp_path, monkeypatch):
+    """`--scheduler` at a port nobody listens on: one line naming it, exit 2, no file.  (In
+    this process, with the connection timeout cut from 10 s to 1 s: the wait is Dask's.)"""
+    connect = DaskExecutor.connect.__func__
+    monkeypatch.setattr(connect, "__defaults__", (*connect.__defaults__[:-1], 1.0))
     out = tmp_path / "b.h5"
-    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", "--model", "sdof",
-                          "--points", "3", "--out", str(out), "--scheduler",
-                          "tcp://127.0.0.1:9", "-q"], capture_output=True, text=True,
-                         timeout=120, env=dict(os.environ, MPLBACKEND="Agg"))
+    res = run_cli("bifurcation", "--model", "sdof", "--points", "3", "--out", out,
+                  "--scheduler", "tcp://127.0.0.1:9", "-q")
     lines = res.stderr.strip().splitlines()
     assert res.returncode == 2 and len(lines) == 1 and "tcp://127.0.0.1:9" in lines[0], \
         res.stderr
@@ -140,8 +166,7 @@ def test_client_killed_then_resumed_gives_the_same_results(tmp_path):
             "--transient", "6000", "--record", "10", "--set", "zeta=0.05", "-q"]
     env = dict(os.environ, MPLBACKEND="Agg")
     ref = tmp_path / "ref.h5"
-    subprocess.run([sys.executable, "-m", "cfdyn.cli", "bifurcation", *args, "--workers", "1",
-                    "--out", str(ref)], check=True, capture_output=True, env=env, timeout=600)
+    assert run_cli("bifurcation", *args, "--workers", "1", "--out", ref).returncode == 0
     path = tmp_path / "cut.h5"
     proc = subprocess.Popen([sys.executable, "-m", "cfdyn.cli", "bifurcation", *args,
                              "--cluster", "local", "--workers", "2", "--out", str(path)],
@@ -157,9 +182,7 @@ def test_client_killed_then_resumed_gives_the_same_results(tmp_path):
 
     cut = load_campaign(path)
     assert 0 < cut.done < cut.total  # killed mid-run, with points saved
-    res = subprocess.run([sys.executable, "-m", "cfdyn.cli", "campaign", "resume", str(path),
-                          "--workers", "2", "-q"], capture_output=True, text=True, env=env,
-                         timeout=600)
+    res = run_cli("campaign", "resume", path, "--workers", "2", "-q")
     assert res.returncode == 0, res.stderr
     _same(_arrays(ref), _arrays(path))
 

@@ -13,8 +13,9 @@ The contract, for every command, model, option and ``--set`` name:
 
 The property tests run the CLI in process (typer's ``CliRunner``) with small sizes, so that a
 valid draw finishes in well under a second once the kernels are compiled.  Requests that could
-not finish (or would allocate GiBs) on a CLI that does not refuse them run in subprocesses with
-a timeout and a memory limit instead.  The regression tests are the concrete cases of the
+not finish (or would allocate GiBs) on a CLI that does not refuse them run in a worker process
+with a timeout and a memory limit instead (``CliWorker``: one process for the module's
+commands).  The regression tests are the concrete cases of the
 issue's "Why" section.
 """
 
@@ -38,7 +39,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
@@ -61,9 +62,9 @@ MODELS = ("bending-torsion", "torsional", "sdof", "duffing", "lorenz", "mathieu"
 TEXTBOOK = ("duffing", "lorenz", "mathieu")
 FORCED = ("bending-torsion", "torsional", "sdof", "duffing", "mathieu")
 RUNNER = CliRunner()
-FUZZ = settings(max_examples=40, deadline=None, database=None,
-                suppress_health_check=[HealthCheck.too_slow,
-                                       HealthCheck.function_scoped_fixture])
+# the loaded profile (conftest: "ci", derandomised, no deadline, no database, the health
+# checks of slow draws and function-scoped fixtures off) with this module's example counts
+FUZZ = settings(max_examples=40)
 # subprocess draws: no shrinking (a hang would be retried at the timeout many times)
 FUZZ_SUBPROCESS = settings(FUZZ, max_examples=6, phases=[Phase.explicit, Phase.generate])
 
@@ -240,26 +241,97 @@ def _limit_memory():
         resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, hard))
 
 
-def run_sub(args, cwd: Path, timeout: float = 60.0):
-    """Run the CLI in a subprocess (8 GiB address space at most); returns
-    (exit status, stdout, stderr, seconds), or fails the test at the timeout."""
-    env = dict(os.environ, MPLBACKEND="Agg")
+# The CLI run in a process of its own, one command at a time, each in its folder: a command
+# that is not refused (a size that cannot finish) fails its test at the timeout, or with a
+# MemoryError at 8 GiB, instead of taking the suite's time and memory.  One process serves
+# the module's commands (a new interpreter each would cost more than the commands).
+WORKER = r"""
+import json, os, sys, time, traceback, warnings
+from typer.testing import CliRunner
+from cfdyn.cli import app
+runner, answers = CliRunner(), os.fdopen(int(sys.argv[1]), "w")
+for line in sys.stdin:
+    job = json.loads(line)
+    os.chdir(job["cwd"])
     t0 = time.monotonic()
-    proc = subprocess.Popen([sys.executable, *_entry(), *args], cwd=cwd, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            stdin=subprocess.DEVNULL, start_new_session=True,
-                            preexec_fn=_limit_memory, text=True)
+    with warnings.catch_warnings():  # each command shows its warnings, as a new process would
+        res = runner.invoke(app, job["args"])
+    err = res.stderr
+    if res.exception is not None and not isinstance(res.exception, SystemExit):
+        err += "".join(traceback.format_exception(res.exception))
+    answers.write(json.dumps([res.exit_code, res.stdout, err, time.monotonic() - t0]) + "\n")
+    answers.flush()
+"""
+
+
+class CliWorker:
+    """The process that runs ``WORKER`` (8 GiB of address space at most); started on the
+    first command and again after one that it did not answer in time."""
+
+    def __init__(self):
+        self.proc = None
+
+    def start(self):
+        env = dict(os.environ, MPLBACKEND="Agg")
+        read, write = os.pipe()  # the answers (the command's own output is its business)
+        self.proc = subprocess.Popen([sys.executable, "-c", WORKER, str(write)], env=env,
+                                     text=True, stdin=subprocess.PIPE,
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                     pass_fds=(write,), start_new_session=True,
+                                     preexec_fn=_limit_memory)
+        os.close(write)
+        self.answers = os.fdopen(read)
+
+    def run(self, args, cwd: Path, timeout: float):
+        import select
+
+        if self.proc is None or self.proc.poll() is not None:
+            self.stop()
+            self.start()
+        line = ""
+        with contextlib.suppress(BrokenPipeError):  # it died: no answer
+            self.proc.stdin.write(json.dumps({"args": list(args), "cwd": str(cwd)}) + "\n")
+            self.proc.stdin.flush()
+            ready, _, _ = select.select([self.answers], [], [], timeout)
+            line = self.answers.readline() if ready else ""
+        if not line:  # no answer in time, or the process died (the memory limit)
+            self.stop()
+            pytest.fail(f"cfdyn {' '.join(args)}: no answer within {timeout:g} s (not "
+                        "refused, or the process died)")
+        return tuple(json.loads(line))
+
+    def stop(self):
+        if self.proc is not None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait()
+            for f in (self.proc.stdin, self.answers):
+                with contextlib.suppress(OSError):
+                    f.close()
+            self.proc = None
+
+
+_WORKER = CliWorker()
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _cli_worker():
     try:
-        out, err = proc.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
-        pytest.fail(f"cfdyn {' '.join(args)}: no answer within {timeout:g} s (not refused)")
-    return proc.returncode, out, err, time.monotonic() - t0
+        yield
+    finally:
+        _WORKER.stop()
+
+
+def run_sub(args, cwd: Path, timeout: float = 60.0):
+    """Run the CLI in the worker process (8 GiB address space at most); returns
+    (exit status, stdout, stderr, seconds the command took), or fails the test at the
+    timeout."""
+    return _WORKER.run(args, cwd, timeout)
 
 
 def refused_sub(args, cwd: Path, *names: str, seconds: float = 30.0) -> str:
-    """Subprocess: exit 2 with one 'Error:' line naming one of ``names``, within ``seconds``."""
+    """In the worker process: exit 2 with one 'Error:' line naming one of ``names``, the
+    command refused within ``seconds``."""
     rc, out, err, dt = run_sub(args, cwd)
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert "Traceback" not in err, f"{args}:\n{err[-3000:]}"
@@ -1029,8 +1101,9 @@ def _interrupted(tmp_path, sig, group: bool, workers="2", when="camp.h5.journal"
         os.killpg(proc.pid, signal.SIGKILL)
         proc.communicate()
         pytest.fail("no exit within 30 s of the signal")
-    if sig == signal.SIGKILL:
-        time.sleep(2.0)
+    # communicate() returned at the end of stderr: every process that holds it (the
+    # orphaned workers and the resource tracker, which reports leaked semaphores when its
+    # parent dies) has exited or closed it, so its report, if any, is in ``err``
     return proc.returncode, out, err
 
 

@@ -1,9 +1,14 @@
 """The jitted fixed-step RK4 against mathematics and against scipy's DOP853."""
 
+import itertools
+
 import numpy as np
 import pytest
+from conftest import sized
+from numba import njit
 
 from cfdyn.integrate.reference import solve_reference, solve_reference_piecewise
+from cfdyn.integrate.rk4 import rk4_step
 from cfdyn.models import bending_torsion, build_system
 from cfdyn.response import advance, simulate
 
@@ -55,10 +60,12 @@ def test_agrees_with_dop853_in_contact():
 @pytest.mark.slow
 def test_agrees_with_dop853_with_tooth_separation():
     """Periodic response with tooth separation (omega_h = 0.42, min delta/b about 0.57): the
-    backlash kinks do not spoil agreement: delta/b within 1e-5 at every step of the 20th
-    forcing period.  The reference restarts DOP853 at each kink (events), so it keeps order 8."""
+    backlash kinks do not spoil agreement: delta/b within 1e-5 at every step of the 5th
+    forcing period (the 20th at the full size; measured 6.5e-7 at both: the response is
+    periodic by the 4th).  The reference restarts DOP853 at each kink (events), so it keeps
+    order 8."""
     s = build_system("bending-torsion", 0.42)
-    periods = 20
+    periods = sized(5, 20)
     tau = periods * s.forcing_period
     t_eval = np.arange(s.steps_per_period) * s.dt + (periods - 1) * s.forcing_period
     t, y = solve_reference_piecewise(s, s.static_state, tau, t_eval, rtol=1e-11, atol=1e-12)
@@ -168,15 +175,15 @@ def test_divergence_is_a_status_and_keeps_the_partial_record():
 def test_options_keep_order_four_in_contact(option):
     """The exact rectangular stiffness (jumps on step boundaries, right limit at a step's start,
     left limit at its end) and the arc-length mesh phase keep RK4's order 4: a wrong side at a
-    jump would drop it to 1."""
+    jump would drop it to 1.  The differences between successive halvings of the step (60 to
+    480 steps a mesh period) fall as dt^4 (Richardson: the same slope as errors against a
+    960-step reference, measured 4.11 and 4.28 both ways, without building that table)."""
     ns = [60, 120, 240]
-    finals = []
-    for n in [*ns, 960]:
-        s = build_system("bending-torsion", 0.3, option, steps_per_mesh=n)
-        finals.append(state_after(s, 1))
-    errs = [np.max(np.abs(f - finals[-1])) for f in finals[:-1]]
-    slope = np.polyfit(np.log(1.0 / np.array(ns)), np.log(errs), 1)[0]
-    assert abs(slope - 4.0) < 0.3, (slope, errs)
+    finals = [state_after(build_system("bending-torsion", 0.3, option, steps_per_mesh=n), 1)
+              for n in [*ns, 2 * ns[-1]]]
+    diffs = [np.max(np.abs(a - b)) for a, b in itertools.pairwise(finals)]
+    slope = np.polyfit(np.log(1.0 / np.array(ns)), np.log(diffs), 1)[0]
+    assert abs(slope - 4.0) < 0.3, (slope, diffs)
 
 
 def test_tabulated_driver_equals_direct_evaluation():
@@ -193,26 +200,27 @@ def test_tabulated_driver_equals_direct_evaluation():
     np.testing.assert_allclose(y_dir, y_tab, rtol=0, atol=1e-12)
 
 
+@njit(cache=True)
+def _both_steps(y, tab, row, prm, h):
+    """One generic ``rk4_step`` and one register ``step`` of the 5-DOF model from the same
+    state (jitted and cached).  The generic step calls the model's cached ``rhs`` (the source
+    of the ``rhs_inline`` that the drivers inline, so the same arithmetic) instead of inlining
+    it four times: that keeps this test's own compilation short."""
+    n = y.shape[0]
+    work = [np.empty(n) for _ in range(5)]
+    y_gen = np.empty(n)
+    y_reg = np.empty(n)
+    d_gen = rk4_step(bending_torsion.rhs, y, y_gen, tab, row, prm, h, work[0], work[1],
+                     work[2], work[3], work[4])
+    d_reg = bending_torsion.step(bending_torsion.rhs, y, y_reg, tab, row, prm, h, work[0],
+                                 work[1], work[2], work[3], work[4])
+    return y_gen, y_reg, d_gen, d_reg
+
+
 def test_register_step_equals_the_generic_rk4_step():
     """The 5-DOF model's own RK4 step (state and stages in local variables) is the classical
     tableau of ``rk4_step``: on random states on both contact sides and in separation, at random
     rows of the table and step lengths, the two agree to rounding."""
-    from numba import njit
-
-    from cfdyn.integrate.rk4 import rk4_step
-
-    @njit
-    def both(y, tab, row, prm, h):
-        n = y.shape[0]
-        work = [np.empty(n) for _ in range(5)]
-        y_gen = np.empty(n)
-        y_reg = np.empty(n)
-        d_gen = rk4_step(bending_torsion.rhs_inline, y, y_gen, tab, row, prm, h, work[0],
-                         work[1], work[2], work[3], work[4])
-        d_reg = bending_torsion.step(bending_torsion.rhs_inline, y, y_reg, tab, row, prm, h,
-                                     work[0], work[1], work[2], work[3], work[4])
-        return y_gen, y_reg, d_gen, d_reg
-
     s = build_system("bending-torsion", 0.45)
     rng = np.random.default_rng(7)
     sides = set()
@@ -220,7 +228,7 @@ def test_register_step_equals_the_generic_rk4_step():
         y = s.static_state + rng.normal(0.0, 1.5, 10)
         row = int(rng.integers(s.table.shape[0]))
         h = s.dt * rng.uniform(0.1, 1.0)
-        y_gen, y_reg, d_gen, d_reg = both(y, s.table, row, s.prm, h)
+        y_gen, y_reg, d_gen, d_reg = _both_steps(y, s.table, row, s.prm, h)
         sides.add(int(np.sign(d_gen)) if abs(d_gen) > 1 else 0)
         assert d_reg == d_gen
         np.testing.assert_allclose(y_reg, y_gen, rtol=1e-14, atol=1e-14)

@@ -32,6 +32,17 @@ RUNNER = CliRunner()
 LIGHT = dict(zeta=0.02, F_m=0.1, e_r=0.1, kappa="", psi="")
 
 
+@pytest.fixture(autouse=True)
+def ctrl_c_raises():
+    """Ctrl-C as in a terminal: Python's default handler.  A process started in the
+    background of a non-interactive shell (``cmd &``, nohup, some CI runners) inherits SIGINT
+    ignored, and Python then installs no handler: every SIGINT these tests send would be
+    dropped and the command would finish (measured: 2 of 24 failing in each such run)."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
 class Hook:
     """``continuation._record`` that does ``action`` at its ``at``-th call and counts the calls
     after it (a loop that swallowed the interrupt would go on recording points)."""

@@ -3,6 +3,7 @@ the linear response and against the one-parameter grazing at the same value."""
 
 import numpy as np
 import pytest
+from conftest import sized
 from scipy.optimize import brentq
 
 import cfdyn
@@ -44,14 +45,16 @@ def test_every_curve_point_equals_the_one_parameter_grazing_there():
 
 
 @pytest.mark.slow
-def test_gear_limit_curve_over_k_matches_the_grazing_limit():
-    """The paper's gear, reverse contact followed in k over 0.10-0.20: at k = 0.10 the curve
-    gives the one-parameter grazing limit to 1e-7, the limit falls as k grows (larger
-    eccentricity is worse, the paper's claim), and the orbit is stable all along."""
+def test_gear_limit_curve_over_k_matches_the_grazing_limit(default_gear_limit):
+    """The paper's gear, reverse contact followed in k over 0.10-0.20 (3 points; 6 at the full
+    size): at k = 0.10 the curve gives the one-parameter grazing limit to 1e-7, the limit
+    falls as k grows (larger eccentricity is worse, the paper's claim), and the orbit is
+    stable all along."""
     m = cfdyn.model("bending-torsion")
-    c = grazing_curve(m, "k", 0.10, 0.20, kind=REVERSE_GRAZING, points=3)
-    assert len(c) == 3 and not c.gaps, (c.stop_reason, c.gaps)
-    one = cfdyn.limit(m, method="grazing").limit_up
+    points = sized(3, 6)
+    c = grazing_curve(m, "k", 0.10, 0.20, kind=REVERSE_GRAZING, points=points)
+    assert len(c) == points and not c.gaps, (c.stop_reason, c.gaps)
+    one = default_gear_limit.limit_up
     assert abs(c.omega_h[0] - one) < 1e-7
     assert np.all(np.diff(c.omega_h) < 0) and c.stable.all()
 

@@ -1,9 +1,11 @@
-"""The notebooks run end to end at a small size (they must never rot)."""
+"""The notebooks run end to end (they must never rot): at their small size
+(``CFDYN_NOTEBOOK_SMALL=1``), or as a user runs them at ``CFDYN_TEST_SIZE=full``."""
 
 from pathlib import Path
 
 import nbformat
 import pytest
+from conftest import current_size
 from nbclient import NotebookClient
 
 NOTEBOOKS = sorted((Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
@@ -15,7 +17,10 @@ def test_notebook_runs_and_is_stored_without_outputs(path, monkeypatch):
     nb = nbformat.read(path, as_version=4)
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), \
         "store notebooks without outputs"
-    monkeypatch.setenv("CFDYN_NOTEBOOK_SMALL", "1")
+    if current_size() == "small":
+        monkeypatch.setenv("CFDYN_NOTEBOOK_SMALL", "1")
+    else:
+        monkeypatch.delenv("CFDYN_NOTEBOOK_SMALL", raising=False)
     monkeypatch.setenv("MPLBACKEND", "Agg")
     client = NotebookClient(nb, timeout=600, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parent)}})

@@ -418,15 +418,19 @@ class _Writer:
         self.last = time.monotonic()
 
     def take(self, results: list[dict]) -> None:
-        for r in results:
-            append_journal(self.path, r)
-            self.data.apply(r)
+        # an interrupt waits until the points are journaled (and a due checkpoint written):
+        # one landing inside the journal's open() left an unclosed file and, with warnings as
+        # errors, an "Exception ignored" report before the one line
+        with deferred():
+            for r in results:
+                append_journal(self.path, r)
+                self.data.apply(r)
+            if (time.monotonic() - self.last > self.every
+                    or len(self.data.pending) >= CHECKPOINT_POINTS):
+                checkpoint(self.path, self.data)
+                self.last = time.monotonic()
         if self.progress:
             self.progress(self.data.done, self.data.total)
-        if (time.monotonic() - self.last > self.every
-                or len(self.data.pending) >= CHECKPOINT_POINTS):
-            checkpoint(self.path, self.data)
-            self.last = time.monotonic()
 
 
 def _submit(executor, point_spec, tag: str, tasks: list[PointTask]):
