@@ -158,6 +158,9 @@ def reports_errors(func):
                 warnings.simplefilter("error")
                 warnings.filterwarnings("ignore", category=DeprecationWarning)
                 warnings.filterwarnings("ignore", category=PendingDeprecationWarning)
+                # an unclosed file is no numerical result; one left by an interrupt inside
+                # open() (an import, a journal) would become an "Exception ignored" report
+                warnings.filterwarnings("ignore", category=ResourceWarning)
                 try:
                     return func(*args, **kwargs)
                 finally:
