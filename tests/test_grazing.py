@@ -143,7 +143,7 @@ def test_default_gear_grazing_limit_lies_in_the_sweep_bracket(default_limits):
     ("double-sided impact", -1.0),
     pytest.param("separation", 1.0, marks=pytest.mark.xfail(
         strict=True, raises=AssertionError, reason=(
-            "issue 21: the reported uncertainty (1e-8, the location tolerance) leaves out the "
+            "issue 23: the reported uncertainty (1e-8, the location tolerance) leaves out the "
             "RK4 grid's error: the ODE's separation grazing lies 4.8e-8 above the reported "
             "0.3938572861 (min delta/b falls only 0.76 per unit omega_h there, so the grid's "
             "3.6e-8 in min delta/b moves it that far)"))),
@@ -170,7 +170,7 @@ def test_reported_uncertainty_bounds_the_error_against_the_ode(default_limits, k
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "issue 21: the reported uncertainty (1e-8, the location tolerance) leaves out the RK4 "
+    "issue 23: the reported uncertainty (1e-8, the location tolerance) leaves out the RK4 "
     "grid's error: on the default grid (150 steps a mesh period) the onset is 2.8e-7 below "
     "the closed form"))
 def test_reported_uncertainty_bounds_the_error_against_the_closed_form():
