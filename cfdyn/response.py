@@ -76,13 +76,13 @@ class Record:
         model, omega_h, rpm and step as attributes (the layout of ``simulate --out``)."""
         import xarray as xr
 
-        from .io.netcdf import CONVENTIONS
+        from .io.netcdf import CONVENTIONS, STATE_VARIABLE, cf_attrs
         from .params import as_dict
 
         s = self.system
 
         def a(long_name):
-            return {"long_name": long_name, "units": "1"}
+            return cf_attrs(long_name, "1")
 
         data = {"delta_over_b": ("tau", self.delta, a("dynamic transmission error over the "
                                                       "half backlash, delta/b")),
@@ -91,7 +91,7 @@ class Record:
                 "states": (("tau", "state_variable"), self.states, a("dimensionless states"))}
         coords = {"tau": ("tau", self.tau, a("dimensionless time tau = omega_n t")),
                   "state_variable": ("state_variable", list(s.state_names),
-                                     {"long_name": "state variable"})}
+                                     cf_attrs(STATE_VARIABLE))}
         attrs = {"Conventions": CONVENTIONS, "model": s.name, "omega_h": s.omega_h,
                  "steps_per_mesh": s.steps_per_mesh, "stride": self.stride,
                  "status": self.status, "params": str(as_dict(s.params))}

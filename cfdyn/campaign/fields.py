@@ -47,6 +47,13 @@ POINT_FIELDS: dict[str, tuple[str, str | None, dict]] = {
     "final_state": ("state the point's run ended in (dimensionless, docs/model.md)", "1", {}),
 }
 
+# the dimensions and the branch table, in the file and in ``Campaign.to_xarray``
+BRANCH = "branch number (one continued sweep each)"
+SECTION = "index of the Poincare section point"
+BRANCH_TABLE = {"direction": "direction of continuation (up, down, or ic: random starts)",
+                "ic": "initial-condition number (0: continued from the previous point)",
+                "index2": "index of the branch's value on axis 2 (0 with one axis)"}
+
 SECTION_NAMES = {"forcing": "stroboscopic at the forcing period",
                  "mesh": "stroboscopic at the mesh period",
                  "max": "at the maxima of delta/b"}

@@ -243,7 +243,7 @@ def _layout(f: h5py.File, state: CampaignState) -> None:
     into ``/axes`` (where readers find the sweep values), ``/branches`` and ``/points``."""
     from ..models import get_model
     from ..params import parameter_label as axis_label
-    from .fields import point_label
+    from .fields import BRANCH, BRANCH_TABLE, SECTION, point_label
 
     spec = state.spec
     a = f.attrs
@@ -260,26 +260,19 @@ def _layout(f: h5py.File, state: CampaignState) -> None:
     scales = {axis.name: netcdf.dimension(f, axis.name, np.asarray(axis.values),
                                           *axis_label(spec.model, axis.name))
               for axis in spec.axes}
-    bs = netcdf.dimension(f, "branch", np.arange(len(state.branches)),
-                          "branch number (one continued sweep each)")
-    section = netcdf.dimension(f, "section", np.arange(spec.max_sections),
-                               "index of the Poincare section point")
-    names = get_model(spec.model).state_names
-    states = netcdf.dimension(f, "state_variable", list(names) if len(names) == state.n_states
-                              else [f"y{k}" for k in range(state.n_states)],
-                              "state variable (dimensionless, docs/model.md)")
+    bs = netcdf.dimension(f, "branch", np.arange(len(state.branches)), BRANCH)
+    section = netcdf.dimension(f, "section", np.arange(spec.max_sections), SECTION)
+    states = netcdf.dimension(f, "state_variable", netcdf.state_labels(
+        get_model(spec.model).state_names, state.n_states), netcdf.STATE_VARIABLE)
     netcdf.link(f.create_group("axes"), *scales.values(), bs)
     g = f.create_group("branches")
-    table = {"direction": (np.array([b["direction"] for b in state.branches],
-                                    dtype=h5py.string_dtype()),
-                           "direction of continuation (up, down, or ic: random starts)"),
-             "ic": (np.array([b["ic"] for b in state.branches]),
-                    "initial-condition number (0: continued from the previous point)"),
-             "index2": (np.array([b["index2"] for b in state.branches]),
-                        "index of the branch's value on axis 2 (0 with one axis)")}
-    for name, (values, long_name) in table.items():
+    table = {"direction": np.array([b["direction"] for b in state.branches],
+                                   dtype=h5py.string_dtype()),
+             "ic": np.array([b["ic"] for b in state.branches]),
+             "index2": np.array([b["index2"] for b in state.branches])}
+    for name, values in table.items():
         ds = g.create_dataset(name, data=values)
-        netcdf.describe(ds, long_name)
+        netcdf.describe(ds, BRANCH_TABLE[name])
         netcdf.attach(ds, bs)
     netcdf.link(g, bs)
     p = f.create_group("points")

@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..io.netcdf import CONVENTIONS
+from ..io.netcdf import CONVENTIONS, STATE_VARIABLE, state_labels
+from ..io.netcdf import cf_attrs as _attrs
 from ..params import parameter_label as axis_label
-from .fields import REGIME_MEANINGS, STATUS_MEANINGS, point_label
+from .fields import BRANCH, BRANCH_TABLE, REGIME_MEANINGS, SECTION, STATUS_MEANINGS, point_label
 from .store import LIMIT_FIELDS
 
 # the per-point fields each task fills (the others hold fill values)
@@ -44,14 +45,11 @@ def campaign_dataset(camp):
     x1 = spec.axes[0].name
     dims = ("branch", x1)
     coords = {x1: (x1, camp.axis, _attrs(*axis_label(spec.model, x1))),
-              "branch": ("branch", np.arange(len(camp.branches)),
-                         _attrs("branch number (one continued sweep each)")),
+              "branch": ("branch", np.arange(len(camp.branches)), _attrs(BRANCH)),
               "direction": ("branch", np.array([b["direction"] for b in camp.branches], str),
-                            _attrs("direction of continuation (up, down, or ic: random "
-                                   "starts)")),
+                            _attrs(BRANCH_TABLE["direction"])),
               "ic": ("branch", np.array([b["ic"] for b in camp.branches], np.int64),
-                     _attrs("initial-condition number (0: continued from the previous "
-                            "point)"))}
+                     _attrs(BRANCH_TABLE["ic"]))}
     if camp.axis2 is not None:
         x2 = spec.axes[1].name
         index2 = np.array([b["index2"] for b in camp.branches], np.int64)
@@ -65,15 +63,11 @@ def campaign_dataset(camp):
         trailing = {"sections": ("section",), "final_state": ("state_variable",)}.get(name, ())
         data[name] = ((*dims, *trailing), values, _attrs(long_name, units, **extra))
     if "sections" in data:
-        coords["section"] = ("section", np.arange(spec.max_sections),
-                             _attrs("index of the Poincare section point"))
+        coords["section"] = ("section", np.arange(spec.max_sections), _attrs(SECTION))
     if "final_state" in data:
-        names = get_model(spec.model).state_names
-        n = camp.arrays["final_state"].shape[-1]
-        coords["state_variable"] = ("state_variable",
-                                    list(names) if len(names) == n else
-                                    [f"y{k}" for k in range(n)],
-                                    _attrs("state variable (dimensionless, docs/model.md)"))
+        coords["state_variable"] = ("state_variable", state_labels(
+            get_model(spec.model).state_names, camp.arrays["final_state"].shape[-1]),
+            _attrs(STATE_VARIABLE))
     attrs = {k: v for k, v in camp.attrs.items() if k != "seams"}
     attrs.update(Conventions=CONVENTIONS, title=spec.name, spec=camp.spec_text)
     attrs["source_file"] = str(camp.path)
@@ -99,9 +93,3 @@ def campaign_dataframe(camp):
                 categories=[meanings[c] for c in sorted(meanings)])
     return df
 
-
-def _attrs(long_name: str, units: str | None = None, **extra) -> dict:
-    """CF attributes of one variable."""
-    out = {"long_name": long_name, **({"units": units} if units is not None else {})}
-    out.update(extra)
-    return out

@@ -23,6 +23,7 @@ import numpy as np
 
 CONVENTIONS = "CF-1.10"
 TEXT = {"_Encoding": "utf-8"}  # fixed-length UTF-8 byte strings decode to str in xarray
+STATE_VARIABLE = "state variable (dimensionless, docs/model.md)"  # the long_name of the states
 
 # the units cfdyn's parameter table uses -> UDUNITS-2 spellings
 _UNITS = {"": "1", "-": "1", "1": "1", "deg": "degree", "rad": "radian", "kg m^2": "kg m2",
@@ -34,14 +35,22 @@ def cf_units(unit: str) -> str:
     return _UNITS.get(unit.strip(), unit.strip() or "1")
 
 
+def cf_attrs(long_name: str, units: str | None = None, **extra) -> dict:
+    """The CF attributes of one variable: ``long_name``, ``units`` (None: a quantity without
+    units, such as text or a count of things) and any further ones (an HDF5 dataset's, or an
+    xarray variable's)."""
+    return {"long_name": long_name, **({"units": units} if units is not None else {}), **extra}
+
+
 def describe(obj, long_name: str, units: str | None = None, **extra) -> None:
-    """Give a dataset (or group) its CF ``long_name`` and ``units`` (None: a quantity without
-    units, such as text or a count of things) and any further attributes."""
-    obj.attrs["long_name"] = long_name
-    if units is not None:
-        obj.attrs["units"] = units
-    for key, value in extra.items():
-        obj.attrs[key] = value
+    """Give a dataset (or group) its CF attributes (``cf_attrs``)."""
+    obj.attrs.update(cf_attrs(long_name, units, **extra))
+
+
+def state_labels(names, n: int) -> list[str]:
+    """The labels of ``n`` states: the model's ``names``, or ``y0 .. y(n-1)`` where a stored
+    state does not have the model's length."""
+    return list(names) if len(names) == n else [f"y{k}" for k in range(n)]
 
 
 def flags(meanings: dict[int, str], dtype=np.int8) -> dict:

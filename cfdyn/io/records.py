@@ -59,7 +59,7 @@ def write_record(path: str | Path, record, extra: dict | None = None) -> Path:
             tau.make_scale("tau")
             netcdf.describe(tau, "dimensionless time tau = omega_n t", "1")
             names = netcdf.dimension(f, "state_variable", list(sysm.state_names),
-                                     "state variable (dimensionless, docs/model.md)")
+                                     netcdf.STATE_VARIABLE)
             ds = f.create_dataset("states", data=record.states, **kw)
             ds.attrs["names"] = json.dumps(list(sysm.state_names))
             netcdf.attach(ds, tau, names)

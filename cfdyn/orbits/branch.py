@@ -243,9 +243,8 @@ def _write_branch(g, b: Branch, parent: int) -> None:
                     "forcing_periods": b.forcing_periods, "failed": b.failed})
     names = get_model(b.model).state_names
     point = netcdf.dimension(g, "point", np.arange(len(b)), "index of the point on the branch")
-    state = netcdf.dimension(g, "state_variable", list(names) if len(names) == n_states else
-                             [f"y{k}" for k in range(n_states)],
-                             "state variable (dimensionless, docs/model.md)")
+    state = netcdf.dimension(g, "state_variable", netcdf.state_labels(names, n_states),
+                             netcdf.STATE_VARIABLE)
     mode = netcdf.dimension(g, "multiplier", np.arange(n_states),
                             "index of the Floquet multiplier, by decreasing modulus")
     p_name, p_units = parameter_label(b.model, b.parameter_name)

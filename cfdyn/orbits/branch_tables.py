@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..io.netcdf import CONVENTIONS
+from ..io.netcdf import CONVENTIONS, STATE_VARIABLE, state_labels
+from ..io.netcdf import cf_attrs as _a
 from ..params import parameter_label
 
 
@@ -61,9 +62,8 @@ def branch_dataset(branch):
     }
     coords = {"point": ("point", np.arange(n), _a("index of the point on the branch")),
               "parameter": ("point", np.asarray(branch.parameter, float), _a(p_name, p_units)),
-              "state_variable": ("state_variable", list(names) if len(names) == N else
-                                 [f"y{k}" for k in range(N)],
-                                 _a("state variable (dimensionless, docs/model.md)")),
+              "state_variable": ("state_variable", state_labels(names, N),
+                                 _a(STATE_VARIABLE)),
               "multiplier": ("multiplier", np.arange(N),
                              _a("index of the Floquet multiplier, by decreasing modulus")),
               "special": ("special", np.arange(len(sp)), _a("index of the special point"))}
@@ -95,6 +95,3 @@ def branch_dataframe(branch):
     ds = branch_dataset(branch).drop_dims(["special", "state_variable", "multiplier"])
     return ds.to_dataframe()
 
-
-def _a(long_name: str, units: str | None = None) -> dict:
-    return {"long_name": long_name, **({"units": units} if units is not None else {})}
