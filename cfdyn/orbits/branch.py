@@ -42,6 +42,27 @@ from .floquet import as_records, is_stable
 
 FORMAT = "cfdyn-branches"
 
+# long_name and units of a branch file's datasets and dimensions (and of ``Branch.to_xarray``)
+LABELS = {
+    "point": ("index of the point on the branch", None),
+    "multiplier": ("index of the Floquet multiplier, by decreasing modulus", None),
+    "special": ("index of the special point", None),
+    "state": ("state on the orbit at tau = 0", "1"),
+    "multipliers": ("Floquet multipliers of the orbit (eigenvalues of the monodromy matrix)",
+                    "1"),
+    "stable": ("orbit stable (every multiplier inside the unit circle)", None),
+    "min_delta": ("minimum of delta/b over the orbit", "1"),
+    "max_delta": ("maximum of delta/b over the orbit", "1"),
+    "regime": ("contact regime of the orbit", None),
+    "steps_per_mesh": ("RK4 steps per mesh period of the grid the point was computed on", "1"),
+    "kind": ("type of the special point (fold, period doubling, Neimark-Sacker, grazing)", None),
+    "special_multipliers": ("Floquet multipliers at the special point", "1"),
+    "after": ("index of the branch point it lies after (-1: unknown)", "1"),
+    "smooth": ("multiplier crosses the unit circle smoothly (false: it jumps)", None),
+    "slope": ("grazing: sign of d(min delta/b)/d(parameter) there", "1"),
+}
+
+
 
 @dataclass
 class SpecialPoint:
@@ -242,54 +263,41 @@ def _write_branch(g, b: Branch, parent: int) -> None:
                     "origin_parameter": np.nan if b.origin is None else b.origin.parameter,
                     "forcing_periods": b.forcing_periods, "failed": b.failed})
     names = get_model(b.model).state_names
-    point = netcdf.dimension(g, "point", np.arange(len(b)), "index of the point on the branch")
+    point = netcdf.dimension(g, "point", np.arange(len(b)), *LABELS["point"])
     state = netcdf.dimension(g, "state_variable", netcdf.state_labels(names, n_states),
                              netcdf.STATE_VARIABLE)
-    mode = netcdf.dimension(g, "multiplier", np.arange(n_states),
-                            "index of the Floquet multiplier, by decreasing modulus")
+    mode = netcdf.dimension(g, "multiplier", np.arange(n_states), *LABELS["multiplier"])
     p_name, p_units = parameter_label(b.model, b.parameter_name)
     per_point = {
         "parameter": (np.asarray(b.parameter, dtype=float), p_name, p_units),
         "state": (np.asarray(b.states, dtype=float).reshape(len(b), n_states),
-                  "state on the orbit at tau = 0", "1"),
+                  *LABELS["state"]),
         "multipliers": (np.asarray(b.multipliers, dtype=complex).reshape(len(b), n_states),
-                        "Floquet multipliers of the orbit (eigenvalues of the monodromy matrix)",
-                        "1"),
-        "stable": (b.stable, "orbit stable (every multiplier inside the unit circle)", None),
-        "min_delta": (np.asarray(b.min_delta, dtype=float), "minimum of delta/b over the orbit",
-                      "1"),
-        "max_delta": (np.asarray(b.max_delta, dtype=float), "maximum of delta/b over the orbit",
-                      "1"),
-        "regime": (np.array([r or "" for r in b.regime], dtype=text),
-                   "contact regime of the orbit", None),
+                        *LABELS["multipliers"]),
+        "stable": (b.stable, *LABELS["stable"]),
+        "min_delta": (np.asarray(b.min_delta, dtype=float), *LABELS["min_delta"]),
+        "max_delta": (np.asarray(b.max_delta, dtype=float), *LABELS["max_delta"]),
+        "regime": (np.array([r or "" for r in b.regime], dtype=text), *LABELS["regime"]),
         "steps_per_mesh": (np.asarray(b.steps_per_mesh, dtype=np.int64),
-                           "RK4 steps per mesh period of the grid the point was computed on",
-                           "1"),
+                           *LABELS["steps_per_mesh"]),
     }
     _write_table(g, per_point, point, state, mode)
     s = g.create_group("special")
     m = len(b.special)
-    special = netcdf.dimension(s, "special", np.arange(m), "index of the special point")
+    special = netcdf.dimension(s, "special", np.arange(m), *LABELS["special"])
     ps = b.special
     _write_table(s, {
-        "kind": (np.array([p.kind for p in ps], dtype=text),
-                 "type of the special point (fold, period doubling, Neimark-Sacker, grazing)",
-                 None),
+        "kind": (np.array([p.kind for p in ps], dtype=text), *LABELS["kind"]),
         "parameter": (np.array([p.parameter for p in ps], dtype=float), p_name, p_units),
         "multipliers": (np.array([p.multipliers for p in ps], dtype=complex).reshape(
-            m, n_states), "Floquet multipliers at the special point", "1"),
+            m, n_states), *LABELS["special_multipliers"]),
         "state": (np.array([p.state for p in ps], dtype=float).reshape(m, n_states),
-                  "state on the orbit at tau = 0", "1"),
-        "min_delta": (np.array([p.min_delta for p in ps], dtype=float),
-                      "minimum of delta/b over the orbit", "1"),
-        "max_delta": (np.array([p.max_delta for p in ps], dtype=float),
-                      "maximum of delta/b over the orbit", "1"),
-        "after": (np.array([p.after for p in ps], dtype=np.int64),
-                  "index of the branch point it lies after (-1: unknown)", "1"),
-        "smooth": (np.array([p.smooth for p in ps], dtype=bool),
-                   "multiplier crosses the unit circle smoothly (false: it jumps)", None),
-        "slope": (np.array([p.slope for p in ps], dtype=float),
-                  "grazing: sign of d(min delta/b)/d(parameter) there", "1"),
+                  *LABELS["state"]),
+        "min_delta": (np.array([p.min_delta for p in ps], dtype=float), *LABELS["min_delta"]),
+        "max_delta": (np.array([p.max_delta for p in ps], dtype=float), *LABELS["max_delta"]),
+        "after": (np.array([p.after for p in ps], dtype=np.int64), *LABELS["after"]),
+        "smooth": (np.array([p.smooth for p in ps], dtype=bool), *LABELS["smooth"]),
+        "slope": (np.array([p.slope for p in ps], dtype=float), *LABELS["slope"]),
     }, special, state, mode)
 
 

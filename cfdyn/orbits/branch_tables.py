@@ -13,6 +13,7 @@ import numpy as np
 from ..io.netcdf import CONVENTIONS, STATE_VARIABLE, state_labels
 from ..io.netcdf import cf_attrs as _a
 from ..params import parameter_label
+from .branch import LABELS
 
 
 def branch_dataset(branch):
@@ -32,41 +33,41 @@ def branch_dataset(branch):
     sp = branch.special
     data = {
         "state": (("point", "state_variable"), np.asarray(branch.states, float).reshape(n, N),
-                  _a("state on the orbit at tau = 0", "1")),
+                  _a(*LABELS["state"])),
         "multipliers": (("point", "multiplier"), mu,
-                        _a("Floquet multipliers, by decreasing modulus", "1")),
+                        _a(*LABELS["multipliers"])),
         "max_abs_multiplier": ("point", np.abs(mu).max(axis=1) if N else np.full(n, np.nan),
                                _a("spectral radius of the monodromy matrix", "1")),
         "stable": ("point", branch.stable,
-                   _a("orbit stable (every multiplier inside the unit circle)")),
+                   _a(*LABELS["stable"])),
         "min_delta": ("point", np.asarray(branch.min_delta, float),
-                      _a("minimum of delta/b over the orbit", "1")),
+                      _a(*LABELS["min_delta"])),
         "max_delta": ("point", np.asarray(branch.max_delta, float),
-                      _a("maximum of delta/b over the orbit", "1")),
+                      _a(*LABELS["max_delta"])),
         "regime": ("point", np.array([r or "" for r in branch.regime], str),
-                   _a("contact regime of the orbit")),
+                   _a(*LABELS["regime"])),
         "steps_per_mesh": ("point", np.asarray(branch.steps_per_mesh, np.int64),
-                           _a("RK4 steps per mesh period of the point's grid", "1")),
+                           _a(*LABELS["steps_per_mesh"])),
         "special_kind": ("special", np.array([p.kind for p in sp], str),
-                         _a("type of the special point")),
+                         _a(*LABELS["kind"])),
         "special_parameter": ("special", np.array([p.parameter for p in sp], float),
                               _a(p_name, p_units)),
         "special_multipliers": (("special", "multiplier"),
                                 np.array([p.multipliers for p in sp], complex).reshape(
                                     len(sp), N),
-                                _a("Floquet multipliers at the special point", "1")),
+                                _a(*LABELS["special_multipliers"])),
         "special_min_delta": ("special", np.array([p.min_delta for p in sp], float),
-                              _a("minimum of delta/b over the orbit", "1")),
+                              _a(*LABELS["min_delta"])),
         "special_max_delta": ("special", np.array([p.max_delta for p in sp], float),
-                              _a("maximum of delta/b over the orbit", "1")),
+                              _a(*LABELS["max_delta"])),
     }
-    coords = {"point": ("point", np.arange(n), _a("index of the point on the branch")),
+    coords = {"point": ("point", np.arange(n), _a(*LABELS["point"])),
               "parameter": ("point", np.asarray(branch.parameter, float), _a(p_name, p_units)),
               "state_variable": ("state_variable", state_labels(names, N),
                                  _a(STATE_VARIABLE)),
               "multiplier": ("multiplier", np.arange(N),
-                             _a("index of the Floquet multiplier, by decreasing modulus")),
-              "special": ("special", np.arange(len(sp)), _a("index of the special point"))}
+                             _a(*LABELS["multiplier"])),
+              "special": ("special", np.arange(len(sp)), _a(*LABELS["special"]))}
     attrs = {"Conventions": CONVENTIONS, "model": branch.model,
              "parameter_name": branch.parameter_name, "period": branch.period,
              "stop_reason": branch.stop_reason, "failed": int(branch.failed),
