@@ -17,73 +17,15 @@ See docs/api.md.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .errors import ParameterError
-from .models import Model, System, get_model, require
-from .params import as_dict, make_params, replace
+from .models import System, get_model, require
+from .models.instance import ModelInstance
+from .params import make_params
 from .response import DEFAULT_RECORD_PERIODS, DEFAULT_TRANSIENT_PERIODS, Record
-
-
-@dataclass(frozen=True)
-class ModelInstance:
-    """A registered model with validated parameter values (``cfdyn.model``).
-
-    Attributes:
-        model: the registered model (``cfdyn.models.contract.Model``): its states, parameter
-            class and capabilities.
-        params: the validated parameter set (``cfdyn.params``): SI units for the gear models
-            (lengths in m, torque in N m, stiffness in N/m; ``alpha_u`` in degrees, phases in
-            rad), dimensionless for ``sdof`` and the textbook models.
-        name: the model's name in the registry (``cfdyn.REGISTRY``).
-    """
-
-    model: Model
-    params: Any
-
-    @property
-    def name(self) -> str:
-        return self.model.name
-
-    def at(self, omega_h: float | None = None, steps_per_mesh: int | None = None) -> System:
-        """The system bound at ``omega_h`` (default: the model's own).
-
-        Args:
-            omega_h: the dimensionless mesh frequency Omega_h/omega_n (for Duffing and Mathieu
-                their forcing frequency ``omega``; none for Lorenz); None: the model's default
-                (0.3 for the gears and ``sdof``).
-            steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a
-                mesh period and a step of at most 0.06 in tau).
-
-        Returns:
-            System: the model bound at that frequency (coefficient tables, rest state, step).
-        """
-        from .models import build_system
-
-        return build_system(self.model, omega_h, params=self.params,
-                            steps_per_mesh=steps_per_mesh)
-
-    def with_values(self, **values) -> ModelInstance:
-        """A copy with some parameter values changed (validated).
-
-        Args:
-            **values: parameter values by name, in the units of the parameter set (as for
-                ``cfdyn.model``).
-        """
-        return ModelInstance(self.model, replace(self.params, **values))
-
-    def __repr__(self) -> str:
-        from .params import changed_values
-
-        return f"<ModelInstance {self.name} ({changed_values(self.name, self.params)})>"
-
-    def values(self) -> dict:
-        """Every parameter value, by name, in the units of the parameter set (SI for the gear
-        models, ``alpha_u`` in degrees; dimensionless for ``sdof`` and the textbook models)."""
-        return as_dict(self.params)
 
 
 def model(name: str = "bending-torsion", **values) -> ModelInstance:
@@ -516,13 +458,14 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
             ``.branch``.
     """
     from . import validate
-    from .analysis.limit import find_limits, limit_method
+    from .analysis.limits import limit_tolerance
+    from .analysis.sweep_limit import find_limits
 
     inst = _instance(target)
     require(inst.model, "backlash", "a reverse-contact limit")
     require(inst.model, "forced", "a reverse-contact limit")
     omega_range = _omega_range("omega_range", omega_range)
-    tol = limit_method(method, tol, omega_range, name="tol")
+    tol = limit_tolerance(method, tol, omega_range, name="tol")
     transient = validate.integer("transient", transient, 0, validate.MAX_FORCING_PERIODS,
                                  "forcing periods")
     record = validate.integer("record", record, 1, validate.MAX_FORCING_PERIODS,
@@ -530,7 +473,7 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
     steps_per_mesh = _steps_arg("steps_per_mesh", steps_per_mesh)
     inst.at(omega_range[0], steps_per_mesh)  # the grid at the low end fits (or one line why)
     if method == "grazing":
-        from .orbits.grazing import grazing_limits
+        from .orbits.grazing_limits import grazing_limits
 
         return grazing_limits(inst, omega_range, loc_tol=tol, transient=transient,
                               record=record, steps_per_mesh=steps_per_mesh)
@@ -685,7 +628,8 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
     Neimark-Sacker points, and why it stopped; with ``switch=True`` also the period-doubled
     branches (``Branch.switched``).  ``options``: ``switch``, ``ds``, ``ds_min``, ``ds_max``,
     ``max_points``, ``tol``, ``loc_tol``, ``settle``, ``steps_per_mesh``, ``y0``, ``fast``
-    (contracting stretches by natural-parameter steps, ``cfdyn.orbits.contracting``).
+    (True, the default: contracting stretches by natural-parameter steps where every
+    multiplier is small, ``cfdyn.orbits.contracting``; False: the arclength throughout).
 
     Args:
         target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
@@ -700,7 +644,8 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
         **options: ``switch`` (the period-doubled branches too), ``ds``, ``ds_min``, ``ds_max``
             (arclength steps, in units of the range ``|stop - start|``), ``max_points`` (a
             count), ``tol`` (Newton's, relative to the problem's scale), ``loc_tol`` (special
-            points located to it, in the parameter's unit), ``settle`` (forcing periods),
+            points located to it, in the parameter's unit), ``settle`` (forcing periods from
+            rest to the first orbit's start, 40 by default: the sweep's transient),
             ``steps_per_mesh`` (RK4 steps per mesh period), ``y0`` (a start state at tau = 0,
             dimensionless, or an ``Orbit``), ``fast``, ``max_period`` (of switched branches, in
             forcing periods), ``grid_scale`` (at least 1: a coarser walk grid).
@@ -817,7 +762,7 @@ def fold_curves(target, name: str, start: float, stop: float, points: int = 11,
         list: one ``LimitCurve`` per fold: per value of ``name`` (in its unit) the fold's
             ``omega_h`` (dimensionless), the orbit's state (dimensionless) and multipliers.
     """
-    from .orbits.limit_curve import fold_curves as run
+    from .orbits.fold_curve import fold_curves as run
 
     inst = _instance(target)
     start, stop, points, omega_range = _curve_args(inst, name, start, stop, points, omega_range)

@@ -182,30 +182,37 @@ def sweep_throughput(points: int = 200) -> dict:
 
 
 def continuation_speed(start: float = 0.1, stop: float = 1.5, points: int = 141) -> dict:
-    """The default gear's period-1 branch over omega_h ``start``-``stop`` by continuation,
-    against ``cfdyn bifurcation`` over the same range at its defaults (``points`` values up
-    and down, 40 + 30 forcing periods a point) on one worker: wall and CPU seconds, CPU per
-    point; and the forcing periods one orbit costs when shot from its neighbour's."""
+    """The default gear's period-1 branch over omega_h ``start``-``stop`` by ``cfdyn
+    continue`` at its defaults (contracting stretches where every multiplier is small) and
+    with ``--arclength-only``, against ``cfdyn bifurcation --direction up`` over the same
+    range at its defaults (``points`` values, 40 + 30 forcing periods a point) on one worker:
+    wall and CPU seconds, points, CPU per point and its ratio; and the forcing periods one
+    orbit costs when shot from its neighbour's."""
     from .api import continuation, model, periodic_orbit, sweep
 
     m = model("bending-torsion")
-    continuation(m, "omega_h", start, start + 0.05)  # compile and warm the caches
-    w0, c0 = time.perf_counter(), time.process_time()
-    branch = continuation(m, "omega_h", start, stop)
-    out = {"continuation_seconds": time.perf_counter() - w0,
-           "continuation_cpu_seconds": time.process_time() - c0,
-           "continuation_points": len(branch),
-           "continuation_forcing_periods": branch.forcing_periods}
+    for fast in (True, False):  # compile and warm the caches
+        continuation(m, "omega_h", start, start + 0.05, fast=fast)
+    out = {}
+    for label, fast in (("continuation", True), ("arclength", False)):
+        w0, c0 = time.perf_counter(), time.process_time()
+        branch = continuation(m, "omega_h", start, stop, fast=fast)
+        out[f"{label}_seconds"] = time.perf_counter() - w0
+        out[f"{label}_cpu_seconds"] = time.process_time() - c0
+        out[f"{label}_points"] = len(branch)
+        out[f"{label}_forcing_periods"] = branch.forcing_periods
     with tempfile.TemporaryDirectory() as d:
         w0, c0 = time.perf_counter(), time.process_time()
         sweep(m, "omega_h", np.linspace(start, stop, points), out=os.path.join(d, "b.h5"),
-              workers=1)
+              direction="up", workers=1)
         out["bifurcation_seconds"] = time.perf_counter() - w0
         out["bifurcation_cpu_seconds"] = time.process_time() - c0
-    out["bifurcation_points"] = 2 * points
+    out["bifurcation_points"] = points
     out["bifurcation_forcing_periods_per_point"] = 70
-    out["cpu_per_point_ratio"] = (out["bifurcation_cpu_seconds"] / out["bifurcation_points"]) / (
-        out["continuation_cpu_seconds"] / out["continuation_points"])
+    per_sweep_point = out["bifurcation_cpu_seconds"] / out["bifurcation_points"]
+    for label in ("continuation", "arclength"):
+        per_point = out[f"{label}_cpu_seconds"] / out[f"{label}_points"]
+        out[f"{label}_cpu_per_point_ratio"] = per_sweep_point / per_point
     out["cpu_ratio_whole_range"] = out["bifurcation_cpu_seconds"] / out[
         "continuation_cpu_seconds"]
     first = periodic_orbit(m, omega_h=0.80)

@@ -99,7 +99,7 @@ def _warm_kernels():
 
     from cfdyn.analysis.lyapunov import lyapunov_spectrum
     from cfdyn.models import REGISTRY, bending_torsion, build_system
-    from cfdyn.orbits.shooting import monodromy
+    from cfdyn.orbits.runs import monodromy
     from cfdyn.response import simulate
 
     systems = {}

@@ -189,7 +189,8 @@ def test_separation_onset_matches_the_closed_form_of_the_linear_sdof():
     its tolerance."""
     from scipy.optimize import brentq
 
-    from cfdyn.analysis.limit import SEPARATION, find_limits
+    from cfdyn.analysis.limits import SEPARATION
+    from cfdyn.analysis.sweep_limit import find_limits
 
     p = {"F_m": 0.1, "e_r": 0.1, "zeta": 0.05, "kappa": "", "psi": ""}
 
@@ -206,7 +207,7 @@ def test_separation_onset_matches_the_closed_form_of_the_linear_sdof():
 
 
 def test_no_reverse_contact_in_range_is_said_not_invented():
-    from cfdyn.analysis.limit import find_limits
+    from cfdyn.analysis.sweep_limit import find_limits
 
     res = find_limits("bending-torsion", omega_range=(0.1, 0.3), coarse_step=0.1,
                       classify_sides=False)

@@ -175,7 +175,7 @@ def test_figures_are_returned_and_saved_only_when_asked(tmp_path, monkeypatch):
 def test_no_module_switches_the_matplotlib_backend():
     """Importing cfdyn and every plotting module keeps the backend the user chose (a live
     Jupyter kernel keeps its inline figures)."""
-    code = ("import matplotlib, cfdyn, cfdyn.plotting.response, cfdyn.plotting.orbit, "
+    code = ("import matplotlib, cfdyn, cfdyn.plotting.response, cfdyn.plotting.sweeps, "
             "cfdyn.plotting.limits, cfdyn.plotting.panel, cfdyn.plotting.panels, "
             "cfdyn.plotting.campaign_figures, cfdyn.cli\n"
             "print(matplotlib.get_backend())")

@@ -44,10 +44,10 @@ def test_duffing_period_doublings_bracket_the_brute_force_periods(duffing_cascad
         # a point of a switched branch is an orbit of the doubled period, not of the half
         y, g = b.states[len(b) // 2], b.parameter[len(b) // 2]
         s = m.with_values(gamma=g).at()
-        from cfdyn.orbits.shooting import stroboscopic_map
+        from cfdyn.orbits.runs import stroboscopic_map
 
-        half, _ = stroboscopic_map(s, y, b.period // 2)
-        full, _ = stroboscopic_map(s, y, b.period)
+        half = stroboscopic_map(s, y, b.period // 2)
+        full = stroboscopic_map(s, y, b.period)
         assert np.max(np.abs(full - y)) < 1e-8 < np.max(np.abs(half - y)) * 1e-3
     for sp in (sp for _, b in branch.tree() for sp in b.special):
         assert abs(sp.multipliers[0] + 1.0) < 1e-7  # the critical multiplier is -1

@@ -9,13 +9,8 @@ from conftest import WALK_GRID, counting_stretches
 
 import cfdyn
 from cfdyn.orbits.contracting import RHO_FAST
-from cfdyn.orbits.grazing import (
-    REVERSE_GRAZING,
-    SEPARATION_GRAZING,
-    minimum_gradient,
-    orbit_extent,
-)
-from cfdyn.orbits.shooting import monodromy, stroboscopic_map
+from cfdyn.orbits.grazing import REVERSE_GRAZING, SEPARATION_GRAZING
+from cfdyn.orbits.runs import monodromy, orbit_extent, run_orbit, stroboscopic_map
 
 GRID = WALK_GRID  # steps per mesh period of the shared walks (conftest.default_gear_walks)
 
@@ -38,16 +33,18 @@ def test_stretch_grazings_equal_the_arclength_ones(default_gear_walks):
 
 def test_every_stretch_point_is_an_orbit_with_its_multipliers(default_gear_walks):
     """Each recorded point closes: ``|P(y) - y| <= 1e-10`` times the scale by a map run here,
-    and its multipliers agree with those of a monodromy matrix integrated here at the point
-    to 1e-6 of the largest (they come from the monodromy one map before convergence)."""
+    and its multipliers are those of its own orbit: the eigenvalues of a monodromy matrix
+    integrated here at the stored state, to 1e-12 of the largest (rounding: the stored ones
+    come from the run that closed the orbit, at the same state)."""
     m, fast, _, _ = default_gear_walks
     for w, y, mu in list(zip(fast.parameter, fast.states, fast.multipliers, strict=True))[::4]:
         s = m.at(w, GRID)
-        yT, status = stroboscopic_map(s, y, 1)
-        assert status == 0 and np.max(np.abs(yT - y)) <= 1e-10 * s.scale * 1.001
-        _, M, _ = monodromy(s, y, 1)
-        exact = np.linalg.eigvals(M)
-        assert abs(np.max(np.abs(exact)) - np.max(np.abs(mu))) <= 1e-6 * np.max(np.abs(exact))
+        yT = stroboscopic_map(s, y, 1)
+        assert np.max(np.abs(yT - y)) <= 1e-10 * s.scale * 1.001
+        _, M = monodromy(s, y, 1)
+        exact = np.sort_complex(np.linalg.eigvals(M))
+        scale = np.max(np.abs(exact))
+        assert np.max(np.abs(exact - np.sort_complex(np.asarray(mu)))) <= 1e-12 * scale
         assert np.max(np.abs(mu)) < RHO_FAST
 
 
@@ -82,10 +79,11 @@ def test_minimum_gradient_equals_central_differences(name, w):
     """The envelope gradient of min delta/b (one tangent run to the minimum) agrees with
     central differences of the located minimum (2 N runs, computed here) to 1e-2 relative
     (measured 1e-5 to 1.5e-3: the row is taken at the step boundary nearest the minimum); the
-    monodromy of the split tangent run equals the orbit's, one run, to 1e-9."""
+    monodromy of the same run equals the orbit's to 1e-9."""
     m = cfdyn.model(name)
     o = cfdyn.periodic_orbit(m, omega_h=w)
-    g, M = minimum_gradient(o.system, o.state, 1)
+    run = run_orbit(o.system, o.state, 1, gradient=True)
+    g, M = run.min_gradient, run.monodromy
     np.testing.assert_allclose(M, o.monodromy, rtol=0, atol=1e-9 * np.max(np.abs(M)))
     h = 1e-6 * o.system.scale
     fd = np.array([(orbit_extent(o.system, o.state + h * e, 1)[0]

@@ -270,13 +270,14 @@ def test_default_gear_limit_by_grazing(gear_limit):
 def test_default_gear_walks_on_both_grids(gear_limit):
     """docs/orbits.md, two grids: the coarse walk's grazing points are off the reported ones by
     1e-7 (reverse contact) and 3e-6 (separation), and its multipliers equal the default grid's
-    at every point of the walk to 3e-5 (they are at most 0.056); the walk on the default
+    at every point of the walk to 1e-5 (they are at most 0.056); the walk on the default
     grids, located on the grid of its block (380 steps a mesh period, not the default 240 at
     that frequency), gives 0.4375314294 and 0.3938573214.  The walk is one contracting
-    stretch of 157 points, max |mu| below 0.06 over 0.05-1.5 and below 1e-9 under
+    stretch of 156 points, max |mu| below 0.06 over 0.05-1.5 and below 1e-9 under
     omega_h = 0.2."""
     from cfdyn.models.base import default_steps_per_mesh
-    from cfdyn.orbits.grazing import REVERSE_GRAZING, SEPARATION_GRAZING, grazing_limits
+    from cfdyn.orbits.grazing import REVERSE_GRAZING, SEPARATION_GRAZING
+    from cfdyn.orbits.grazing_limits import grazing_limits
 
     doc = "docs/orbits.md"
     final = {b.kind: b.omega_h for b in gear_limit.boundaries}
@@ -292,10 +293,10 @@ def test_default_gear_walks_on_both_grids(gear_limit):
         fine = cfdyn.periodic_orbit(m, omega_h=w, y0=y)
         worst = max(worst, float(np.max(np.abs(np.sort(np.abs(fine.multipliers))
                                                - np.sort(np.abs(mu))))))
-    _printed(worst, ".0e", "3e-5", doc)
+    _printed(worst, ".0e", "1e-5", doc)
     mu = np.array([np.max(np.abs(m)) for m in walk.multipliers])
     p = np.asarray(walk.parameter)
-    assert len(walk) == 157 and "157 points" in _text(doc)
+    assert len(walk) == 156 and "stretch of 156 points" in _text(doc)
     assert mu.max() < 0.06 and mu[p < 0.2].max() < 1e-9
     assert "below 0.06 over the whole range 0.05-1.5 (below 1e-9 under omega_h = 0.2)" in \
         _text(doc)
@@ -388,28 +389,38 @@ def test_the_folds_meet_in_a_cusp():
 
 @pytest.fixture(scope="module")
 def gear_branch():
-    """``cfdyn continue`` on the default gear: omega_h 0.1-1.5 on the arclength."""
+    """``cfdyn continue`` on the default gear: omega_h 0.1-1.5 at its defaults (contracting
+    stretches where every multiplier is small)."""
     return cfdyn.continuation(cfdyn.model("bending-torsion"), "omega_h", 0.1, 1.5)
 
 
 def test_default_gear_branch(gear_branch):
     """README, docs/orbits.md: one stable period-1 branch with no fold, period doubling or
     Neimark-Sacker point (its only special points are the two grazings); largest multiplier
-    at most 0.056; 236 orbits on six grids, 1050 down to 80 steps a mesh period, costing 3143
-    forcing periods (13.3 a point, a monodromy counted as one)."""
+    at most 0.056; by default 155 orbits on six grids, 1050 down to 80 steps a mesh period,
+    costing 992 forcing periods (6.4 a point, a monodromy counted as one); with
+    ``--arclength-only`` 236 points and 2405 forcing periods (10.2 a point), the same
+    grazings to the location tolerance 1e-8 (the stretch and the arclength regrid at other
+    points, so the two lie on grids of 230 and 240 steps a mesh period)."""
     b = gear_branch
     assert b.stop_reason.startswith("reached the end") and all(b.stable)
     assert {sp.kind for sp in b.special} == {"separation grazing", "reverse-contact grazing"}
     _printed(max(float(np.max(np.abs(m))) for m in b.multipliers), ".3f", "0.056",
              "README.md")
-    assert len(b) == 236 and "236 orbits" in _text("README.md")
-    assert "236 points" in _text("docs/orbits.md")
+    assert len(b) == 155 and "155 orbits" in _text("README.md")
+    assert "155 points, 992 forcing periods" in _text("docs/orbits.md")
     grids = sorted(set(b.steps_per_mesh))
     assert len(grids) == 6 and grids[0] == 80 and grids[-1] == 1050
     assert "six grids, 1050 down to 80" in _text("docs/orbits.md")
-    assert b.forcing_periods == 3143
-    _printed(b.forcing_periods / len(b), ".1f", "13.3", "docs/orbits.md")
-    assert "3143 forcing periods for its 236 points" in _text("docs/orbits.md")
+    assert b.forcing_periods == 992
+    _printed(b.forcing_periods / len(b), ".1f", "6.4", "docs/orbits.md")
+    arc = cfdyn.continuation(cfdyn.model("bending-torsion"), "omega_h", 0.1, 1.5, fast=False)
+    assert len(arc) == 236 and arc.forcing_periods == 2405
+    assert "236 points and integrates 2405 forcing periods" in _text("docs/orbits.md")
+    _printed(arc.forcing_periods / len(arc), ".1f", "10.2", "docs/orbits.md")
+    for sp in arc.special:
+        same = [p for p in b.special if p.kind == sp.kind]
+        assert len(same) == 1 and abs(same[0].parameter - sp.parameter) < 1e-8
 
 
 def test_face_gear_branch():
@@ -585,18 +596,18 @@ def test_multipliers_through_impacts_against_a_dop853_flow_map():
 
 def test_an_orbit_from_its_neighbour():
     """docs/orbits.md: the default gear's orbit at omega_h 0.81 shot from the one at 0.80
-    takes 2 Newton iterations and 6 forcing periods counted (3 of them with the tangent)."""
+    takes 2 Newton iterations and 4 forcing periods counted (3 of them with the tangent)."""
     m = cfdyn.model("bending-torsion")
     first = cfdyn.periodic_orbit(m, omega_h=0.80)
     nxt = cfdyn.periodic_orbit(m, omega_h=0.81, y0=first)
-    assert nxt.iterations == 2 and nxt.forcing_periods == 6
-    assert "2 Newton iterations, 6 forcing periods counted" in _text("docs/orbits.md")
+    assert nxt.iterations == 2 and nxt.forcing_periods == 4
+    assert "0.80 to 0.81: 4 forcing periods counted" in _text("docs/orbits.md")
 
 
 def test_step_end_samples_against_the_exact_extremes():
     """docs/orbits.md: the smallest delta/b of the step ends misses the exact minimum of the
     default gear's orbit at omega_h = 1.2 by 1e-4 (O(h^2))."""
-    from cfdyn.orbits.grazing import orbit_extent
+    from cfdyn.orbits.runs import orbit_extent
     from cfdyn.response import advance
 
     o = cfdyn.periodic_orbit(cfdyn.model("bending-torsion"), omega_h=1.2)

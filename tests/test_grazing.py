@@ -98,7 +98,7 @@ def test_exact_minimum_is_below_every_step_sample_and_converges():
     """The minimum located inside its step is never above the smallest step-end sample, and it
     converges with the step: on the default gear at omega_h = 0.45 it moves by less than 1e-7
     from 1050 to 2100 steps per mesh period, where the sampled minimum moves by more."""
-    from cfdyn.orbits.grazing import orbit_extent
+    from cfdyn.orbits.runs import orbit_extent
 
     m = cfdyn.model("bending-torsion")
     out = []
@@ -353,7 +353,7 @@ def test_walk_on_a_coarse_grid_then_the_default_grid_gives_the_grazing_orbit():
     between -1e-6 and +1e-6 in omega_h, and the value differs from the walk done on the
     default grids (the previous method) by less than 1e-7 (their grids differ)."""
     from cfdyn.models.base import default_steps_per_mesh
-    from cfdyn.orbits.grazing import grazing_limits
+    from cfdyn.orbits.grazing_limits import grazing_limits
 
     m = cfdyn.model("bending-torsion")
     two_grid = grazing_limits(m)
@@ -373,7 +373,7 @@ def test_a_bifurcation_near_the_grazing_sends_the_walk_to_the_default_grid():
     of the branch (or of one switched from it) within the margin of the boundary."""
     from cfdyn.orbits.branch import Branch, SpecialPoint
     from cfdyn.orbits.floquet import FOLD, PERIOD_DOUBLING
-    from cfdyn.orbits.grazing import _near_bifurcation
+    from cfdyn.orbits.grazing_limits import _near_bifurcation
 
     b = Branch("sdof", "omega_h", 1)
     b.special.append(SpecialPoint(FOLD, 0.5, np.array([1.0]), np.zeros(2)))
@@ -389,8 +389,8 @@ def test_the_default_grid_solve_follows_the_period_of_the_orbit():
     """The second solve of a boundary found on a switched (period-2n) branch is done for an
     orbit of that period: a period-1 grazing orbit is also a period-2 orbit, and solved as one
     it gives the same grazing point, with the squared multipliers."""
-    from cfdyn.orbits.grazing import grazing_limits
-    from cfdyn.orbits.limit_curve import polished_grazing
+    from cfdyn.orbits.curve_family import polished_grazing
+    from cfdyn.orbits.grazing_limits import grazing_limits
 
     m = cfdyn.model("bending-torsion")
     walk = grazing_limits(m).branch
@@ -406,7 +406,7 @@ def test_a_boundary_that_moves_on_the_default_grid_sends_the_walk_there(monkeypa
     """End to end: with the allowed move set to zero, every boundary found on the walk grid
     'moves' in its second solve, and the limit is the walk on the default grids, value for
     value (the method before the two grids)."""
-    import cfdyn.orbits.grazing as grazing
+    import cfdyn.orbits.grazing_limits as grazing
 
     m = cfdyn.model("bending-torsion")
     fine = grazing.grazing_limits(m, omega_range=(0.35, 0.5), walk_grid_scale=1.0)
@@ -422,7 +422,7 @@ def test_limit_hands_its_transient_and_record_to_the_grazing_method(monkeypatch)
     """`cfdyn.limit(..., transient=, record=)` (and `cfdyn limit --transient`) reach the
     grazing method, the default: its walk settles that many periods from rest and its sweep
     fallback uses both, as a limit-chart point of the same spec does."""
-    from cfdyn.orbits import grazing
+    from cfdyn.orbits import grazing_limits as grazing
 
     seen = {}
 

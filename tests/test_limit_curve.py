@@ -66,7 +66,7 @@ def test_fold_curves_bound_the_hysteresis_and_meet_in_a_cusp():
     other and end together (the cusp where the hysteresis vanishes) below zeta = 0.2."""
     from cfdyn.models.base import default_steps_per_mesh
     from cfdyn.orbits.floquet import FOLD
-    from cfdyn.orbits.limit_curve import fold_curves
+    from cfdyn.orbits.fold_curve import fold_curves
 
     m = cfdyn.model("sdof", zeta=0.02, e_r=0.1, F_m=0.1, kappa="", psi="")
     steps = default_steps_per_mesh(0.35 / 1.25)

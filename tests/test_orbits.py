@@ -10,7 +10,8 @@ from scipy.integrate import simpson
 import cfdyn
 from cfdyn.integrate.reference import solve_reference_piecewise
 from cfdyn.models import REGISTRY
-from cfdyn.orbits.shooting import periodic_orbit, transition_matrix
+from cfdyn.orbits.runs import transition_matrix
+from cfdyn.orbits.shooting import periodic_orbit
 
 
 @pytest.mark.parametrize("name,values", [
@@ -43,8 +44,7 @@ def _log_det_and_trace_integral(s, y0, pieces):
     y = np.asarray(y0, float)
     log_det = 0.0
     for k in range(pieces):
-        y, phi, status = transition_matrix(s, y, k * steps, steps)
-        assert status == 0
+        y, phi = transition_matrix(s, y, k * steps, steps)
         log_det += np.linalg.slogdet(phi)[1]
     taus = np.linspace(0.0, s.forcing_period, 20001)
     tr = np.array([s.model.trace(s, None, t) for t in taus])
@@ -160,20 +160,22 @@ def test_orbit_command_json_plot_and_refusals(tmp_path, assert_png):
 def test_an_orbit_from_its_neighbour_costs_a_few_forcing_periods():
     """Started from the orbit at a neighbouring omega_h (the continuation use), shooting
     converges quadratically in 2 Newton iterations (measured residuals 6.8e-3, 1.3e-5,
-    3.5e-11): each iteration is one forcing period with the tangent plus one line-search
-    trial taken at full step, and the extent one more, so 2 n + 2 forcing periods in all
-    (measured 6, against the 203 of the settled start).  The margin is one iteration more
-    (at most 3, so 8 periods): the last residual falls as the 4th power of the first, so a
-    start 2-3 times farther would need a third iteration, and only one some 30 times farther
-    a fourth.  Each residual is at most the square of the one before (measured 0.29 and
-    0.20 times it)."""
+    3.5e-11): each iteration is one forcing period with the tangent (the line search's trial
+    at full step is the next iterate's run, ``orbits.newton``), and the extent of delta/b one
+    more unless the run expected to be the last gave it: n + 1 or n + 2 forcing periods in all
+    (measured 4, against 6 before the one corrector and the 203 of the settled start).  The
+    margin is one iteration more (at most 3): the last residual falls as the 4th power of the
+    first, so a start 2-3 times farther would need a third iteration, and only one some 30
+    times farther a fourth.  Each residual is at most the square of the one before (measured
+    0.29 and 0.20 times it)."""
     m = cfdyn.model("sdof", zeta=0.05)
     first = cfdyn.periodic_orbit(m, omega_h=0.80)
     nxt = cfdyn.periodic_orbit(m, omega_h=0.81, y0=first)
     h = nxt.history
     assert nxt.residual <= 1e-10 * nxt.system.scale
     assert len(h) == nxt.iterations + 1 and 1 <= nxt.iterations <= 3, h
-    assert nxt.forcing_periods == 2 * nxt.iterations + 2, (nxt.forcing_periods, h)
+    assert nxt.iterations + 1 <= nxt.forcing_periods <= nxt.iterations + 2, (
+        nxt.forcing_periods, h)
     assert all(b <= a * a for a, b in itertools.pairwise(h)), h
     assert 20 * nxt.forcing_periods < first.forcing_periods
 
@@ -304,13 +306,13 @@ def test_branch_points_carry_the_multipliers_of_their_own_orbit():
     """Every stored point of a branch: its state closes the orbit at its parameter, and its
     multipliers are the eigenvalues of the monodromy recomputed there (the bookkeeping of the
     continuation does not mix points up)."""
-    from cfdyn.orbits.shooting import monodromy
+    from cfdyn.orbits.runs import monodromy
 
     m = cfdyn.model("sdof", zeta=0.02, e_r=0.1, F_m=0.1, kappa="", psi="")
     branch = cfdyn.continuation(m, "omega_h", 0.60, 0.80)
     for p, y, mu, steps in list(zip(branch.parameter, branch.states, branch.multipliers,
                                     branch.steps_per_mesh, strict=True))[::5]:
-        yT, M, _ = monodromy(m.at(p, steps), y)
+        yT, M = monodromy(m.at(p, steps), y)
         assert np.max(np.abs(yT - y)) < 1e-8
         np.testing.assert_allclose(np.sort_complex(mu), np.sort_complex(np.linalg.eigvals(M)),
                                    atol=1e-9)

@@ -13,6 +13,12 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+# The edges of the gap in delta/b (the half backlash is the unit, Eq. 12): the one definition
+# of the contact levels for the analyses, the grazing test functions and the limits (the
+# jitted force law, ``models/backlash.py``, and ``rk4.contact_side`` hold the same kinks)
+DRIVE_EDGE = 1.0  # above: drive-flank contact; min delta/b through it: the teeth separate
+BACK_EDGE = -1.0  # below: back-flank contact (reverse contact, the speed limit)
+
 NO_IMPACT = "no impact"
 SINGLE_SIDED = "single-sided impact"
 DOUBLE_SIDED = "double-sided impact"
@@ -33,9 +39,9 @@ class ContactSummary:
 
 def regime_of_min(min_delta: float) -> str:
     """The regime implied by the smallest delta/b of a steady response."""
-    if min_delta < -1.0:
+    if min_delta < BACK_EDGE:
         return DOUBLE_SIDED
-    if min_delta <= 1.0:
+    if min_delta <= DRIVE_EDGE:
         return SINGLE_SIDED
     return NO_IMPACT
 
@@ -56,8 +62,8 @@ def _contact_regime(delta) -> ContactSummary:
     d = np.asarray(delta, dtype=float)
     if d.size == 0:
         raise ValueError("contact_regime needs at least one sample")
-    drive = np.mean(d > 1.0)
-    back = np.mean(d < -1.0)
+    drive = np.mean(d > DRIVE_EDGE)
+    back = np.mean(d < BACK_EDGE)
     lo, hi = float(np.min(d)), float(np.max(d))
     return ContactSummary(regime_of_min(lo), lo, hi, float(drive), float(1.0 - drive - back),
                           float(back))

@@ -70,18 +70,19 @@ def random_start(system, spec, task: PointTask) -> np.ndarray:
 
 def compute_limit_point(spec, task: PointTask) -> dict:
     """A limit search at one point of a limit chart: bisection over sweeps
-    (``cfdyn.analysis.limit``) or the grazing points of the continued orbit
+    (``cfdyn.analysis.sweep_limit``) or the grazing points of the continued orbit
     (``cfdyn.orbits.grazing``), as ``spec.limit_method`` says."""
-    from ..analysis.limit import DOUBLE, SEPARATION, find_limits
+    from ..analysis.limits import DOUBLE, SEPARATION
+    from ..analysis.sweep_limit import find_limits
 
     out = {"branch": task.branch, "index": task.index, "index2": task.index2}
     vals = {**spec.params, **task.values}
     try:
         params = make_params(spec.model, vals)
         if spec.limit_method == "grazing":
-            from ..api import ModelInstance
             from ..models import get_model
-            from ..orbits.grazing import grazing_limits
+            from ..models.instance import ModelInstance
+            from ..orbits.grazing_limits import grazing_limits
 
             res = grazing_limits(ModelInstance(get_model(spec.model), params),
                                  spec.limit_range, loc_tol=spec.limit_tol,

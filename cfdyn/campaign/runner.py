@@ -53,7 +53,13 @@ from .point import (
     point_system,
 )
 from .seams import pieces, point_costs, same_attractor, seam_log, seams_settled
-from .spec import CampaignSpec, spec_from_toml_text
+from .spec import (
+    CampaignSpec,
+    plan_branches,
+    previous_point,
+    spec_from_toml_text,
+    visiting_order,
+)
 from .store import (
     CampaignData,
     CampaignState,
@@ -182,27 +188,6 @@ class ProcessExecutor:
             proc.terminate()
         for proc in processes:
             proc.join(5)
-
-
-def plan_branches(spec: CampaignSpec) -> list[dict]:
-    dirs = ["up", "down"] if spec.direction == "both" else [spec.direction]
-    n2 = spec.axes[1].size if len(spec.axes) == 2 else 1
-    out = []
-    for i2 in range(n2):
-        out += [{"direction": d, "ic": 0, "index2": i2} for d in dirs]
-        out += [{"direction": "ic", "ic": k, "index2": i2}
-                for k in range(1, spec.initial_conditions)]
-    return out
-
-
-def visiting_order(branch: dict, n1: int) -> range:
-    return range(n1 - 1, -1, -1) if branch["direction"] == "down" else range(n1)
-
-
-def previous_point(branch: dict, i: int, n1: int) -> int | None:
-    """The point visited just before ``i`` on a continued branch (None for the first)."""
-    prev = i + 1 if branch["direction"] == "down" else i - 1
-    return prev if 0 <= prev < n1 else None
 
 
 def _task(spec, state: CampaignState, path: Path, b: int, i: int,

@@ -233,7 +233,7 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None,
     for key, value in options.items():
         _check_type(key, value)
     if options.get("limit_method") == "grazing" and "limit_tol" not in options:
-        from ..analysis.limit import DEFAULT_TOL
+        from ..analysis.limits import DEFAULT_TOL
 
         options["limit_tol"] = DEFAULT_TOL["grazing"]
     if "limit_range" in options:
@@ -308,7 +308,7 @@ def _swept_frequency(spec: CampaignSpec) -> bool:
 
 
 def _validate_options(spec: CampaignSpec, new: bool = True) -> None:
-    from ..analysis.limit import DEFAULT_TOL
+    from ..analysis.limits import DEFAULT_TOL
 
     def bad(name, value, allowed):
         raise ParameterError(f"campaign option '{name}' = {value!r} is not allowed: allowed is "
@@ -422,3 +422,27 @@ def load_spec(path: str | Path) -> CampaignSpec:
     except OSError as exc:
         raise ParameterError(f"campaign spec '{p}' cannot be read: {exc.strerror}") from None
     return spec_from_toml_text(text, str(p))
+
+
+def plan_branches(spec: CampaignSpec) -> list[dict]:
+    """The branches a campaign of ``spec`` runs, in the order stored: per value of the second
+    axis the sweep directions, then the extra initial conditions."""
+    dirs = ["up", "down"] if spec.direction == "both" else [spec.direction]
+    n2 = spec.axes[1].size if len(spec.axes) == 2 else 1
+    out = []
+    for i2 in range(n2):
+        out += [{"direction": d, "ic": 0, "index2": i2} for d in dirs]
+        out += [{"direction": "ic", "ic": k, "index2": i2}
+                for k in range(1, spec.initial_conditions)]
+    return out
+
+
+def visiting_order(branch: dict, n1: int) -> range:
+    """The order in which a branch visits the ``n1`` points of the first axis."""
+    return range(n1 - 1, -1, -1) if branch["direction"] == "down" else range(n1)
+
+
+def previous_point(branch: dict, i: int, n1: int) -> int | None:
+    """The point visited just before ``i`` on a continued branch (None for the first)."""
+    prev = i + 1 if branch["direction"] == "down" else i - 1
+    return prev if 0 <= prev < n1 else None

@@ -53,7 +53,6 @@ datasets) are still read, never continued.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import h5py
@@ -61,6 +60,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..io import netcdf
+from ..io.atomic import replace_atomically
 from ..provenance import provenance
 from .journal import reset_journal
 from .point import LABEL_LEN, STATUS_DONE, STATUS_FAILED, STATUS_PENDING
@@ -290,23 +290,9 @@ def _layout(f: h5py.File, state: CampaignState) -> None:
     netcdf.link(p, bs, x1, section, states, *(g[k] for k in table))
 
 
-def _replace_atomically(path: Path, fill) -> None:
-    """Write a new file with ``fill(f)``, fsync it, rename it over ``path``."""
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    try:
-        with h5py.File(tmp, "w", rdcc_nbytes=0) as f:
-            fill(f)
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
 def create_campaign_file(path: Path, state: CampaignState) -> None:
     """A new campaign file with every point pending (written atomically)."""
-    _replace_atomically(Path(path), lambda f: _layout(f, state))
+    replace_atomically(path, lambda f: _layout(f, state), rdcc_nbytes=0)
 
 
 def checkpoint(path: Path, state: CampaignState) -> None:
@@ -347,7 +333,7 @@ def checkpoint(path: Path, state: CampaignState) -> None:
                             _put(block, (i - i0,), values[name])
                     d_ds[sel] = block
 
-    _replace_atomically(path, fill)
+    replace_atomically(path, fill, rdcc_nbytes=0)
     reset_journal(path)
     state.checkpointed()
 
@@ -613,7 +599,7 @@ def check_campaign_file(f: h5py.File, spec, branches: list[dict]) -> None:
     beside it fit the campaign.  Cheap: the status array is the only dataset read; shapes and
     types come from the metadata.  Nothing is written."""
     from ..models import get_model
-    from .runner import plan_branches
+    from .spec import plan_branches
 
     nb, n1 = len(plan_branches(spec)), spec.axes[0].size
     if len(branches) != nb:

@@ -55,6 +55,11 @@ def continue_branch(
     follow: Annotated[str | None, typer.Option(
         help="Q=a:b:n: follow every fold of the omega_h branch in the parameter Q (the "
              "boundaries of the hysteresis region), drawn to PLOT with _folds added.")] = None,
+    stretches: Annotated[bool, typer.Option(
+        "--stretches/--arclength-only",
+        help="Where every Floquet multiplier lies within 0.2 of zero, follow the branch by "
+             "natural-parameter steps (cheaper; docs/orbits.md), or use the arclength "
+             "throughout.")] = True,
     as_json: JsonOpt = False,
     quiet: QuietLinesOpt = False,
 ):
@@ -101,7 +106,7 @@ def continue_branch(
     try:
         branch = continuation(inst, param, start, stop, omega_h=omega_h, period=period,
                               max_points=max_points, steps_per_mesh=steps_per_mesh,
-                              switch=switch)
+                              switch=switch, fast=stretches)
     except Interrupted as exc:  # what is computed goes to --out, marked; nothing is shown
         kept = _keep_interrupted(exc.partial, out_path, inst, omega_h)
         raise Interrupted(f"{exc}; {kept}" if kept else str(exc), kept=bool(kept)) from None

@@ -58,7 +58,7 @@ def orbit(
                           steps_per_mesh=steps_per_mesh)
     o = periodic_orbit(system, period=period, y0=parse_init(init), tol=tol, settle=settle)
     if plot is not None:
-        from ..plotting.orbits import plot_periodic_orbit
+        from ..plotting.periodic_orbit import plot_periodic_orbit
         from ..response import simulate
 
         record = simulate(system, transient=0, periods=o.period, y0=o.state)

@@ -236,9 +236,9 @@ def limit(
     out = data_path(out, resume=True)
     range_ = validate.interval("--range", range_, validate.OMEGA_H_MIN, validate.OMEGA_H_MAX,
                                validate.OMEGA_H_WHY)
-    from ..analysis.limit import limit_method
+    from ..analysis.limits import limit_tolerance
 
-    tol = limit_method(method, tol, range_, "--tol")  # as the method (each chart point) will
+    tol = limit_tolerance(method, tol, range_, "--tol")  # as the method (each chart point) will
     if out is not None and not over:
         raise ParameterError("option '--out' stores a limit chart: it needs --over")
     over_axes = [parse_over(o) for o in over or []]
@@ -301,7 +301,7 @@ def limit(
                            f"separation from {r['separation_up'] or float('nan'):.4f}")
         typer.echo(f"chart written to {plot}; data in {out}")
         return
-    from ..analysis.limit import DOUBLE, SEPARATION
+    from ..analysis.limits import DOUBLE, SEPARATION
     from ..api import limit as find_limit
     from ..api import model as make_model
 

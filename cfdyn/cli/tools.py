@@ -67,14 +67,17 @@ def bench(as_json: JsonOpt = False,
                    f"{e['rk4_seconds_per_evaluation'] * 1e9:.1f} ns")
     if "continuation" in res:
         c = res["continuation"]
-        typer.echo(f"  continuation, default gear over omega_h 0.1-1.5: {c['continuation_points']} "
-                   f"orbits with multipliers in {c['continuation_seconds']:.1f} s "
-                   f"({c['continuation_cpu_seconds']:.1f} s CPU, "
-                   f"{c['continuation_forcing_periods']} forcing periods); cfdyn bifurcation "
+        typer.echo(f"  cfdyn continue, default gear over omega_h 0.1-1.5: "
+                   f"{c['continuation_points']} orbits with multipliers in "
+                   f"{c['continuation_seconds']:.1f} s ({c['continuation_cpu_seconds']:.1f} s "
+                   f"CPU, {c['continuation_forcing_periods']} forcing periods); "
+                   f"--arclength-only {c['arclength_points']} orbits, "
+                   f"{c['arclength_cpu_seconds']:.1f} s CPU; cfdyn bifurcation --direction up "
                    f"there ({c['bifurcation_points']} points x "
                    f"{c['bifurcation_forcing_periods_per_point']} periods, 1 worker) "
-                   f"{c['bifurcation_cpu_seconds']:.1f} s CPU: {c['cpu_ratio_whole_range']:.1f}x "
-                   f"the branch, {c['cpu_per_point_ratio']:.1f}x per point")
+                   f"{c['bifurcation_cpu_seconds']:.1f} s CPU: per point "
+                   f"{c['continuation_cpu_per_point_ratio']:.1f}x less by default, "
+                   f"{c['arclength_cpu_per_point_ratio']:.1f}x less on the arclength")
         typer.echo(f"  one orbit shot from its neighbour's: "
                    f"{c['neighbour_orbit_forcing_periods']} forcing periods "
                    f"({c['neighbour_orbit_newton_iterations']} Newton iterations, the tangent "

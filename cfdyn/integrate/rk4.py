@@ -158,16 +158,31 @@ def refine_section(rhs, step, mesh, y, tab, row, prm, dt, index, level, g0, g1, 
 @njit(inline="always")
 def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound, out_y,
             out_obs, sec_index, sec_level, sec_dir, out_sec, out_range):
+    """``rk4_run_refined`` with the sections refined on the whole state (see there)."""
+    return rk4_run_refined(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt,
+                           bound, out_y, out_obs, sec_index, sec_level, sec_dir, out_sec,
+                           out_range, rhs, step, y.shape[0])
+
+
+@njit(inline="always")
+def rk4_run_refined(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, bound,
+                    out_y, out_obs, sec_index, sec_level, sec_dir, out_sec, out_range,
+                    sec_rhs, sec_step, n_sec_state):
     """Advance ``y`` in place by ``n_steps`` RK4 steps; record states and section points.
 
     Record ``i`` is the state before step ``s = i*stride`` (time ``(j0 + s) dt``), so a record
-    of whole forcing periods has no repeated end point.  Nothing is recorded when ``out_y`` has
-    no rows.
+    of whole forcing periods has no repeated end point.  Nothing is recorded when ``out_obs``
+    has no rows; the states are not recorded when ``out_y`` has none (the observables alone:
+    the extent of an orbit from its tangent run, ``integrate.tangent.variational_run``).
 
     Sections: when ``out_sec`` has rows, every crossing of ``level`` by observable ``sec_index``
     (0 delta/b, 1 d(delta/b)/dtau, 2 force) in direction ``sec_dir`` (+1 upward, -1 downward, 0
     both) is located inside its step (``refine_section``) and stored as a row
-    ``[step + theta, state...]``, until ``out_sec`` is full.
+    ``[step + theta, state...]``, until ``out_sec`` is full.  The crossing is located on the
+    first ``n_sec_state`` values of ``y`` alone, stepped by ``sec_rhs`` and ``sec_step``: the
+    state inside an extended (variational) state, whose tangent part the crossing does not
+    depend on (the row then holds the state there and, after it, the extended values at the
+    start of the step).
 
     Backlash kinks (``split_kinks``; the table's last column is then the side hint, 0 on the
     table): a step whose ends lie on different sides of
@@ -183,7 +198,8 @@ def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, 
     """
     n = y.shape[0]
     rows = tab.shape[0]
-    record = out_y.shape[0] > 0
+    record = out_obs.shape[0] > 0
+    record_y = out_y.shape[0] > 0
     max_sec = out_sec.shape[0]
     k1 = np.empty(n)
     k2 = np.empty(n)
@@ -193,6 +209,13 @@ def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, 
     y1 = np.empty(n)
     ym = np.empty(n)
     scratch = np.empty((1, 3, tab.shape[2]))
+    ns = n_sec_state
+    k1s = np.empty(ns)
+    k2s = np.empty(ns)
+    k3s = np.empty(ns)
+    k4s = np.empty(ns)
+    yts = np.empty(ns)
+    ysec = np.empty(ns)
     hint = tab.shape[2] - 1
     row = j0 % rows
     until_record = 0
@@ -203,8 +226,9 @@ def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, 
     d_hi = obs_start[0]
     for s in range(n_steps):
         if record and until_record == 0:
-            for q in range(n):
-                out_y[i_rec, q] = y[q]
+            if record_y:
+                for q in range(n):
+                    out_y[i_rec, q] = y[q]
             out_obs[i_rec, 0] = obs_start[0]
             out_obs[i_rec, 1] = obs_start[1]
             out_obs[i_rec, 2] = obs_start[2]
@@ -250,11 +274,14 @@ def rk4_run(rhs, step, mesh, split_kinks, y, tab, j0, n_steps, stride, prm, dt, 
             up = g0 < sec_level <= g1
             down = g0 > sec_level >= g1
             if (up and sec_dir >= 0) or (down and sec_dir <= 0):
-                theta = refine_section(rhs, step, mesh, y, tab, row, prm, dt, sec_index, sec_level,
-                                       g0, g1, scratch, ym, k1, k2, k3, k4, yt)
+                theta = refine_section(sec_rhs, sec_step, mesh, y[:ns], tab, row, prm, dt,
+                                       sec_index, sec_level, g0, g1, scratch, ysec, k1s, k2s,
+                                       k3s, k4s, yts)
                 out_sec[n_sec, 0] = (j0 + s) + theta
-                for q in range(n):
-                    out_sec[n_sec, 1 + q] = ym[q]
+                for q in range(ns):
+                    out_sec[n_sec, 1 + q] = ysec[q]
+                for q in range(ns, n):
+                    out_sec[n_sec, 1 + q] = y[q]
                 n_sec += 1
         for q in range(n):
             y[q] = y1[q]

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .rk4 import STATUS_OK, rk4_run, rk4_step
+from .rk4 import STATUS_OK, rk4_run, rk4_run_refined, rk4_step
 
 
 @njit(inline="always")
@@ -50,20 +50,29 @@ def orthonormalise(Y, n, m, log_sums):
 
 
 @njit(inline="always")
-def variational_run(ext_rhs, mesh, split_kinks, Y, tab, j0, n_steps, prm, dt, bound):
+def variational_run(ext_rhs, state_rhs, state_step, mesh, split_kinks, Y, tab, j0, n_steps,
+                    stride, prm, dt, bound, out_y, out_obs, sec_index, sec_level, sec_dir,
+                    out_sec, out_range):
     """``n_steps`` RK4 steps of the extended system ``Y = [y, v_1, ..., v_m]`` with no
     re-orthonormalisation: started from ``v_k = e_k`` it carries the state transition matrix
     (the monodromy matrix after a forcing period).  RK4 applied to the variational equations is
     the exact derivative of the RK4 map of ``y`` (explicit Runge-Kutta methods commute with
-    differentiation), and the kink splitting of ``rk4_run`` splits both together.  Returns
-    ``(status, steps_done)``."""
-    no_y = np.empty((0, Y.shape[0]))
-    no_obs = np.empty((0, 3))
-    no_sec = np.empty((0, 1 + Y.shape[0]))
-    no_range = np.empty(2)
-    status, done, _ = rk4_run(ext_rhs, rk4_step, mesh, split_kinks, Y, tab, j0, n_steps, 1, prm,
-                              dt, bound, no_y, no_obs, 0, 0.0, 0, no_sec, no_range)
-    return status, done
+    differentiation), and the kink splitting of ``rk4_run`` splits both together.
+
+    The records, sections and range are those of ``rk4_run`` on the extended state: the
+    observables (of ``y``, the first ``n`` values) every ``stride`` steps, the extended state
+    too where ``out_y`` has rows, the crossings of a section (each row ``[step + theta, y
+    there, the tangent part at the step's start]``, located on ``y`` alone by the model's
+    ``state_rhs`` and ``state_step``: the crossing does not depend on the tangent) and the
+    extremes of delta/b, so that one run gives an orbit's end state, its monodromy matrix and
+    its extent (``cfdyn.orbits.runs``).  Returns ``(status, steps_done, sections_found)``."""
+    n = Y.shape[0]
+    m = 1
+    while m * (m + 1) < n:  # Y holds n_state (n_state + 1) values
+        m += 1
+    return rk4_run_refined(ext_rhs, rk4_step, mesh, split_kinks, Y, tab, j0, n_steps, stride,
+                           prm, dt, bound, out_y, out_obs, sec_index, sec_level, sec_dir,
+                           out_sec, out_range, state_rhs, state_step, m)
 
 
 @njit(inline="always")

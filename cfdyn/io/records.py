@@ -16,7 +16,6 @@ Layout of ``cfdyn simulate --out FILE.h5``::
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import h5py
@@ -26,61 +25,59 @@ from ..errors import ParameterError
 from ..params import as_dict
 from ..provenance import provenance
 from . import netcdf
+from .atomic import replace_atomically
 
 
 def write_record(path: str | Path, record, extra: dict | None = None) -> Path:
     """Write ``record`` to ``path`` atomically (a temporary file renamed into place)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
     sysm = record.system
-    try:
-        with h5py.File(tmp, "w") as f:
-            a = f.attrs
-            a["model"] = sysm.name
-            a["omega_h"] = sysm.omega_h
-            if sysm.rpm is not None:
-                a["rpm"] = sysm.rpm
-            a["steps_per_mesh"] = sysm.steps_per_mesh
-            a["mesh_per_period"] = sysm.mesh_per_period
-            a["dt"] = sysm.dt
-            a["stride"] = record.stride
-            a["status"] = record.status
-            a["params"] = json.dumps(as_dict(sysm.params))
-            a["warnings"] = json.dumps(sysm.warnings)
-            for key, val in provenance().items():
-                a[key] = val
-            for key, val in (extra or {}).items():
-                a[key] = json.dumps(val) if isinstance(val, (dict, list)) else val
-            a["Conventions"] = netcdf.CONVENTIONS
-            a["title"] = f"response of {sysm.name} at omega_h = {sysm.omega_h:g}"
-            kw = {"compression": "gzip", "compression_opts": 4} if record.tau.size > 1000 else {}
-            tau = f.create_dataset("tau", data=record.tau, **kw)
-            tau.make_scale("tau")
-            netcdf.describe(tau, "dimensionless time tau = omega_n t", "1")
-            names = netcdf.dimension(f, "state_variable", list(sysm.state_names),
-                                     netcdf.STATE_VARIABLE)
-            ds = f.create_dataset("states", data=record.states, **kw)
-            ds.attrs["names"] = json.dumps(list(sysm.state_names))
-            netcdf.attach(ds, tau, names)
-            netcdf.describe(ds, "dimensionless states", "1")
-            series = {"delta_over_b": (record.delta, "dynamic transmission error over the half "
-                                       "backlash, delta/b"),
-                      "ddelta_over_b": (record.ddelta, "d(delta/b)/dtau"),
-                      "mesh_force": (record.force, "mesh force over k_mm b")}
-            for name, (values, long_name) in series.items():
-                ds = f.create_dataset(name, data=values, **kw)
-                netcdf.attach(ds, tau)
-                netcdf.describe(ds, long_name, "1")
-            ds = f["mesh_force"]
-            ds.attrs["unit"] = "k_mm b"
-            if sysm.scales is not None:
-                p = sysm.params
-                ds.attrs["N_per_unit"] = p.k_mm * p.b
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+
+    def fill(f):
+        a = f.attrs
+        a["model"] = sysm.name
+        a["omega_h"] = sysm.omega_h
+        if sysm.rpm is not None:
+            a["rpm"] = sysm.rpm
+        a["steps_per_mesh"] = sysm.steps_per_mesh
+        a["mesh_per_period"] = sysm.mesh_per_period
+        a["dt"] = sysm.dt
+        a["stride"] = record.stride
+        a["status"] = record.status
+        a["params"] = json.dumps(as_dict(sysm.params))
+        a["warnings"] = json.dumps(sysm.warnings)
+        for key, val in provenance().items():
+            a[key] = val
+        for key, val in (extra or {}).items():
+            a[key] = json.dumps(val) if isinstance(val, (dict, list)) else val
+        a["Conventions"] = netcdf.CONVENTIONS
+        a["title"] = f"response of {sysm.name} at omega_h = {sysm.omega_h:g}"
+        kw = {"compression": "gzip", "compression_opts": 4} if record.tau.size > 1000 else {}
+        tau = f.create_dataset("tau", data=record.tau, **kw)
+        tau.make_scale("tau")
+        netcdf.describe(tau, "dimensionless time tau = omega_n t", "1")
+        names = netcdf.dimension(f, "state_variable", list(sysm.state_names),
+                                 netcdf.STATE_VARIABLE)
+        ds = f.create_dataset("states", data=record.states, **kw)
+        ds.attrs["names"] = json.dumps(list(sysm.state_names))
+        netcdf.attach(ds, tau, names)
+        netcdf.describe(ds, "dimensionless states", "1")
+        series = {"delta_over_b": (record.delta, "dynamic transmission error over the half "
+                                   "backlash, delta/b"),
+                  "ddelta_over_b": (record.ddelta, "d(delta/b)/dtau"),
+                  "mesh_force": (record.force, "mesh force over k_mm b")}
+        for name, (values, long_name) in series.items():
+            ds = f.create_dataset(name, data=values, **kw)
+            netcdf.attach(ds, tau)
+            netcdf.describe(ds, long_name, "1")
+        ds = f["mesh_force"]
+        ds.attrs["unit"] = "k_mm b"
+        if sysm.scales is not None:
+            p = sysm.params
+            ds.attrs["N_per_unit"] = p.k_mm * p.b
+
+    replace_atomically(path, fill)
     return path
 
 

@@ -83,10 +83,13 @@ def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, hi
 
 
 @njit(cache=True)
-def integrate_variational(Y, tab, j0, n_steps, prm, dt, bound):
+def integrate_variational(Y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs,
+                          sec_index, sec_level, sec_dir, out_sec, out_range):
     """Cached driver of the variational equations without re-orthonormalisation (monodromy
     matrices, ``cfdyn.integrate.tangent.variational_run``)."""
-    return variational_run(tangent, mesh, True, Y, tab, j0, n_steps, prm, dt, bound)
+    return variational_run(tangent, rhs_inline, rk4_step, mesh, True, Y, tab, j0, n_steps,
+                           stride, prm, dt, bound, out_y, out_obs, sec_index, sec_level,
+                           sec_dir, out_sec, out_range)
 
 
 @njit(cache=True)

@@ -38,30 +38,11 @@ from pathlib import Path
 import numpy as np
 
 from ..io import netcdf
+from ..io.atomic import replace_atomically
+from .branch_tables import LABELS, branch_dataframe, branch_dataset, branch_tree
 from .floquet import as_records, is_stable
 
 FORMAT = "cfdyn-branches"
-
-# long_name and units of a branch file's datasets and dimensions (and of ``Branch.to_xarray``)
-LABELS = {
-    "point": ("index of the point on the branch", None),
-    "multiplier": ("index of the Floquet multiplier, by decreasing modulus", None),
-    "special": ("index of the special point", None),
-    "state": ("state on the orbit at tau = 0", "1"),
-    "multipliers": ("Floquet multipliers of the orbit (eigenvalues of the monodromy matrix)",
-                    "1"),
-    "stable": ("orbit stable (every multiplier inside the unit circle)", None),
-    "min_delta": ("minimum of delta/b over the orbit", "1"),
-    "max_delta": ("maximum of delta/b over the orbit", "1"),
-    "regime": ("contact regime of the orbit", None),
-    "steps_per_mesh": ("RK4 steps per mesh period of the grid the point was computed on", "1"),
-    "kind": ("type of the special point (fold, period doubling, Neimark-Sacker, grazing)", None),
-    "special_multipliers": ("Floquet multipliers at the special point", "1"),
-    "after": ("index of the branch point it lies after (-1: unknown)", "1"),
-    "smooth": ("multiplier crosses the unit circle smoothly (false: it jumps)", None),
-    "slope": ("grazing: sign of d(min delta/b)/d(parameter) there", "1"),
-}
-
 
 
 @dataclass
@@ -168,15 +149,11 @@ class Branch:
         """The branch as an ``xarray.Dataset`` over ``point`` (coordinate ``parameter``), or
         with ``tree=True`` an ``xarray.DataTree`` of it and the branches switched from it
         (``branch_tables.py``)."""
-        from .branch_tables import branch_dataset, branch_tree
-
         return branch_tree(self) if tree else branch_dataset(self)
 
     def to_dataframe(self):
         """One row per point: parameter, stability, spectral radius, extremes of delta/b,
         contact regime (``pandas.DataFrame``, ``branch_tables.py``)."""
-        from .branch_tables import branch_dataframe
-
         return branch_dataframe(self)
 
     def __repr__(self) -> str:
@@ -228,7 +205,6 @@ def save_branches(path, branch: Branch, params: dict, omega_h: float | None = No
     """Write ``branch`` and every branch switched from it to ``path`` (replaced atomically),
     with the provenance that campaigns carry."""
 
-    from ..campaign.store import _replace_atomically
     from ..provenance import provenance
 
     def fill(f):
@@ -246,7 +222,7 @@ def save_branches(path, branch: Branch, params: dict, omega_h: float | None = No
         for k, (parent, b) in enumerate(branch.tree()):
             _write_branch(g.create_group(str(k)), b, parent)
 
-    _replace_atomically(Path(path), fill)
+    replace_atomically(path, fill)
 
 
 def _write_branch(g, b: Branch, parent: int) -> None:

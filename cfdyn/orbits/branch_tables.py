@@ -13,7 +13,26 @@ import numpy as np
 from ..io.netcdf import CONVENTIONS, STATE_VARIABLE, state_labels
 from ..io.netcdf import cf_attrs as _a
 from ..params import parameter_label
-from .branch import LABELS
+
+# long_name and units of a branch file's datasets and dimensions (and of ``Branch.to_xarray``)
+LABELS = {
+    "point": ("index of the point on the branch", None),
+    "multiplier": ("index of the Floquet multiplier, by decreasing modulus", None),
+    "special": ("index of the special point", None),
+    "state": ("state on the orbit at tau = 0", "1"),
+    "multipliers": ("Floquet multipliers of the orbit (eigenvalues of the monodromy matrix)",
+                    "1"),
+    "stable": ("orbit stable (every multiplier inside the unit circle)", None),
+    "min_delta": ("minimum of delta/b over the orbit", "1"),
+    "max_delta": ("maximum of delta/b over the orbit", "1"),
+    "regime": ("contact regime of the orbit", None),
+    "steps_per_mesh": ("RK4 steps per mesh period of the grid the point was computed on", "1"),
+    "kind": ("type of the special point (fold, period doubling, Neimark-Sacker, grazing)", None),
+    "special_multipliers": ("Floquet multipliers at the special point", "1"),
+    "after": ("index of the branch point it lies after (-1: unknown)", "1"),
+    "smooth": ("multiplier crosses the unit circle smoothly (false: it jumps)", None),
+    "slope": ("grazing: sign of d(min delta/b)/d(parameter) there", "1"),
+}
 
 
 def branch_dataset(branch):

@@ -4,26 +4,27 @@ Where every Floquet multiplier lies within ``RHO_FAST`` of zero, ``M - I`` is fa
 singular: the branch is a graph over the parameter (no fold: that needs a multiplier +1) and
 no period doubling or torus point lies on it (a multiplier at -1 or on the circle).  There a
 step needs neither the arclength nor the tangent, and the corrector is cheaper than the
-Broyden-updated Newton of ``continuation._correct``:
+Broyden-updated Newton of the arclength (``orbits.arclength``):
 
     y1 = P(y_pred)                       one map: the predictor's error times max |mu|
-    y  = y1 + (I - M(y1))^-1 (P(y1) - y1)   one Newton step, M from the variational equations
-    P(y) - y <= tol * scale              checked by the run that locates min and max of delta/b
+    y  = y1 + (I - M(y1))^-1 (P(y1) - y1)   Newton steps, M from the variational equations
+    P(y) - y <= tol * scale              checked by the run that also gives the extent
 
-(up to ``MAX_NEWTON`` Newton steps, ``M`` integrated again, at most ``MAX_REFRESHES`` times,
-where a step shrinks the residual by less than ``CHORD_RATE``; the predictor is the secant
-through the last two points, the tangent at a stretch's first point)
+(``solve``, policy ``STRETCH``: up to ``MAX_NEWTON`` steps, ``M`` integrated again, at most
+``MAX_REFRESHES`` times, where a step shrinks the residual by less than 0.3; every run gives
+the extent of delta/b, and the last is the tangent run at the solution; the predictor is the
+secant through the last two points, the tangent at a stretch's first point)
 
-so a point costs a map, a monodromy and the extent run, instead of about five maps, a
-monodromy, the two maps of ``dG/dq`` and the extent run (and no step is rejected for turning:
-the parameter is the arclength).  For the gear drives of the paper the forcing period spans
-many mesh periods, and ``max |mu|`` stays below 0.06 over the whole range 0.05-1.5 of the
-default gear (below 1e-9 under omega_h = 0.2): the whole branch is such a stretch.
+so a point costs a map and one tangent run where the map's contraction already closes the
+orbit (the default gear below omega_h = 0.2, where ``max |mu|`` is below 1e-9), a map and two
+tangent runs with one Newton step in between elsewhere, instead of about five maps, a
+monodromy, the two maps of ``dG/dq`` and the extent run on the arclength (and no step is
+rejected for turning: the parameter is the arclength).  For the gear drives of the paper the
+forcing period spans many mesh periods, and ``max |mu|`` stays below 0.06 over the whole range
+0.05-1.5 of the default gear: the whole branch is such a stretch.
 
-The multipliers recorded at a point are those of the last monodromy integrated, ``M(y1)`` one
-map after the predictor (or at a later Newton iterate where the matrix was integrated again):
-within ``max |mu|`` times the predictor's error of the orbit (they label stability, which is
-never in doubt here). A stretch ends, handing the branch back to pseudo-arclength at its last
+The multipliers recorded at a point are those of its own orbit: the monodromy of the run that
+closed it.  A stretch ends, handing the branch back to pseudo-arclength at its last
 point, where ``max |mu|`` would pass ``RHO_FAST`` (after ``PAST_TRIES`` halvings of the step);
 a step on which it moves by more than ``RHO_JUMP`` is halved, so the growth towards a
 bifurcation is seen. Grazing points are located on the stretch by the Illinois variant of
@@ -31,12 +32,15 @@ regula falsi in the parameter, each trial such a point (the same test function `
 level`` as on the arclength).
 
 Step control: the step (in the scaled parameter ``q``) grows by 1.5 after a point that
-converged with at most one Newton step, up to ``ds_max``; it is capped so that min delta/b
-moves by at most ``LO_STEP`` near a contact boundary (within ``NEAR_LEVEL``), or a fifth of
-its distance to the nearest one farther away: two grazings closer than that could otherwise
-fall inside one step.  A step is halved where min delta/b moved by more than twice that, the
-state by more than ``STATE_STEP`` times ``ds_max`` (``_resolved``); a step that fails is halved
-too, down to ``ds_min``, then the branch is handed back.
+converged with at most ``EASY_STEPS`` chord steps, up to ``ds_max``; it is capped so that min
+delta/b moves by at most ``LO_STEP`` near a contact boundary (within ``NEAR_LEVEL``), or a
+fifth of its distance to the nearest one farther away (two grazings closer than that could
+otherwise fall inside one step), and min and max delta/b each by at most ``FIGURE_STEP``
+(the density of the figure: neighbouring points of a drawn branch at most a quarter of the
+half backlash apart in delta/b, and at most ``ds_max`` of the range apart in the parameter).
+A step is halved where min or max delta/b moved by more than twice its cap, or the state by
+more than ``STATE_STEP`` times ``ds_max`` (``_resolved``); a step that fails is halved too,
+down to ``ds_min``, then the branch is handed back.
 """
 
 from __future__ import annotations
@@ -44,79 +48,61 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import CfdynError
-from ..integrate.rk4 import STATUS_OK
 from . import floquet
 from .branch import SpecialPoint
-from .grazing import LEVELS, orbit_extent_and_end
+from .branch_family import regrid_steps
+from .grazing import LEVELS
+from .newton import Evaluation, Policy
+from .newton import solve as newton_solve
 from .roots import illinois
-from .shooting import monodromy, stroboscopic_map
 
 RHO_FAST = 0.4  # a stretch holds while max |mu| stays below this
 RHO_JUMP = 0.2  # a step on which max |mu| moves by more than this is halved
 LO_STEP = 0.05  # the most min delta/b may move in one step near a contact boundary
 NEAR_LEVEL = 0.25  # "near": min delta/b within this of +1 or -1
+FIGURE_STEP = 0.25  # elsewhere min and max delta/b each move by at most this in one step
 STATE_STEP = 2.0  # a step may move the state by at most this times ds_max (Euclidean)
 MAX_NEWTON = 8
 PAST_TRIES = 2  # a step past RHO_FAST is halved this many times before the hand-over
 LOCATE_NEWTON = 64  # near a grazing Newton converges only linearly (rate about 1/2)
-CHORD_RATE = 0.3  # the monodromy is integrated again where a step shrinks less than this,
-MAX_REFRESHES = 3  # at most this many times a point
+MAX_REFRESHES = 3  # fresh monodromies a point, at most
+EASY_STEPS = 3  # a point that took at most this many chord steps lets the next step grow
+STRETCH = Policy(max_iterations=MAX_NEWTON, update="chord", refresh_rate=0.3,
+                 max_refreshes=MAX_REFRESHES, slow_ok=True, final_jacobian=True)
 
 
-def contracting(pt) -> bool:
-    """Whether the point's multipliers all lie within ``RHO_FAST`` of zero."""
-    return bool(np.max(np.abs(pt.mu)) < RHO_FAST)
+class FixedParameterProblem:
+    """Newton's problem of the orbit at a fixed ``q``: ``P^n(y) - y`` with the Jacobian
+    ``M - I``; a tangent run gives the orbit's extent too (``data``: ``(run, system)``)."""
+
+    def __init__(self, fam, q):
+        self.fam, self.q = fam, q
+
+    def evaluate(self, y, jacobian, final=False):
+        run, s = self.fam.run(np.concatenate([y, [self.q]]), tangent=jacobian, extent=jacobian)
+        r = run.residual
+        J = run.monodromy - np.eye(y.size) if jacobian else None
+        return Evaluation(r, float(np.max(np.abs(r))) / s.scale, J, (run, s))
 
 
-def solve(prob, y_pred, q, tol, max_newton=MAX_NEWTON):
-    """The orbit at ``q`` from the predicted state ``y_pred``: one map, then Newton with the
-    monodromy there (module docstring), the matrix kept while each step shrinks the residual
-    by ``CHORD_RATE`` at least and integrated again at the current state where one does not
-    (near a grazing the contact pattern, and with it ``M``, changes with the state), up to
-    ``MAX_REFRESHES`` times.
-    ``(y, M, system, extent, newton_steps)`` or None where the run fails or Newton does not
-    converge in ``max_newton`` steps."""
+def solve(fam, y_pred, q, tol, M_near, max_newton=MAX_NEWTON, rate=None):
+    """The orbit at ``q`` from the predicted state ``y_pred``: one map, then chord Newton
+    (``STRETCH``) from ``M_near``, the monodromy of a neighbouring orbit (the last point's):
+    each iteration a run of the state alone, the matrix integrated again at the current state
+    where an iteration shrinks the residual by less than 0.3 (near a grazing the contact
+    pattern, and with it ``M``, changes with the state), at most ``MAX_REFRESHES`` times; the
+    last run the tangent run at the solution, so the multipliers and the extent are the
+    orbit's own.  ``(y, M, system, extent, newton_steps)`` or None where a run fails or Newton
+    does not converge in ``max_newton`` steps."""
     try:
-        s = prob.system(q)
-        n = prob.period
-        y, status = stroboscopic_map(s, y_pred, n)
-        prob.cost += n
-        if status != STATUS_OK:
-            return None
-        yT, M, status = monodromy(s, y, n)
-        prob.cost += n
-        if status != STATUS_OK:
-            return None
-        lhs = np.eye(y.size) - M
-        r = yT - y
-        last = np.inf
-        refreshes = 0
-        for steps in range(max_newton + 1):
-            if steps:
-                lo, hi, regime, yT = orbit_extent_and_end(s, y, n)
-                prob.cost += n
-                r = yT - y
-            size = float(np.max(np.abs(r))) / s.scale
-            if not np.isfinite(size):
-                return None
-            if size <= tol:
-                if not steps:
-                    lo, hi, regime, _ = orbit_extent_and_end(s, y, n)
-                    prob.cost += n
-                return y, M, s, (lo, hi, regime), steps
-            if steps == max_newton:
-                return None
-            if steps and size > CHORD_RATE * last and refreshes < MAX_REFRESHES:
-                refreshes += 1
-                yT, M, status = monodromy(s, y, n)
-                prob.cost += n
-                if status != STATUS_OK:
-                    return None
-                lhs = np.eye(y.size) - M
-            last = size
-            y = y + np.linalg.solve(lhs, r)
+        y = fam.run(np.concatenate([y_pred, [q]]))[0].end
+        sol = newton_solve(FixedParameterProblem(fam, q), y, tol,
+                           STRETCH.but(max_iterations=max_newton),
+                           jacobian=M_near - np.eye(y.size), rate_hint=rate)
     except (CfdynError, np.linalg.LinAlgError):
         return None
+    run, s = sol.evaluation.data  # a tangent run (``final_jacobian``): it has the extent
+    return sol.x, run.monodromy, s, run.extent, sol.iterations, sol.rate
 
 
 def stretch(prob, branch, pt, cfg, make_point, record):
@@ -130,6 +116,7 @@ def stretch(prob, branch, pt, cfg, make_point, record):
     direction = cfg.direction
     h = cfg.ds
     previous = None  # the point before pt, for the secant predictor
+    rate = None  # the chord's contraction at the last point (it predicts the next one's end)
     while True:
         if len(branch) >= cfg.max_points:
             branch.stop_reason = f"reached {cfg.max_points} points"
@@ -143,9 +130,10 @@ def stretch(prob, branch, pt, cfg, make_point, record):
             if last:
                 q1 = q_end
             y_pred = _predicted(pt, previous, q1)
-            sol = solve(prob, y_pred, q1, cfg.tol)
+            sol = solve(prob, y_pred, q1, cfg.tol, _predicted_monodromy(pt, previous, q1),
+                        rate=rate)
             if sol is not None:
-                y, M, s, extent, steps = sol
+                y, M, s, extent, steps, new_rate = sol
                 cand = make_point(np.concatenate([y, [q1]]), M, s, extent)
                 rho0, rho1 = float(np.max(np.abs(pt.mu))), float(np.max(np.abs(cand.mu)))
                 if rho1 >= RHO_FAST:
@@ -153,7 +141,7 @@ def stretch(prob, branch, pt, cfg, make_point, record):
                     if past > PAST_TRIES:  # towards a bifurcation: the arclength takes over
                         return pt, False
                 elif abs(rho1 - rho0) <= RHO_JUMP and _resolved(pt, cand, cfg):
-                    new = cand
+                    new, rate = cand, new_rate
                     break
             h *= 0.5
         if new is None:
@@ -176,31 +164,29 @@ def stretch(prob, branch, pt, cfg, make_point, record):
             branch.stop_reason = (f"reached the end of the range ({branch.parameter_name} = "
                                   f"{q_end * width:g})")
             return new, True
-        h = _next_step(h, steps, pt.extent[0], new.extent[0], cfg.ds_max)
+        h = _next_step(h, steps, pt.extent, new.extent, cfg.ds_max)
         previous, pt = pt, new
 
 
 def _regridded(prob, pt, cfg, make_point):
-    """``pt`` solved again on the grid of ``continuation.regrid_steps`` (the arclength's
+    """``pt`` solved again on the grid of ``branch_family.regrid_steps`` (the arclength's
     rule); ``pt`` where the grid is kept or the new one fails."""
-    from .continuation import regrid_steps
-
     steps = regrid_steps(prob, pt.u[-1], cfg.direction) if prob.regrid else None
     if steps is None:
         return pt
     old, prob.steps = prob.steps, steps
-    sol = solve(prob, pt.u[:-1], float(pt.u[-1]), cfg.tol)
+    sol = solve(prob, pt.u[:-1], float(pt.u[-1]), cfg.tol, pt.M)
     if sol is None:
         prob.steps = old  # keep the grid that works
         return pt
-    y, M, s, extent, _ = sol
+    y, M, s, extent, _, _ = sol
     return make_point(np.concatenate([y, [pt.u[-1]]]), M, s, extent)
 
 
 def _allowed_motion(lo):
     """The most min delta/b may move in a step from a point where it is ``lo``."""
     dist = min(abs(lo - level) for level in LEVELS.values())
-    return LO_STEP if dist < NEAR_LEVEL else 0.2 * dist
+    return LO_STEP if dist < NEAR_LEVEL else min(0.2 * dist, FIGURE_STEP)
 
 
 def _predicted(pt, previous, q1):
@@ -216,6 +202,15 @@ def _predicted(pt, previous, q1):
     return pt.u[:-1].copy()
 
 
+def _predicted_monodromy(pt, previous, q1):
+    """The chord's matrix at ``q1``: the secant through the last two points' monodromies (as
+    the state's predictor), the last one's alone at a stretch's first point."""
+    if previous is None:
+        return pt.M
+    f = (q1 - float(pt.u[-1])) / (float(pt.u[-1]) - float(previous.u[-1]))
+    return pt.M + f * (pt.M - previous.M)
+
+
 def _resolved(a, b, cfg) -> bool:
     """Whether the step from ``a`` to ``b`` is short enough to be taken: min delta/b moved
     by at most twice the allowed motion, the state by at most ``STATE_STEP`` times
@@ -225,17 +220,18 @@ def _resolved(a, b, cfg) -> bool:
     and a landing on another orbit past a fold is kept out by the multipliers (below
     ``RHO_FAST`` at both ends, moving by at most ``RHO_JUMP``) and these two bounds."""
     return (abs(b.extent[0] - a.extent[0]) <= 2.0 * _allowed_motion(a.extent[0])
+            and abs(b.extent[1] - a.extent[1]) <= 2.0 * FIGURE_STEP
             and float(np.linalg.norm(b.u[:-1] - a.u[:-1])) <= STATE_STEP * cfg.ds_max)
 
 
-def _next_step(h, newton_steps, lo0, lo1, h_max):
-    """The next step from the last one (module docstring: growth, and the cap from the
-    motion of min delta/b)."""
-    grow = 1.5 * h if newton_steps <= 1 else h
-    allowed = _allowed_motion(lo1)
-    moved = abs(lo1 - lo0)
-    if moved > 0:
-        grow = min(grow, h * allowed / moved)
+def _next_step(h, newton_steps, a, b, h_max):
+    """The next step after the one from extent ``a`` to extent ``b`` (module docstring:
+    growth, and the caps from the motion of min and max delta/b)."""
+    grow = 1.5 * h if newton_steps <= EASY_STEPS else h
+    for moved, allowed in ((abs(b[0] - a[0]), _allowed_motion(b[0])),
+                           (abs(b[1] - a[1]), FIGURE_STEP)):
+        if moved > 0:
+            grow = min(grow, h * allowed / moved)
     return min(max(grow, 0.25 * h), h_max)
 
 
@@ -249,10 +245,10 @@ def _locate(prob, kind, level, a_pt, b_pt, cfg):
 
     def trial(q):
         w = (q - q_a0) / (q_b0 - q_a0)
-        sol = solve(prob, y_a0 + w * (y_b0 - y_a0), q, cfg.tol, LOCATE_NEWTON)
+        sol = solve(prob, y_a0 + w * (y_b0 - y_a0), q, cfg.tol, a_pt.M, LOCATE_NEWTON)
         if sol is None:
             return None, None
-        y, M, _, extent, _ = sol
+        y, M, _, extent, _, _ = sol
         return extent[0] - level, (q, y, M, extent)
 
     best = illinois(trial, q_a0, a_pt.extent[0] - level, q_b0, b_pt.extent[0] - level,
@@ -264,4 +260,4 @@ def _locate(prob, kind, level, a_pt, b_pt, cfg):
                         prob.steps)
 
 
-__all__ = ["RHO_FAST", "contracting", "solve", "stretch"]
+__all__ = ["RHO_FAST", "STRETCH", "solve", "stretch"]

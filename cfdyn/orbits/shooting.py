@@ -21,36 +21,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import interrupts, validate
+from .. import validate
 from ..errors import ParameterError, RunFailed
-from ..integrate.rk4 import STATUS_OK, STATUS_TEXT
 from ..models import System, require
-from ..response import advance, simulate
+from ..response import simulate
 from . import floquet
-from .grazing import orbit_extent
+from .newton import Evaluation, NewtonFailed, Policy, solve
+from .runs import run_orbit
 
 DEFAULT_TOL = 1e-10
 DEFAULT_SETTLE = 200
-
-
-def transition_matrix(system: System, y0, j0: int, n_steps: int):
-    """``(y, Phi, status)``: the state ``n_steps`` RK4 steps after ``y0`` (at step ``j0``) and
-    the state transition matrix ``Phi[i, j] = d y_i / d y0_j`` over those steps."""
-    n = system.n_states
-    Y = np.zeros(n * (n + 1))
-    Y[:n] = y0
-    for k in range(n):
-        Y[n * (k + 1) + k] = 1.0
-    status, _ = system.model.integrate_variational(
-        Y, system.table, np.int64(j0), np.int64(n_steps), system.prm, float(system.dt),
-        float(system.bound))
-    return Y[:n].copy(), Y[n:].reshape(n, n).T.copy(), int(status)
-
-
-def monodromy(system: System, y0, periods: int = 1):
-    """``(P^n(y0), M, status)``: the state after ``periods`` forcing periods from ``y0`` at
-    ``tau = 0`` and the monodromy matrix ``M[i, j] = d y_i(nT) / d y0_j``."""
-    return transition_matrix(system, y0, 0, periods * system.steps_per_period)
 
 
 @dataclass
@@ -121,11 +101,32 @@ class Orbit:
         }
 
 
+class ShootingProblem:
+    """Newton's problem of a period-``period`` orbit of ``system``: ``r(y) = P^n(y) - y`` with
+    the Jacobian ``M - I``; every evaluation a tangent run (plain Newton), the one expected
+    last with the orbit's extent too; ``data`` is the run."""
+
+    def __init__(self, system: System, period: int):
+        self.system, self.period = system, period
+        self.eye = np.eye(system.n_states)
+
+    def evaluate(self, y, jacobian, final=False):
+        run = run_orbit(self.system, y, self.period, tangent=jacobian, extent=final)
+        r = run.residual
+        J = run.monodromy - self.eye if jacobian else None
+        return Evaluation(r, float(np.max(np.abs(r))) / self.system.scale, J, run)
+
+
+# plain Newton, a fresh M every iteration, the step halved until the residual falls
+SHOOTING = Policy(max_iterations=40, update="fresh", damping="backtrack", final_jacobian=True)
+
+
 def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAULT_TOL,
                    max_iter: int = 40, settle: int = DEFAULT_SETTLE) -> Orbit:
     """The period-``period`` orbit of ``system`` near ``y0`` (a state at ``tau = 0``; default:
     the state after ``settle`` forcing periods from rest), by damped Newton on
-    ``P^n(y) - y = 0`` to ``tol`` times the problem's scale.
+    ``P^n(y) - y = 0`` to ``tol`` times the problem's scale (``orbits.newton``, policy
+    ``SHOOTING``).
 
     Raises ``RunFailed`` (with where and why) when Newton does not converge in ``max_iter``
     iterations, when ``M - I`` is singular (a multiplier at +1: a fold), or when the orbit
@@ -146,50 +147,28 @@ def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAUL
             raise ParameterError(f"option '--init' (the start state y0) must be "
                                  f"{system.n_states} finite numbers "
                                  f"({', '.join(system.state_names)})")
-    scale = system.scale
-    history = []
-    eye = np.eye(system.n_states)
     where = f"omega_h = {system.omega_h:g}, period {period}"
-    for it in range(max_iter + 1):
-        interrupts.check()  # an interrupt that a C callback swallowed stops it here
-        yT, M, status = monodromy(system, y, period)
-        cost += period
-        if status != STATUS_OK:
-            raise RunFailed(f"periodic orbit at {where}: the response {STATUS_TEXT[status]} "
-                            f"after {it} Newton iterations")
-        r = yT - y
-        res = float(np.max(np.abs(r)))
-        history.append(res)
-        if res <= tol * scale:
-            break
-        if it == max_iter:
-            raise RunFailed(f"periodic orbit at {where}: Newton did not converge in {max_iter} "
-                            f"iterations (residual {res:.3g}; the motion may not be period-"
-                            f"{period}: try another --period or start)")
-        try:
-            dy = np.linalg.solve(M - eye, -r)
-        except np.linalg.LinAlgError:
+    try:
+        sol = solve(ShootingProblem(system, period), y, tol, SHOOTING.but(max_iterations=max_iter))
+    except NewtonFailed as exc:
+        if exc.reason == "singular":
             raise RunFailed(f"periodic orbit at {where}: M - I is singular (a Floquet "
                             "multiplier at +1: a fold)") from None
-        # damped Newton: halve the step until the residual falls (at most 10 times)
-        lam = 1.0
-        for _ in range(10):
-            trial = y + lam * dy
-            yt, st = stroboscopic_map(system, trial, period)
-            cost += period
-            if st == STATUS_OK and np.max(np.abs(yt - trial)) < res:
-                break
-            lam *= 0.5
-        y = trial
-    multipliers = floquet.multipliers(M)
-    lo, hi, regime = orbit_extent(system, y, period)
-    cost += period
-    return Orbit(system, period, y, res, it, multipliers, lo, hi, regime, cost, history, M)
-
-
-def stroboscopic_map(system: System, y, periods: int):
-    """``(P^n(y), status)`` without the tangent: the state alone, a tenth of the cost of
-    ``monodromy`` for the 5-DOF gear (line-search trials, parameter derivatives)."""
-    z = np.ascontiguousarray(y, dtype=float).copy()
-    seg = advance(system, z, 0, periods * system.steps_per_period, record=False)
-    return z, seg.status
+        if exc.reason == "iterations":
+            raise RunFailed(f"periodic orbit at {where}: Newton did not converge in {max_iter} "
+                            f"iterations (residual {exc.size * system.scale:.3g}; the motion "
+                            f"may not be period-{period}: try another --period or start)"
+                            ) from None
+        raise RunFailed(f"periodic orbit at {where}: {exc}") from None
+    except RunFailed as exc:
+        raise RunFailed(f"periodic orbit at {where}: {exc}") from None
+    run = sol.evaluation.data
+    cost += sol.runs * period
+    if run.extent is None:  # the last run was not the one expected last
+        run.extent = run_orbit(system, run.start, period, extent=True).extent
+        cost += period
+    lo, hi, regime = run.extent
+    history = [h * system.scale for h in sol.history]
+    return Orbit(system, period, sol.x, history[-1], sol.iterations,
+                 floquet.multipliers(run.monodromy), lo, hi, regime, cost, history,
+                 run.monodromy)

@@ -42,7 +42,7 @@ def campaign_figures(camp, png: Path) -> list[Path]:
 def orbit_diagrams(camp, png: Path) -> list[Path]:
     """Orbit diagram(s) of an orbit campaign, with a pinion-rpm axis for the gear models."""
     from ..models import get_model
-    from .orbit import plot_orbit_diagram
+    from .sweeps import plot_orbit_diagram
 
     rpm = None
     if get_model(camp.spec.model).gear_geometry:

@@ -7,8 +7,8 @@ from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
 from ..analysis.motion import motion_class
-from .orbit import REGIME_COLORS, REGIME_LABELS
 from .response import plt, wrap_title
+from .sweeps import REGIME_COLORS, REGIME_LABELS
 
 
 def plot_limit_search(res, path=None, title=""):

@@ -1,0 +1,101 @@
+"""The result of a reverse-contact limit search, by either method of ``cfdyn limit``.
+
+The limit is the lowest omega_h at which the steady response shows double-sided impact
+(delta/b below the back edge, -1: the teeth hit their back flanks); the separation onset is
+where the smallest delta/b falls through the drive edge, +1 (single-sided impact).  Each is
+found up (speeding up) and down (slowing down); their difference is the hysteresis width.
+Two methods fill the same ``LimitResult``: ``"sweep"`` brackets the boundaries by bisection
+over brute-force sweeps (``cfdyn.analysis.sweep_limit``), ``"grazing"`` locates them as grazing
+points of the continued orbit (``cfdyn.orbits.grazing_limits``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from .. import validate
+from ..errors import ParameterError
+from .contact import BACK_EDGE, DRIVE_EDGE
+
+DOUBLE = "double-sided impact"
+SEPARATION = "separation"
+LEVEL = {DOUBLE: BACK_EDGE, SEPARATION: DRIVE_EDGE}
+DEFAULT_TOL = {"sweep": 1e-3, "grazing": 1e-8}  # of each method of cfdyn limit
+
+
+def limit_tolerance(method: str, tol: float | None, omega_range=None, name: str = "--tol") -> float:
+    """The location tolerance of ``method`` (its default when ``tol`` is None); the method
+    checked, and
+    with ``omega_range`` (checked by the caller) the tolerance too, as the method will (so that
+    a limit chart refuses it up front rather than skip every point)."""
+    if not isinstance(method, str) or method not in DEFAULT_TOL:
+        raise ParameterError(f"option '--method' = {validate.shown(method)} is not allowed: "
+                             "allowed is sweep or grazing")
+    tol = DEFAULT_TOL[method] if tol is None else tol
+    if omega_range is not None:
+        width = omega_range[1] - omega_range[0]
+        if method == "sweep":  # find_limits: a bracket no narrower than 1e-9 of the range
+            return validate.number(name, tol, 1e-9 * width, width, hi_open=True)
+        return validate.number(name, tol, 1e-12, 1e-3)  # grazing_limits' location tolerance
+    return tol
+
+
+@dataclass
+class Boundary:
+    kind: str  # DOUBLE or SEPARATION
+    direction: str  # up or down
+    omega_h: float | None  # boundary estimate (bracket midpoint); None if not met in range
+    uncertainty: float | None  # half the final bracket
+    rpm: float | None
+    bracket: tuple[float, float] | None
+    motion_below: str | None = None
+    motion_above: str | None = None
+
+
+@dataclass
+class LimitResult:
+    """Boundaries of one limit search.  ``method="grazing"`` results also carry ``.branch``,
+    the continued branch they were located on (an attribute, not a field: it stays out of
+    ``as_dict`` and the JSON)."""
+
+    model: str
+    range: tuple[float, float]
+    tol: float
+    boundaries: list[Boundary] = field(default_factory=list)
+    rpm_per_omega_h: float | None = None
+    messages: list[str] = field(default_factory=list)
+    sweep_omega_h: list[float] = field(default_factory=list)  # coarse grid
+    sweep_min_delta_up: list[float] = field(default_factory=list)
+    sweep_min_delta_down: list[float] = field(default_factory=list)  # on the same grid
+    method: str = "sweep"  # or "grazing" (cfdyn.orbits.grazing_limits)
+
+    def get(self, kind: str, direction: str) -> Boundary:
+        for b in self.boundaries:
+            if b.kind == kind and b.direction == direction:
+                return b
+        raise KeyError((kind, direction))
+
+    @property
+    def limit_up(self) -> float | None:
+        return self.get(DOUBLE, "up").omega_h
+
+    @property
+    def limit_down(self) -> float | None:
+        return self.get(DOUBLE, "down").omega_h
+
+    @property
+    def hysteresis(self) -> float | None:
+        up, down = self.limit_up, self.limit_down
+        return None if up is None or down is None else up - down
+
+    def as_dict(self) -> dict:
+        out = asdict(self)
+        out["limit_omega_h_up"] = self.limit_up
+        out["limit_omega_h_down"] = self.limit_down
+        out["limit_rpm_up"] = self.get(DOUBLE, "up").rpm
+        out["limit_rpm_down"] = self.get(DOUBLE, "down").rpm
+        out["hysteresis_omega_h"] = self.hysteresis
+        sep = self.get(SEPARATION, "up")
+        out["separation_omega_h_up"] = sep.omega_h
+        out["separation_rpm_up"] = sep.rpm
+        return out

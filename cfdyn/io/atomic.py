@@ -1,0 +1,36 @@
+"""Files replaced whole or not at all: the one atomic writer of campaigns, branch files and
+records.
+
+The new content is written to a temporary file next to the target, flushed to the disk
+(``fsync``) and renamed over the target (``os.replace``, atomic on POSIX file systems): a
+crash or a kill at any moment leaves either the old file or the new one, never a torn one.
+The temporary file (``NAME.tmpPID``) is removed where the write fails; one left by a killed
+process is swept by the next campaign run (``campaign.runner``).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import h5py
+
+
+def replace_atomically(path: str | Path, fill, **h5py_options) -> Path:
+    """Write a new HDF5 file with ``fill(f)`` (``f`` an open ``h5py.File``), fsync it and
+    rename it over ``path``; returns ``path``."""
+    path = Path(path)
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    try:
+        with h5py.File(tmp, "w", **h5py_options) as f:
+            fill(f)
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+__all__ = ["replace_atomically"]
