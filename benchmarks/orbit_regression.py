@@ -12,6 +12,7 @@ counted at the model's drivers, so the count means the same for any version of t
     python benchmarks/orbit_regression.py --compare old.json new.json
     python benchmarks/orbit_regression.py --against REV [--cases ...] # REV and this checkout
                                                                       # in one run, compared
+    python benchmarks/orbit_regression.py --against-tree DIR          # REV checked out in DIR
 
 ``--against`` checks REV out into a temporary work tree, records it there and here in turn
 (each in its own process, its kernels compiled before the clock starts) and prints the
@@ -155,6 +156,15 @@ def case_default_branch():
     return _special(b), len(b)
 
 
+def case_arclength_branch():
+    """The default gear's branch on the arclength throughout (``fast=False``, the default
+    before issue 22): the corrector compared like for like."""
+    import cfdyn
+
+    b = cfdyn.continuation(cfdyn.model("bending-torsion"), "omega_h", 0.1, 1.5, fast=False)
+    return _special(b), len(b)
+
+
 def case_k_chart():
     import cfdyn
 
@@ -182,6 +192,7 @@ def case_fold_curves():
 
 CASES = {"limits": case_limits, "duffing": case_duffing, "sdof_folds": case_sdof_folds,
          "bubble": case_bubble, "default_branch": case_default_branch,
+         "arclength_branch": case_arclength_branch,
          "k_chart": case_k_chart, "fold_curves": case_fold_curves}
 
 
@@ -274,6 +285,8 @@ def main(argv=None):
     ap.add_argument("--record", metavar="OUT", help="record this checkout's values to OUT")
     ap.add_argument("--compare", nargs=2, metavar=("OLD", "NEW"))
     ap.add_argument("--against", metavar="REV", help="record REV and this checkout, compare")
+    ap.add_argument("--against-tree", metavar="DIR", help="as --against, REV checked out in DIR "
+                    "already (its kernels compiled there stay cached between runs)")
     ap.add_argument("--cases", nargs="+", choices=list(CASES), default=list(CASES))
     ap.add_argument("--keep", metavar="DIR", help="with --against: keep both records in DIR")
     args = ap.parse_args(argv)
@@ -282,6 +295,13 @@ def main(argv=None):
         return 0
     if args.compare:
         old, new = (json.loads(Path(p).read_text()) for p in args.compare)
+    elif args.against_tree:
+        keep = Path(args.keep or tempfile.mkdtemp())
+        keep.mkdir(parents=True, exist_ok=True)
+        print(f"before: {args.against_tree}", file=sys.stderr)
+        old = _record_in(Path(args.against_tree), args.cases, keep / "before.json")
+        print("after: this checkout", file=sys.stderr)
+        new = _record_in(ROOT, args.cases, keep / "after.json")
     elif args.against:
         with tempfile.TemporaryDirectory() as tmp:
             tree = Path(tmp) / "before"
