@@ -88,12 +88,7 @@ WARMUP_ORDER = (
     ("lorenz", "variational"), ("bending-torsion", "direct"),
     ("torsional", "rhs"), ("sdof", "rhs"), ("duffing", "rhs"), ("lorenz", "rhs"),
     ("mathieu", "rhs"), ("lorenz", "observe"), ("mathieu", "observe"),
-    ("sdof", "tangent"), ("duffing", "tangent"), ("lorenz", "tangent"),
 )
-# modules run last in a warmed-up session: their tests compile drivers that no other module
-# needs (the tangent drivers of the Lyapunov spectra: a minute and a half of compiling when
-# they ran first, on the core the tests run on, while the warm-up compiled others)
-LAST_MODULES = ("test_analysis.py",)
 _warmup = {}
 
 
@@ -129,21 +124,12 @@ def _warm_kernels():
                                              np.int64(1), s.prm, s.dt)
 
 
-def _warming(config, n_items) -> bool:
-    return (os.environ.get(WARMUP_ENV, "1") != "0" and n_items >= WARMUP_MIN_TESTS
-            and not config.option.collectonly)
-
-
-def pytest_collection_modifyitems(session, config, items):
-    if _warming(config, len(items)):  # stable: the order inside each module is kept
-        items.sort(key=lambda item: item.path.name in LAST_MODULES)
-
-
 def pytest_collection_finish(session):
     import subprocess
     import tempfile
 
-    if not _warming(session.config, len(session.items)):
+    if (os.environ.get(WARMUP_ENV, "1") == "0" or len(session.items) < WARMUP_MIN_TESTS
+            or session.config.option.collectonly):
         return
     log = tempfile.TemporaryFile()
     _warmup["log"] = log

@@ -181,13 +181,23 @@ class ProcessExecutor:
 
     def terminate(self):
         """Stop at once (an interrupt): cancel what has not started, end the workers (their
-        points are computed again on resume)."""
-        processes = list(getattr(self.pool, "_processes", {}).values())
+        points are computed again on resume).  A worker that the pool was still spawning is
+        ended too, and one still alive 5 s after SIGTERM is killed: the interpreter's exit
+        joins every child process, so one left alive would hang the command after its
+        message (seen once in a cold suite: no exit within 30 s of a SIGTERM)."""
+        processes = self._workers()
         self.pool.shutdown(wait=False, cancel_futures=True)
+        processes += [p for p in self._workers() if p not in processes]
         for proc in processes:
             proc.terminate()
         for proc in processes:
             proc.join(5)
+            if proc.is_alive():
+                proc.kill()
+                proc.join(1)
+
+    def _workers(self) -> list:
+        return list((getattr(self.pool, "_processes", None) or {}).values())
 
 
 def _task(spec, state: CampaignState, path: Path, b: int, i: int,
