@@ -139,24 +139,20 @@ def test_default_gear_grazing_limit_lies_in_the_sweep_bracket(default_limits):
     assert len(sp) == 1 and sp[0].stable and abs(sp[0].min_delta + 1.0) < 1e-9
 
 
-@pytest.mark.parametrize("kind,level", [
-    ("double-sided impact", -1.0),
-    pytest.param("separation", 1.0, marks=pytest.mark.xfail(
-        strict=True, raises=AssertionError, reason=(
-            "issue 23: the reported uncertainty (1e-8, the location tolerance) leaves out the "
-            "RK4 grid's error: the ODE's separation grazing lies 4.8e-8 above the reported "
-            "0.3938572861 (min delta/b falls only 0.76 per unit omega_h there, so the grid's "
-            "3.6e-8 in min delta/b moves it that far)"))),
-])
+@pytest.mark.parametrize("kind,level", [("double-sided impact", -1.0), ("separation", 1.0)])
 def test_reported_uncertainty_bounds_the_error_against_the_ode(default_limits, kind, level):
     """The reported value against the ODE itself, not the RK4 grid it was located on: the
     smallest delta/b of the orbit integrated by DOP853 here (rtol 1e-10; its min delta/b
     moves by 2e-10 from rtol 1e-10 to 1e-12) minus the level is positive at the lower end of
     the reported bracket ``omega_h -+ uncertainty`` and negative at the upper end (min delta/b
     falls through the level as omega_h rises at both boundaries), so the ODE's grazing lies
-    within the reported uncertainty of the value, the discretisation included.  Reverse
-    contact: min delta/b falls about 240 per unit omega_h, so the grid's 4.9e-7 in min
-    delta/b is 2.0e-9 in omega_h (the ODE's grazing 0.4375314297), inside 1e-8."""
+    within the reported uncertainty of the value, the discretisation included (the grid
+    error, estimated on a grid twice as fine, is in it: issue 23).  Separation: min delta/b
+    falls only 0.76 per unit omega_h there, so the grid's 3.6e-8 in min delta/b puts the ODE's
+    grazing 4.8e-8 above the reported 0.3938572861, where the location tolerance alone (1e-8)
+    did not reach; reverse contact: min delta/b falls about 240 per unit omega_h, and the
+    grid's 4.9e-7 in min delta/b is 2.0e-9 in omega_h.  The bracket is also at most 10 times
+    the error's size (plus the location tolerance): an error bar, not a blanket."""
     grazing, _ = default_limits
     g = grazing.get(kind, "up")
     lo, hi = g.bracket
@@ -167,21 +163,22 @@ def test_reported_uncertainty_bounds_the_error_against_the_ode(default_limits, k
     ode = lo + (below - level) / (below - above) * (hi - lo)  # the secant's root, for the message
     assert below - level > 0 > above - level, (kind, g.omega_h, g.uncertainty, below - level,
                                                above - level, f"ODE grazing near {ode:.10f}")
+    assert g.uncertainty <= 10 * abs(ode - g.omega_h) + 1e-8, (g.uncertainty, ode - g.omega_h)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "issue 23: the reported uncertainty (1e-8, the location tolerance) leaves out the RK4 "
-    "grid's error: on the default grid (150 steps a mesh period) the onset is 2.8e-7 below "
-    "the closed form"))
 def test_reported_uncertainty_bounds_the_error_against_the_closed_form():
     """The linear sdof pair (harmonic force, constant stiffness, zeta 0.05): the separation
-    onset that `cfdyn.limit` reports on the default grid lies within its reported uncertainty
-    of the lower root of the closed form ``F_a / D(w) = F_m`` (the first test above)."""
+    onset that `cfdyn.limit` reports on the default grid (150 steps a mesh period) lies within
+    its reported uncertainty of the lower root of the closed form ``F_a / D(w) = F_m`` (the
+    first test above), 2.8e-7 below it; the grid error estimated on 300 steps is within 2 %
+    of that error (measured 2.75e-7), and the uncertainty at most 10 times it."""
     zeta, F_m, F_a = 0.05, 0.1, 0.05
     exact = _roots(lambda w: F_a / np.hypot(1 - w * w, 2 * zeta * w) - F_m, 0.55, 0.85)[0]
     m = cfdyn.model("sdof", zeta=zeta, F_m=F_m, F_a=F_a, e_r=0.0, kappa="", psi="")
     b = cfdyn.limit(m, omega_range=(0.55, 0.85)).get("separation", "up")
     assert abs(b.omega_h - exact) <= b.uncertainty, (b.omega_h, exact, b.uncertainty)
+    assert abs(b.grid_error - abs(b.omega_h - exact)) <= 0.02 * abs(b.omega_h - exact)
+    assert b.uncertainty <= 10 * abs(b.omega_h - exact)
 
 
 def test_face_gear_separation_where_newton_is_slow_at_the_grazing_is_found():
@@ -223,7 +220,8 @@ def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
 
 def test_limit_command_is_grazing_by_default(tmp_path, assert_png):
     """`cfdyn limit --plot` (grazing, the default): exit 0, the limit and the separation onset
-    to 10 digits, each within its printed uncertainty of the README's value, with the
+    to 10 digits, each within its printed uncertainty (its grid error printed beside it) of
+    the README's value, with the
     README's rpm, the branch drawn with the grazing points; --method nonsense, and --out
     without --over (it stores a chart), are refused in one line with exit 2."""
     png = tmp_path / "g.png"
@@ -232,8 +230,8 @@ def test_limit_command_is_grazing_by_default(tmp_path, assert_png):
     assert res.returncode == 0, res.stderr
     for kind, readme, rpm in (("double-sided impact", README_LIMIT, "12,904"),
                               ("separation", README_SEPARATION, "11,616")):
-        found = re.search(rf"{kind} onset, sweep up: omega_h = ([0-9.]+) \+- ([0-9.e+-]+) = "
-                          rf"([0-9,]+) rpm", res.stdout)
+        found = re.search(rf"{kind} onset, sweep up: omega_h = ([0-9.]+) \+- ([0-9.e+-]+) "
+                          rf"\(grid error [0-9.e+-]+\) = ([0-9,]+) rpm", res.stdout)
         assert found, res.stdout
         w, u = float(found[1]), float(found[2])
         assert len(found[1]) == 12 and abs(w - readme) <= u, (found[0], readme)

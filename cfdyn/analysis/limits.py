@@ -45,11 +45,12 @@ class Boundary:
     kind: str  # DOUBLE or SEPARATION
     direction: str  # up or down
     omega_h: float | None  # boundary estimate (bracket midpoint); None if not met in range
-    uncertainty: float | None  # half the final bracket
+    uncertainty: float | None  # half the bracket: the sweep's last; loc_tol + 2 grid_error
     rpm: float | None
     bracket: tuple[float, float] | None
     motion_below: str | None = None
     motion_above: str | None = None
+    grid_error: float | None = None  # the RK4 grid's error of omega_h, estimated (grazing)
 
 
 @dataclass

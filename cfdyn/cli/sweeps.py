@@ -333,8 +333,9 @@ def limit(
                 continue
             rpm = "" if b.rpm is None else f" = {b.rpm:,.0f} rpm"
             digits = 10 if res.method == "grazing" else 4
+            grid = "" if b.grid_error is None else f" (grid error {b.grid_error:.1e})"
             typer.echo(f"{kind} onset, sweep {d}: omega_h = {b.omega_h:.{digits}f} +- "
-                       f"{b.uncertainty:.1e}{rpm}; motion {b.motion_below} below, "
+                       f"{b.uncertainty:.1e}{grid}{rpm}; motion {b.motion_below} below, "
                        f"{b.motion_above} above")
     if res.hysteresis is not None:
         typer.echo(f"hysteresis of the limit: {res.hysteresis:.4f} in omega_h")

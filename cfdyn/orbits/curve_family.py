@@ -142,13 +142,14 @@ def solve_on_curve(fam: CurveFamily, y, w, q, tol):
     return sol.x[:-1].copy(), float(sol.x[-1]), run.monodromy, s, run
 
 
-def polished_grazing(instance, found, level: float, period: int = 1, tol: float = 1e-10):
+def polished_grazing(instance, found, level: float, period: int = 1, tol: float = 1e-10,
+                     steps: int | None = None):
     """The grazing orbit of one gear near ``found`` (a grazing point located on a walk grid,
     ``continuation(grid_scale=...)``; an orbit of ``period`` forcing periods), solved on the
-    default grid of its frequency by Newton on ``(y, omega_h)``: the extended system of a
-    grazing orbit.  ``found`` with the solution's parameter, state, multipliers, extent and
-    grid, or None where Newton fails."""
-    steps = default_steps_per_mesh(found.parameter)
+    default grid of its frequency (or on ``steps`` a mesh period) by Newton on ``(y,
+    omega_h)``: the extended system of a grazing orbit.  ``found`` with the solution's
+    parameter, state, multipliers, extent and grid, or None where Newton fails."""
+    steps = steps or default_steps_per_mesh(found.parameter)
     fam = CurveFamily(instance, None, steps, grazing_condition(level, period))
     sol = solve_on_curve(fam, found.state.copy(), found.parameter, None, tol)
     if sol is None:

@@ -28,6 +28,8 @@ SWEEP_PERIOD_DEPTH = 4  # the limit follows switched branches up to period 4, th
 WALK_GRID_SCALE = 4.0  # the walk's grid: a step of at most 0.24 in tau instead of 0.06
 WALK_SETTLE = 40  # forcing periods from rest before the walk's first orbit: the sweep's
 # transient (cfdyn limit --method sweep), so both start on the same attractor
+GRID_SAFETY = 2.0  # the reported uncertainty: loc_tol plus twice the Richardson estimate of
+# the grid's error (a margin for a grid not yet in RK4's asymptotic range)
 POLISH_MOVE = 1e-4  # a grazing that moves more than this (omega_h) from walk to default grid,
 BIFURCATION_MARGIN = 1e-3  # or a fold/doubling/torus point this close: the walk is redone on
 # the default grid
@@ -119,12 +121,25 @@ def _walk_on_default_grid_needed(instance, branch, walked, margin):
     return False
 
 
+def grid_error(instance, sp, level: float, period: int = 1) -> float | None:
+    """The RK4 grid's error of the located grazing ``sp`` (on ``sp.steps_per_mesh`` steps a
+    mesh period), estimated by Richardson extrapolation: the grazing solved again on a grid
+    twice as fine (``curve_family.polished_grazing``), the error of ``sp.parameter`` then
+    ``16/15 |w_h - w_(h/2)|`` for the 4th-order RK4 (its kink splitting keeps the order, docs/
+    accuracy.md).  None where the finer solve fails."""
+    finer = polished_grazing(instance, sp, level, period, steps=2 * sp.steps_per_mesh)
+    if finer is None:
+        return None
+    return abs(sp.parameter - finer.parameter) * 16.0 / 15.0
+
+
 def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
                    fallback: bool = True, transient: int = 40, record: int = 20,
                    walk_grid_scale: float | None = None, **options):
     """The reverse-contact limit and the separation onset as grazing points of the continued
     period-1 orbit (``cfdyn limit --method grazing``): a ``LimitResult`` like the sweep's, each
-    boundary located to ``loc_tol`` in omega_h.
+    boundary located to ``loc_tol`` in omega_h, its ``grid_error`` estimated on a grid twice
+    as fine (``grid_error``) and its ``uncertainty`` ``loc_tol + GRID_SAFETY * grid_error``.
 
     Up: the sweep follows the branch from the low end while its orbit is stable; the onset is
     the first grazing met that enters the regime (min delta/b falls through the level as omega_h
@@ -173,14 +188,23 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
     if branch.failed:
         res.messages.append(f"continuation: {branch.stop_reason}")
     sweep = None
+    grid_errors: dict = {}
     for kind, gkind in kinds:
         for direction in ("up", "down"):
             bnd = Boundary(kind, direction, None, None, None, None)
             sp, on, why = walked[(gkind, direction)]
             if sp is not None:
                 w = sp.parameter
-                bnd.omega_h, bnd.uncertainty, bnd.bracket = w, loc_tol, (w - loc_tol,
-                                                                         w + loc_tol)
+                if id(sp) not in grid_errors:  # up and down often meet the same point
+                    grid_errors[id(sp)] = grid_error(instance, sp, LEVELS[gkind], on.period)
+                err = grid_errors[id(sp)]
+                bnd.grid_error = err
+                u = loc_tol + (GRID_SAFETY * err if err is not None else 0.0)
+                bnd.omega_h, bnd.uncertainty, bnd.bracket = w, u, (w - u, w + u)
+                if err is None:
+                    res.messages.append(f"{kind}, sweep {direction}: the grazing could not be "
+                                        "solved on a grid twice as fine: its uncertainty is "
+                                        "the location tolerance alone")
                 bnd.rpm = None if rpm_per is None else w * rpm_per
                 bnd.motion_below = bnd.motion_above = f"period-{on.period} (stable orbit)"
             elif why and fallback:
