@@ -1,5 +1,5 @@
 """The root of a test function between two branch points: regula falsi with the Illinois
-modification, the one root finder of ``continuation._locate`` and ``contracting._locate``.
+modification, the one root finder of ``branch_events.locate`` and ``contracting._locate``.
 
 Regula falsi keeps a bracket ``[a, b]`` with ``f(a) f(b) < 0`` and tries the secant root;
 the Illinois modification halves the value kept at an end retained twice in a row (Dowell &
