@@ -76,15 +76,15 @@ def pytest_report_header(config):
 # only loads the kernels (seconds).
 WARMUP_ENV = "CFDYN_TEST_WARMUP"
 WARMUP_MIN_TESTS = 100  # fewer tests (one module, -k): compile what they need, no more
-# (model, driver) in the order compiled ahead: the tangent drivers that test_analysis (the
-# first module) needs last, while it compiles the first ones itself (measured on a fresh
-# clone: its four Lyapunov tests took 132-192 s of a 433-517 s suite, compiling on one core);
-# then the 5-DOF model's drivers (the costliest, needed from the second module on), the
+# (model, driver) in the order compiled ahead: the 5-DOF model's state driver and the
+# torsional tangent driver, which test_analysis (the first module) needs in its middle and at
+# its end, while it compiles the Lyapunov drivers of its first tests itself (on a fresh clone
+# its tests took 132-192 s of a 433-517 s suite when both were compiled on its core); then the
+# 5-DOF model's other drivers (the costliest, needed from the second module on), the
 # monodromy drivers of the continuations, the textbook models' and what only a few late tests
 # use
 WARMUP_ORDER = (
-    ("torsional", "tangent"), ("duffing", "tangent"),
-    ("bending-torsion", "integrate"), ("bending-torsion", "tangent"),
+    ("bending-torsion", "integrate"), ("torsional", "tangent"), ("bending-torsion", "tangent"),
     ("bending-torsion", "observe"), ("bending-torsion", "variational"),
     ("duffing", "variational"), ("sdof", "variational"), ("torsional", "variational"),
     ("bending-torsion", "rhs"), ("torsional", "observe"), ("duffing", "observe"),

@@ -56,18 +56,6 @@ def test_benettin_agrees_with_variational_on_chaotic_duffing():
     assert ben.largest == pytest.approx(var.largest, rel=0.1)
 
 
-def test_gear_exponents_negative_for_a_periodic_response():
-    """The default gear at omega_h = 0.3 is a stable forced response: all exponents < 0 and
-    their sum equals the mean trace of the Jacobian (independently averaged here)."""
-    s = build_system("torsional", 0.3)
-    res = lyapunov_spectrum(s, transient=20, periods=50)
-    assert np.all(res.exponents < 0)
-    from cfdyn.models.gear_coefficients import C_MINV
-
-    trace = -s.prm[2] * np.mean(s.table[:, :, C_MINV] @ np.array([1, 4, 1]) / 6)
-    assert res.exponents.sum() == pytest.approx(trace, rel=1e-6)
-
-
 def test_stroboscopic_fixed_point_of_forced_linear_oscillator():
     """In permanent contact the sdof gear pair is a forced linear oscillator; its section at
     the forcing period is the analytic steady state (delta, delta') at phase phi_e."""
@@ -213,3 +201,15 @@ def test_no_reverse_contact_in_range_is_said_not_invented():
                       classify_sides=False)
     assert res.limit_up is None and res.limit_down is None
     assert any("no reverse contact" in m for m in res.messages)
+
+
+def test_gear_exponents_negative_for_a_periodic_response():
+    """The default gear at omega_h = 0.3 is a stable forced response: all exponents < 0 and
+    their sum equals the mean trace of the Jacobian (independently averaged here)."""
+    s = build_system("torsional", 0.3)
+    res = lyapunov_spectrum(s, transient=20, periods=50)
+    assert np.all(res.exponents < 0)
+    from cfdyn.models.gear_coefficients import C_MINV
+
+    trace = -s.prm[2] * np.mean(s.table[:, :, C_MINV] @ np.array([1, 4, 1]) / 6)
+    assert res.exponents.sum() == pytest.approx(trace, rel=1e-6)
