@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..params import as_dict, changed_values, replace
+from . import build_system
 from .base import System
 from .contract import Model
 
@@ -44,8 +45,6 @@ class ModelInstance:
         Returns:
             System: the model bound at that frequency (coefficient tables, rest state, step).
         """
-        from . import build_system
-
         return build_system(self.model, omega_h, params=self.params,
                             steps_per_mesh=steps_per_mesh)
 

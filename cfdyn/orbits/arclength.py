@@ -108,6 +108,15 @@ def branch_point(fam, u, M, s, previous_t, extent=None) -> BranchPoint:
                        indicators(s, mu, t[-1], extent), extent)
 
 
+def point_without_tangent(u, M, s, extent, tangent_q) -> BranchPoint:
+    """A branch point with its multipliers, extent and test functions but no tangent or
+    bordered Jacobian (a point of a contracting stretch, a located grazing's trial):
+    ``tangent_q`` stands in for the tangent's parameter component in the fold test."""
+    mu = floquet.multipliers(M)
+    return BranchPoint(u, M, s, None, None, None, mu, indicators(s, mu, tangent_q, extent),
+                       extent)
+
+
 def reoriented(pt: BranchPoint) -> BranchPoint:
     """``pt`` with its tangent flipped (the bordered Jacobian's last row with it)."""
     t = -pt.t
@@ -170,4 +179,5 @@ def step(fam, pt: BranchPoint, ds, tol):
 
 
 __all__ = ["ARCLENGTH", "AT_GRAZING", "FROM_SCRATCH", "ArclengthProblem", "BranchPoint",
-           "bordered", "branch_point", "correct", "reoriented", "step", "tangent"]
+           "bordered", "branch_point", "correct", "point_without_tangent", "reoriented",
+           "step", "tangent"]

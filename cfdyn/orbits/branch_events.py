@@ -14,10 +14,10 @@ import numpy as np
 
 from ..errors import CfdynError
 from . import floquet
-from .arclength import AT_GRAZING, BranchPoint, branch_point, correct
+from .arclength import AT_GRAZING, BranchPoint, branch_point, correct, point_without_tangent
 from .branch import SpecialPoint
 from .floquet import NEIMARK_SACKER
-from .grazing import LEVELS, grazing_values
+from .grazing import LEVELS
 from .roots import illinois
 
 
@@ -49,9 +49,7 @@ def locate(fam, kind, pt: BranchPoint, u1, ds1, cfg):
         u, M, s, _, _, extent = step
         try:
             if grazing and extent is not None:  # its test function needs no tangent
-                mu = floquet.multipliers(M)
-                p = BranchPoint(u, M, s, None, None, None, mu, grazing_values(extent[0]),
-                                extent)
+                p = point_without_tangent(u, M, s, extent, pt.t[-1])
             else:
                 p = branch_point(fam, u, M, s, pt.t, extent)
         except CfdynError:

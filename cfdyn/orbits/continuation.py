@@ -29,8 +29,8 @@ import numpy as np
 from .. import interrupts, validate
 from ..errors import CfdynError, Interrupted, ParameterError
 from ..models import require
-from . import contracting, floquet
-from .arclength import BranchPoint, branch_point, indicators, reoriented, step
+from . import contracting
+from .arclength import BranchPoint, branch_point, point_without_tangent, reoriented, step
 from .branch import Branch, SpecialPoint
 from .branch_events import crossed, locate
 from .branch_family import (
@@ -272,9 +272,7 @@ def _stretch(fam, branch, pt: BranchPoint, cfg: Settings):
     finished)``, the point a full branch point (tangent, bordered Jacobian) from which the
     arclength goes on, or ``(None, False)`` with the reason where it has none."""
     def make(u, M, s, extent):
-        mu = floquet.multipliers(M)
-        return BranchPoint(u, M, s, None, None, None, mu,
-                           indicators(s, mu, cfg.direction, extent), extent)
+        return point_without_tangent(u, M, s, extent, cfg.direction)
 
     last, finished = contracting.stretch(fam, branch, pt, cfg, make,
                                          lambda point: _record(fam, branch, point))
