@@ -76,20 +76,19 @@ class Record:
         model, omega_h, rpm and step as attributes (the layout of ``simulate --out``)."""
         import xarray as xr
 
-        from .io.netcdf import CONVENTIONS, STATE_VARIABLE, cf_attrs
+        from .io.netcdf import CONVENTIONS, RECORD_LABELS, STATE_VARIABLE, cf_attrs
         from .params import as_dict
 
         s = self.system
 
-        def a(long_name):
-            return cf_attrs(long_name, "1")
+        def a(name):
+            return cf_attrs(RECORD_LABELS[name], "1")
 
-        data = {"delta_over_b": ("tau", self.delta, a("dynamic transmission error over the "
-                                                      "half backlash, delta/b")),
-                "ddelta_over_b": ("tau", self.ddelta, a("d(delta/b)/dtau")),
-                "mesh_force": ("tau", self.force, a("mesh force over k_mm b")),
-                "states": (("tau", "state_variable"), self.states, a("dimensionless states"))}
-        coords = {"tau": ("tau", self.tau, a("dimensionless time tau = omega_n t")),
+        data = {"delta_over_b": ("tau", self.delta, a("delta_over_b")),
+                "ddelta_over_b": ("tau", self.ddelta, a("ddelta_over_b")),
+                "mesh_force": ("tau", self.force, a("mesh_force")),
+                "states": (("tau", "state_variable"), self.states, a("states"))}
+        coords = {"tau": ("tau", self.tau, a("tau")),
                   "state_variable": ("state_variable", list(s.state_names),
                                      cf_attrs(STATE_VARIABLE))}
         attrs = {"Conventions": CONVENTIONS, "model": s.name, "omega_h": s.omega_h,

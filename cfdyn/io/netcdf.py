@@ -24,6 +24,15 @@ import numpy as np
 CONVENTIONS = "CF-1.10"
 TEXT = {"_Encoding": "utf-8"}  # fixed-length UTF-8 byte strings decode to str in xarray
 STATE_VARIABLE = "state variable (dimensionless, docs/model.md)"  # the long_name of the states
+# the long_name of each series of a record (``simulate --out``, ``Record.to_xarray``); all
+# dimensionless ("1")
+RECORD_LABELS = {
+    "tau": "dimensionless time tau = omega_n t",
+    "states": "dimensionless states",
+    "delta_over_b": "dynamic transmission error over the half backlash, delta/b",
+    "ddelta_over_b": "d(delta/b)/dtau",
+    "mesh_force": "mesh force over k_mm b",
+}
 
 # the units cfdyn's parameter table uses -> UDUNITS-2 spellings
 _UNITS = {"": "1", "-": "1", "1": "1", "deg": "degree", "rad": "radian", "kg m^2": "kg m2",

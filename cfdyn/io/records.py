@@ -56,21 +56,19 @@ def write_record(path: str | Path, record, extra: dict | None = None) -> Path:
         kw = {"compression": "gzip", "compression_opts": 4} if record.tau.size > 1000 else {}
         tau = f.create_dataset("tau", data=record.tau, **kw)
         tau.make_scale("tau")
-        netcdf.describe(tau, "dimensionless time tau = omega_n t", "1")
+        netcdf.describe(tau, netcdf.RECORD_LABELS["tau"], "1")
         names = netcdf.dimension(f, "state_variable", list(sysm.state_names),
                                  netcdf.STATE_VARIABLE)
         ds = f.create_dataset("states", data=record.states, **kw)
         ds.attrs["names"] = json.dumps(list(sysm.state_names))
         netcdf.attach(ds, tau, names)
-        netcdf.describe(ds, "dimensionless states", "1")
-        series = {"delta_over_b": (record.delta, "dynamic transmission error over the half "
-                                   "backlash, delta/b"),
-                  "ddelta_over_b": (record.ddelta, "d(delta/b)/dtau"),
-                  "mesh_force": (record.force, "mesh force over k_mm b")}
-        for name, (values, long_name) in series.items():
+        netcdf.describe(ds, netcdf.RECORD_LABELS["states"], "1")
+        series = {"delta_over_b": record.delta, "ddelta_over_b": record.ddelta,
+                  "mesh_force": record.force}
+        for name, values in series.items():
             ds = f.create_dataset(name, data=values, **kw)
             netcdf.attach(ds, tau)
-            netcdf.describe(ds, long_name, "1")
+            netcdf.describe(ds, netcdf.RECORD_LABELS[name], "1")
         ds = f["mesh_force"]
         ds.attrs["unit"] = "k_mm b"
         if sysm.scales is not None:
