@@ -329,6 +329,15 @@ def default_gear_limit():
     return cfdyn.limit(cfdyn.model("bending-torsion"), method="grazing")
 
 
+@pytest.fixture(scope="session")
+def default_gear_sweep_limit():
+    """The paper's gear's limits by the sweep method, ``cfdyn.limit(cfdyn.model(
+    "bending-torsion"), method="sweep")`` (bisection over brute-force sweeps to 1e-3)."""
+    import cfdyn
+
+    return cfdyn.limit(cfdyn.model("bending-torsion"), method="sweep")
+
+
 @pytest.fixture(scope="module")
 def dask_cluster():
     """One 2-worker Dask LocalCluster (processes, one thread each, loopback only, no

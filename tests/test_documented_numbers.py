@@ -246,8 +246,9 @@ def test_dop853_at_equal_accuracy():
 
 
 @pytest.fixture(scope="module")
-def gear_limit():
-    return cfdyn.limit(cfdyn.model("bending-torsion"))
+def gear_limit(default_gear_limit):
+    """``cfdyn.limit`` on the paper's gear (the shared session fixture)."""
+    return default_gear_limit
 
 
 def test_default_gear_limit_by_grazing(gear_limit):
@@ -309,11 +310,12 @@ def test_default_gear_walks_on_both_grids(gear_limit):
     assert "380 steps a mesh period, not the default 240" in _text(doc)
 
 
-def test_default_gear_limit_by_the_sweep_method_brackets_it(gear_limit):
+def test_default_gear_limit_by_the_sweep_method_brackets_it(gear_limit,
+                                                            default_gear_sweep_limit):
     """README and docs/orbits.md: the 1e-3 brackets of ``cfdyn limit --method sweep`` are
     0.43733-0.43795 (reverse contact) and 0.39326-0.39388 (separation), and hold the
     grazing values."""
-    sweep = cfdyn.limit(cfdyn.model("bending-torsion"), method="sweep")
+    sweep = default_gear_sweep_limit
     final = {b.kind: b.omega_h for b in gear_limit.boundaries}
     for kind, (lo, hi) in (("double-sided impact", ("0.43733", "0.43795")),
                            ("separation", ("0.39326", "0.39388"))):

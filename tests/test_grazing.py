@@ -115,9 +115,9 @@ def test_exact_minimum_is_below_every_step_sample_and_converges():
 
 
 @pytest.fixture(scope="module")
-def default_limits():
-    m = cfdyn.model("bending-torsion")
-    return cfdyn.limit(m, method="grazing"), cfdyn.limit(m, method="sweep")
+def default_limits(default_gear_limit, default_gear_sweep_limit):
+    """The paper's gear's limits by grazing and by the sweep (the shared session fixtures)."""
+    return default_gear_limit, default_gear_sweep_limit
 
 
 def test_default_gear_grazing_limit_lies_in_the_sweep_bracket(default_limits):
