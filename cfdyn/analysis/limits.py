@@ -15,10 +15,9 @@ from dataclasses import asdict, dataclass, field
 
 from .. import validate
 from ..errors import ParameterError
+from .bands import DOUBLE, SEPARATION, Band, BandEnd, headline, hysteresis_widths
 from .contact import BACK_EDGE, DRIVE_EDGE
 
-DOUBLE = "double-sided impact"
-SEPARATION = "separation"
 LEVEL = {DOUBLE: BACK_EDGE, SEPARATION: DRIVE_EDGE}
 DEFAULT_TOL = {"sweep": 1e-3, "grazing": 1e-8}  # of each method of cfdyn limit
 
@@ -51,6 +50,19 @@ class Boundary:
     motion_below: str | None = None
     motion_above: str | None = None
     grid_error: float | None = None  # the RK4 grid's error of omega_h, estimated (grazing)
+    cause: str | None = None  # grazing, jump, or the bifurcation jumped at (bands.py)
+    onto: str | None = None  # after a jump: the attractor the sweep lands on
+
+    @classmethod
+    def from_end(cls, kind: str, direction: str, end: BandEnd | None) -> Boundary:
+        """The headline boundary from the band end it is (``bands.headline``); all None
+        where there is none."""
+        if end is None:
+            return cls(kind, direction, None, None, None, None)
+        below, above = ((end.motion_before, end.motion_after) if direction == "up"
+                        else (end.motion_after, end.motion_before))
+        return cls(kind, direction, end.omega_h, end.uncertainty, end.rpm, end.bracket,
+                   below, above, end.grid_error, end.cause, end.onto)
 
 
 @dataclass
@@ -69,6 +81,17 @@ class LimitResult:
     sweep_min_delta_up: list[float] = field(default_factory=list)
     sweep_min_delta_down: list[float] = field(default_factory=list)  # on the same grid
     method: str = "sweep"  # or "grazing" (cfdyn.orbits.grazing_limits)
+    bands: list[Band] = field(default_factory=list)  # every band of both sweeps (bands.py)
+
+    def set_bands(self, bands: list[Band]) -> None:
+        """Store the bands and the four headline boundaries they give (``bands.headline``)."""
+        self.bands = sorted(bands, key=lambda b: (b.kind, b.direction, b.low.omega_h))
+        self.boundaries = [Boundary.from_end(kind, d, headline(self.bands, kind, d))
+                           for kind in (SEPARATION, DOUBLE) for d in ("up", "down")]
+
+    def hysteresis_widths(self) -> list[dict]:
+        """Per regime, the hysteresis at each end of overlapping up and down bands."""
+        return hysteresis_widths(self.bands)
 
     def get(self, kind: str, direction: str) -> Boundary:
         for b in self.boundaries:
@@ -96,7 +119,9 @@ class LimitResult:
         out["limit_rpm_up"] = self.get(DOUBLE, "up").rpm
         out["limit_rpm_down"] = self.get(DOUBLE, "down").rpm
         out["hysteresis_omega_h"] = self.hysteresis
-        sep = self.get(SEPARATION, "up")
-        out["separation_omega_h_up"] = sep.omega_h
-        out["separation_rpm_up"] = sep.rpm
+        for d in ("up", "down"):
+            sep = self.get(SEPARATION, d)
+            out[f"separation_omega_h_{d}"] = sep.omega_h
+            out[f"separation_rpm_{d}"] = sep.rpm
+        out["hysteresis_widths"] = self.hysteresis_widths()
         return out

@@ -8,14 +8,18 @@ follows the state:
 1. a coarse sweep over ``[a, b]`` carries the state from one omega_h to the next, upward (and,
    separately, downward), and reads the smallest delta/b over every step of the recorded periods
    (``Segment.delta_range``: no sampling gaps);
-2. the first change of regime met on each sweep brackets the boundary, which is refined by
-   bisection to ``tol``; every trial starts from the state of the bracket end on the side the
-   sweep comes from, so the refinement stays on the same branch of responses.
+2. every change of regime met on each sweep brackets a band end, refined by bisection to
+   ``tol``; every trial starts from the state of the bracket end on the side the sweep comes
+   from, so the refinement stays on the attractor the sweep follows.  Where min delta/b is
+   continuous across the bisected bracket (its change shrinks with each halving) the end is a
+   grazing, where it does not it is a jump (to another attractor; the sweep cannot tell at
+   what kind of bifurcation).
 
-``up`` gives the onset met when speeding up, ``down`` the speed at which the regime is lost when
-slowing down; their difference is the hysteresis width.  The separation onset (delta/b <= 1,
-single-sided impact) is found the same way.  The motion type on either side of each boundary is
-classified (``cfdyn.analysis.classify``).
+The bands of each regime and direction follow (``cfdyn.analysis.bands``); the headline
+boundaries are the lowest entry up and the lowest exit down, their difference the hysteresis
+width.  Separation is delta/b <= 1 (single-sided impact), double-sided impact delta/b < -1.
+The motion on either side of each band end is classified as the sweep meets it
+(``cfdyn.analysis.classify``, from the sweep's state there).
 """
 
 from __future__ import annotations
@@ -27,10 +31,11 @@ from ..errors import ParameterError
 from ..integrate.rk4 import STATUS_OK
 from ..models import build_system
 from ..response import advance
-from .limits import DOUBLE, LEVEL, SEPARATION, Boundary, LimitResult
+from .bands import GRAZING, JUMP, RANGE_END, BandEnd, band_list, edge_messages
+from .limits import DOUBLE, LEVEL, SEPARATION, LimitResult
 
 
-class _Evaluator:
+class SweepEvaluator:
     """Steady minimum of delta/b at one omega_h, from a given state (continuation)."""
 
     def __init__(self, model, params, transient, record, steps_per_mesh=None):
@@ -54,35 +59,99 @@ class _Evaluator:
         return seg.delta_range[0], y
 
 
-def _refine(ev, kind, lo, hi, y_from, from_low: bool, tol):
-    """Bisect the bracket [lo, hi] (lo below the boundary) to ``tol``, continuing from the
-    state of the side the sweep comes from."""
-    level = LEVEL[kind]
+JUMP_RATIO = 0.6  # a change of regime is a jump where bisection does not shrink the change
+# of min delta/b across the bracket: over the last two halvings it shrinks to a quarter (0.25)
+# where min delta/b is continuous (a grazing, however steep: d min/d omega_h ~ 200 on the
+# paper's gear), and stays (ratio ~1) across a jump to another attractor
+JUMP_DELTA = 0.02  # with fewer than two halvings: a change of min delta/b larger than this
 
-    def hit(min_delta):
-        return min_delta < level if kind == DOUBLE else min_delta <= level
 
-    while hi - lo > tol:
-        mid = 0.5 * (lo + hi)
+def hits(kind: str, min_delta):
+    """Whether a response with this smallest delta/b is in the regime ``kind``."""
+    m = np.asarray(min_delta, dtype=float)
+    return m < LEVEL[kind] if kind == DOUBLE else m <= LEVEL[kind]
+
+
+def _refine(ev, kind, near, far, y_from, m_near, m_far, tol):
+    """Bisect the bracket between ``near`` (the side the sweep comes from) and ``far``, whose
+    regimes differ, to ``tol``, every trial continuing from the state of the near end: returns
+    ``(near, far, m_near, m_far, y_near, jump)``, ``jump`` whether min delta/b jumps across
+    the bracket (``JUMP_RATIO``)."""
+    inside = bool(hits(kind, m_near))
+    change = [abs(m_far - m_near)]
+    while abs(far - near) > tol:
+        mid = 0.5 * (near + far)
         m, y = ev(mid, y_from)
         if not np.isfinite(m):
             break
-        if hit(m):
-            hi = mid
-            if not from_low:
-                y_from = y
+        if bool(hits(kind, m)) == inside:
+            near, m_near, y_from = mid, m, y
         else:
-            lo = mid
-            if from_low:
-                y_from = y
-    return lo, hi
+            far, m_far = mid, m
+        change.append(abs(m_far - m_near))
+    if not np.isfinite(m_far):
+        jump = True
+    elif len(change) >= 3:
+        jump = change[-1] > JUMP_RATIO * change[-3]
+    else:
+        jump = change[-1] > JUMP_DELTA
+    return near, far, m_near, m_far, y_from, jump
+
+
+def sweep_changes(ev, order, y0=None, kinds=(SEPARATION, DOUBLE), tol=1e-3, rpm_per=None,
+                  classify_sides=True):
+    """One sweep over the values ``order`` (increasing: up; decreasing: down), each point
+    continuing from the state of the one before (``y0`` at the first; None: rest), and every
+    change of regime met, bisected to ``tol``: returns ``(mins, start_in, changes)``, the
+    smallest delta/b at each value, per kind whether the first point is in the regime, and per
+    kind the ``BandEnd``s in the order met (cause ``GRAZING`` where min delta/b is continuous
+    across the bisected bracket, ``JUMP`` where it is not, ``_refine``)."""
+    mins, states = [], []
+    y = y0
+    for w in order:
+        m, y = ev(w, y)
+        mins.append(m)
+        states.append(y)
+    mins = np.array(mins)
+    start_in, changes = {}, {}
+    for kind in kinds:
+        inside = hits(kind, mins)
+        start_in[kind] = bool(inside[0])
+        changes[kind] = []
+        for i in range(1, len(order)):
+            if inside[i] == inside[i - 1] or states[i - 1] is None:
+                continue
+            near, far, m_near, m_far, y_near, jump = _refine(
+                ev, kind, order[i - 1], order[i], states[i - 1], mins[i - 1], mins[i], tol)
+            near, far = float(near), float(far)
+            w = 0.5 * (near + far)
+            # a jump is seen late by a sweep whose transient is finite (the slow passage past
+            # a fold): claimed to tol beyond the bracket (docs/orbits.md "Bands")
+            half = 0.5 * abs(far - near)
+            end = BandEnd(w, JUMP if jump else GRAZING, half + tol if jump else half,
+                          rpm=None if rpm_per is None else w * rpm_per,
+                          bracket=(min(near, far), max(near, far)))
+            if classify_sides:
+                end.motion_before, end.motion_after = _sides(ev, near, far, y_near)
+            if jump:
+                motion = f"{end.motion_after} response" if end.motion_after else "response"
+                end.onto = f"{motion} with min delta/b {m_far:.3g}"
+                end.min_delta_before, end.min_delta_after = float(m_near), float(m_far)
+            changes[kind].append(end)
+    return mins, start_in, changes
+
+
+def range_end(w: float, rpm_per) -> BandEnd:
+    """A band end at the end of the searched range."""
+    return BandEnd(float(w), RANGE_END, 0.0, rpm=None if rpm_per is None else w * rpm_per)
 
 
 def find_limits(model: str = "bending-torsion", params=None, values=None,
                 omega_range=(0.05, 1.5), tol: float = 1e-3, coarse_step: float = 0.02,
                 transient: int = 40, record: int = 20, steps_per_mesh=None,
                 classify_sides: bool = True) -> LimitResult:
-    """Reverse-contact limit and separation onset, up and down (see the module docstring)."""
+    """Every band of both regimes seen by the up and the down sweep, and the headline
+    reverse-contact limit and separation onset from them (see the module docstring)."""
     from ..params import make_params
 
     a, b = (float(x) for x in omega_range)
@@ -94,81 +163,48 @@ def find_limits(model: str = "bending-torsion", params=None, values=None,
     record = validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS)
     if params is None:
         params = make_params(model, values)
-    ev = _Evaluator(model, params, transient, record, steps_per_mesh)
+    ev = SweepEvaluator(model, params, transient, record, steps_per_mesh)
     n = max(3, int(np.ceil((b - a) / coarse_step)) + 1)
     grid = np.linspace(a, b, n)
     first = ev.system(grid[0])
-    # every trial integrates transient + record forcing periods; the grid, then about
-    # log2(step / tol) bisections for each of the four boundaries
-    trials = n + 4 * max(1, int(np.ceil(np.log2(max(coarse_step / tol, 2.0)))))
+    # every trial integrates transient + record forcing periods: the grid twice, then about
+    # log2(step / tol) bisections for each change of regime (four on a gear like the paper's)
+    trials = 2 * n + 4 * max(1, int(np.ceil(np.log2(max(coarse_step / tol, 2.0)))))
     validate.work(trials * (transient + record) * first.steps_per_period,
                   f"the limit search ({trials} trials of {transient} + {record} forcing periods)")
     rpm_per = None if first.scales is None else first.scales.rpm_per_omega_h
     res = LimitResult(model, (a, b), tol, rpm_per_omega_h=rpm_per)
+    res.sweep_omega_h = [float(x) for x in grid]
+    bands = []
     for direction in ("up", "down"):
         order = grid if direction == "up" else grid[::-1]
-        mins, states = [], []
-        y = None
-        for w in order:
-            m, y_new = ev(w, y)
-            mins.append(m)
-            states.append(y_new)
-            y = y_new
-        mins = np.array(mins)
-        res.sweep_omega_h = [float(x) for x in grid]
+        mins, start_in, changes = sweep_changes(ev, order, None, tol=tol, rpm_per=rpm_per,
+                                                classify_sides=classify_sides)
         if direction == "up":
             res.sweep_min_delta_up = [float(x) for x in mins]
         else:
             res.sweep_min_delta_down = [float(x) for x in mins[::-1]]
         for kind in (SEPARATION, DOUBLE):
-            level = LEVEL[kind]
-            hits = mins < level if kind == DOUBLE else mins <= level
-            bnd = Boundary(kind, direction, None, None, None, None)
-            if direction == "up":
-                idx = np.where(hits)[0]
-                if idx.size and idx[0] > 0:
-                    i = idx[0]
-                    lo, hi = _refine(ev, kind, order[i - 1], order[i], states[i - 1], True, tol)
-                elif idx.size:
-                    lo = hi = None
-                    res.messages.append(f"{kind} already at the lower end omega_h = {a:g} "
-                                        "(sweep up): lower --range")
-                else:
-                    lo = hi = None
-            else:
-                # coming down: the regime is lost at the first point without it
-                idx = np.where(~hits)[0]
-                if not hits[0]:
-                    lo = hi = None
-                elif idx.size:
-                    i = idx[0]
-                    lo, hi = _refine(ev, kind, order[i], order[i - 1], states[i - 1], False,
-                                     tol)
-                else:
-                    lo = hi = None
-                    res.messages.append(f"{kind} persists down to omega_h = {a:g} (sweep "
-                                        "down): lower --range")
-            if lo is not None:
-                lo, hi = float(lo), float(hi)
-                w = 0.5 * (lo + hi)
-                bnd.omega_h, bnd.uncertainty, bnd.bracket = w, 0.5 * (hi - lo), (lo, hi)
-                bnd.rpm = None if rpm_per is None else w * rpm_per
-                if classify_sides:
-                    bnd.motion_below, bnd.motion_above = _sides(ev, lo, hi)
-            res.boundaries.append(bnd)
-    if res.limit_up is None and res.limit_down is None and not any(
-            "double" in m for m in res.messages):
+            bands += band_list(kind, direction, changes[kind], start_in[kind],
+                               range_end(order[0], rpm_per), range_end(order[-1], rpm_per))
+    res.set_bands(bands)
+    res.messages += edge_messages(res.bands)
+    if not any(b.kind == DOUBLE for b in res.bands):
         res.messages.append(f"no reverse contact (double-sided impact) for omega_h in "
                             f"[{a:g}, {b:g}]")
     return res
 
 
-def _sides(ev, lo, hi):
+SIDE_TRANSIENT = 200  # forcing periods settled before the motion at a bracket end is
+# classified: next to a fold the orbit is barely stable and the sweep's own transient leaves it
+# unsettled (classified "period-3" at 0.7363 on the issue-23 sdof case with 40)
+
+
+def _sides(ev, near, far, y_near):
+    """The motion on each side of a bisected bracket, classified as the sweep meets it: from
+    the state the sweep has at the near end (``y_near``), at ``near`` and at ``far``."""
     from .classify import classify
 
-    out = []
-    for w in (lo, hi):
-        c = classify(ev.system(w), transient=ev.transient, periods=max(ev.record, 40),
-                     lyapunov=False)
-        out.append(c.label)
-    return tuple(out)
+    return tuple(classify(ev.system(w), transient=max(ev.transient, SIDE_TRANSIENT),
+                          periods=max(ev.record, 40), lyapunov=False, y0=y_near).label
+                 for w in (near, far))

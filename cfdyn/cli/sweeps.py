@@ -305,40 +305,49 @@ def limit(
     from ..api import limit as find_limit
     from ..api import model as make_model
 
-    res = find_limit(make_model(model, **values), omega_range=tuple(range_), tol=tol,
+    instance = make_model(model, **values)
+    res = find_limit(instance, omega_range=tuple(range_), tol=tol,
                      transient=transient, record=record, method=method)
     if plot is not None:
-        from ..params import make_params
-        from ..plotting.captions import ASSUMED_NOTE
-        from ..plotting.limits import plot_limit_search
-        from ..plotting.response import gear_values
+        from ..plotting.captions import model_caption
+        from ..plotting.limits import plot_limit_bands
 
         plot.parent.mkdir(parents=True, exist_ok=True)
-        params = make_params(model, values)
-        title = f"{model} model, " + (gear_values(params) + ASSUMED_NOTE
-                                      if hasattr(params, "k") else "")
-        if res.method == "grazing":
-            from ..plotting.branches import plot_branch
-
-            plot_branch(res.branch, title=title, path=plot)
-        else:
-            plot_limit_search(res, plot, title=title)
+        plot_limit_bands(res, plot, title=f"bands and limits by the {res.method} method; " +
+                         model_caption(instance, "omega_h"))
     if as_json:
         print_json(res.as_dict())
         return
+    digits = 10 if res.method == "grazing" else 4
     for kind in (DOUBLE, SEPARATION):
         for d in ("up", "down"):
             b = res.get(kind, d)
             if b.omega_h is None:
                 continue
             rpm = "" if b.rpm is None else f" = {b.rpm:,.0f} rpm"
-            digits = 10 if res.method == "grazing" else 4
             grid = "" if b.grid_error is None else f" (grid error {b.grid_error:.1e})"
-            typer.echo(f"{kind} onset, sweep {d}: omega_h = {b.omega_h:.{digits}f} +- "
-                       f"{b.uncertainty:.1e}{grid}{rpm}; motion {b.motion_below} below, "
-                       f"{b.motion_above} above")
+            what = "onset" if d == "up" else "lost"
+            typer.echo(f"{kind} {what}, sweep {d}: omega_h = {b.omega_h:.{digits}f} +- "
+                       f"{b.uncertainty:.1e}{grid}{rpm}; {b.cause}; motion {b.motion_below} "
+                       f"below, {b.motion_above} above")
     if res.hysteresis is not None:
         typer.echo(f"hysteresis of the limit: {res.hysteresis:.4f} in omega_h")
+    for d in ("up", "down"):
+        mine = [x for x in res.bands if x.direction == d]
+        if not mine:
+            typer.echo(f"bands, sweep {d}: no separation, no double-sided impact")
+            continue
+        typer.echo(f"bands, sweep {d}:")
+        for x in sorted(mine, key=lambda x: (1 if d == "up" else -1) * x.enter.omega_h):
+            typer.echo(f"  {x.kind}: enters at {x.enter.describe(digits)}, leaves at "
+                       f"{x.leave.describe(digits)}")
+    for h in res.hysteresis_widths():
+        parts = [f"{name} end {h[key]:.6g}" for name, key in
+                 (("lower", "lower_omega_h"), ("upper", "upper_omega_h"))
+                 if h[key] is not None]
+        if parts:
+            typer.echo(f"hysteresis of {h['kind']} (up minus down, in omega_h): " +
+                       ", ".join(parts))
     for m in res.messages:
         typer.echo(m)
     if plot is not None:

@@ -53,19 +53,39 @@ class GrazingCondition:
 
 
 class FoldCondition:
-    """det(M - I): zero where a Floquet multiplier is +1 (every run a tangent run)."""
+    """det(M - mu I) of the orbit of ``period`` forcing periods: zero where a Floquet
+    multiplier is ``mu``, +1 at a fold (the default), -1 at a period doubling (every run a
+    tangent run)."""
 
     needs_monodromy = True
-    period = 1
+
+    def __init__(self, period: int = 1, multiplier: float = 1.0):
+        self.period, self.multiplier = period, multiplier
 
     def run(self, s, y, jacobian):
         return run_orbit(s, y, self.period, tangent=True)
 
     def value(self, run) -> float:
-        return float(np.linalg.det(run.monodromy - np.eye(run.start.size)))
+        return float(np.linalg.det(run.monodromy - self.multiplier * np.eye(run.start.size)))
 
     def gradient(self, run):
         return None
+
+
+class TorusCondition(FoldCondition):
+    """|mu| - 1 of the complex pair of multipliers nearest the unit circle: zero at a
+    Neimark-Sacker point (every run a tangent run)."""
+
+    def __init__(self, period: int = 1):
+        super().__init__(period, 0.0)
+
+    def value(self, run) -> float:
+        mu = np.linalg.eigvals(run.monodromy)
+        pair = mu[np.abs(mu.imag) > floquet.COMPLEX]
+        if pair.size == 0:
+            return float("nan")
+        off = np.abs(pair) - 1.0
+        return float(off[np.argmin(np.abs(off))])
 
 
 def grazing_condition(level, period=1) -> GrazingCondition:
@@ -149,17 +169,41 @@ def polished_grazing(instance, found, level: float, period: int = 1, tol: float 
     default grid of its frequency (or on ``steps`` a mesh period) by Newton on ``(y,
     omega_h)``: the extended system of a grazing orbit.  ``found`` with the solution's
     parameter, state, multipliers, extent and grid, or None where Newton fails."""
+    return _polished(instance, found, grazing_condition(level, period), tol, steps)
+
+
+BIFURCATION_MULTIPLIER = {floquet.FOLD: 1.0, floquet.PERIOD_DOUBLING: -1.0}
+
+
+def polished_bifurcation(instance, found, period: int = 1, tol: float = 1e-10,
+                         steps: int | None = None):
+    """The fold, period doubling or Neimark-Sacker point ``found`` of the period-``period``
+    orbit of one gear solved on the default grid of its frequency (or ``steps`` a mesh
+    period), as ``polished_grazing`` solves a grazing, with the condition det(M - mu I) = 0
+    (mu = +1 at a fold, -1 at a period doubling) or |mu| = 1 for the complex pair nearest
+    the circle (``TorusCondition``); None where Newton fails."""
+    if found.kind == floquet.NEIMARK_SACKER:
+        return _polished(instance, found, TorusCondition(period), tol, steps)
+    mu = BIFURCATION_MULTIPLIER.get(found.kind)
+    if mu is None:
+        return None
+    return _polished(instance, found, FoldCondition(period, mu), tol, steps)
+
+
+def _polished(instance, found, condition, tol, steps):
     steps = steps or default_steps_per_mesh(found.parameter)
-    fam = CurveFamily(instance, None, steps, grazing_condition(level, period))
+    fam = CurveFamily(instance, None, steps, condition)
     sol = solve_on_curve(fam, found.state.copy(), found.parameter, None, tol)
     if sol is None:
         return None
-    y, w, M, _, run = sol
-    lo, hi, _ = run.extent
+    y, w, M, s, run = sol
+    lo, hi, _ = run.extent if run.extent is not None else \
+        run_orbit(s, y, condition.period, extent=True).extent
     return dataclasses.replace(found, parameter=w, state=y.copy(),
                                multipliers=floquet.multipliers(M), min_delta=lo, max_delta=hi,
                                steps_per_mesh=steps)
 
 
 __all__ = ["ON_CURVE", "CurveFamily", "CurveProblem", "FoldCondition", "GrazingCondition",
-           "grazing_condition", "polished_grazing", "solve_on_curve"]
+           "TorusCondition", "grazing_condition", "polished_bifurcation", "polished_grazing",
+           "solve_on_curve"]

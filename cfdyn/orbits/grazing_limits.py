@@ -16,13 +16,15 @@ import itertools
 import numpy as np
 
 from .. import validate
-from ..analysis.limits import DOUBLE, SEPARATION, Boundary, LimitResult
-from ..analysis.sweep_limit import find_limits
+from ..analysis.bands import GRAZING, JUMP, NOT_FOLLOWED, BandEnd, band_list, edge_messages
+from ..analysis.limits import DOUBLE, SEPARATION, LimitResult
+from ..analysis.sweep_limit import SweepEvaluator, hits, range_end, sweep_changes
 from ..errors import ParameterError
 from .continuation import continuation
-from .curve_family import polished_grazing
+from .curve_family import polished_bifurcation, polished_grazing
 from .floquet import KINDS, PERIOD_DOUBLING, is_stable
-from .grazing import LEVELS, REVERSE_GRAZING, SEPARATION_GRAZING
+from .grazing import LEVELS, SEPARATION_GRAZING
+from .sweep_path import Change, sweep_path
 
 SWEEP_PERIOD_DEPTH = 4  # the limit follows switched branches up to period 4, then the sweep
 WALK_GRID_SCALE = 4.0  # the walk's grid: a step of at most 0.24 in tau instead of 0.06
@@ -99,28 +101,6 @@ def second_solve_disagrees(branch, found, fine, margin: float) -> bool:
         not is_stable(fine[1]) or _near_bifurcation(branch, fine[0], margin)
 
 
-def _walk_on_default_grid_needed(instance, branch, walked, margin):
-    """The two-grid check of ``grazing_limits``: each boundary found on the walk grid solved
-    again on the default grid (in place, in ``walked``); True where one of them fails, moves
-    by more than ``POLISH_MOVE``, turns unstable or lies near a bifurcation, or a boundary not
-    found rests on an order of events closer than ``margin``."""
-    polished = {}
-    for key, (sp, on, why) in walked.items():
-        gkind = key[0]
-        if sp is None:
-            if why and close_call(branch, gkind, margin):
-                return True
-            continue
-        if id(sp) not in polished:  # up and down often meet the same point
-            polished[id(sp)] = polished_grazing(instance, sp, LEVELS[gkind], on.period)
-        fine = polished[id(sp)]
-        if second_solve_disagrees(branch, sp, fine and (fine.parameter, fine.multipliers),
-                                   margin):
-            return True
-        walked[key] = (fine, on, why)
-    return False
-
-
 def grid_error(instance, sp, level: float, period: int = 1) -> float | None:
     """The RK4 grid's error of the located grazing ``sp`` (on ``sp.steps_per_mesh`` steps a
     mesh period), estimated by Richardson extrapolation: the grazing solved again on a grid
@@ -133,35 +113,134 @@ def grid_error(instance, sp, level: float, period: int = 1) -> float | None:
     return abs(sp.parameter - finer.parameter) * 16.0 / 15.0
 
 
+def bifurcation_grid_error(instance, sp, period: int = 1) -> float | None:
+    """``grid_error`` for a located fold, period doubling or Neimark-Sacker point ``sp``
+    (``curve_family.polished_bifurcation`` on a grid twice as fine)."""
+    finer = polished_bifurcation(instance, sp, period, steps=2 * sp.steps_per_mesh)
+    if finer is None:
+        return None
+    return abs(sp.parameter - finer.parameter) * 16.0 / 15.0
+
+
+class _Ends:
+    """The band ends of the grazing method: each located point of a path solved on the default
+    grid once (``polished``), its grid error estimated once (``located``)."""
+
+    def __init__(self, instance, loc_tol, rpm_per):
+        self.instance, self.loc_tol, self.rpm_per = instance, loc_tol, rpm_per
+        self._polished: dict = {}
+        self._errors: dict = {}
+        self.unsolved: list[str] = []
+
+    def polished(self, sp, period):
+        """``sp`` on the default grid (None where the solve fails)."""
+        if id(sp) not in self._polished:
+            if sp.kind in LEVELS:
+                self._polished[id(sp)] = polished_grazing(self.instance, sp, LEVELS[sp.kind],
+                                                          period)
+            else:
+                self._polished[id(sp)] = polished_bifurcation(self.instance, sp, period)
+        return self._polished[id(sp)]
+
+    def located(self, change, cause, motion_before, motion_after=None, onto=None):
+        """The ``BandEnd`` of a path's ``change``: its point on the default grid, the
+        uncertainty loc_tol + GRID_SAFETY grid_error."""
+        sp = change.point
+        fine = None if sp is None else self.polished(sp, change.period)
+        if fine is None:  # unlocated (a stretch's end) or unsolved: the walk grid's value
+            w = change.omega_h
+            u = self.loc_tol if sp is None else max(self.loc_tol, POLISH_MOVE)
+            err = None
+            self.unsolved.append(f"{cause} at omega_h = {w:.8g}")
+        else:
+            w = fine.parameter
+            if id(fine) not in self._errors:
+                self._errors[id(fine)] = (
+                    grid_error(self.instance, fine, LEVELS[fine.kind], change.period)
+                    if fine.kind in LEVELS else
+                    bifurcation_grid_error(self.instance, fine, change.period))
+            err = self._errors[id(fine)]
+            u = self.loc_tol + (GRID_SAFETY * err if err is not None else 0.0)
+            if err is None:
+                self.unsolved.append(f"{cause} at omega_h = {w:.8g} (grid twice as fine)")
+        return BandEnd(w, cause, u, grid_error=err,
+                       rpm=None if self.rpm_per is None else w * self.rpm_per,
+                       bracket=(w - u, w + u), onto=onto, motion_before=motion_before,
+                       motion_after=motion_after or motion_before)
+
+
+def _path_ends(ends, path, sweep_rest, messages):
+    """Per regime, whether ``path`` starts in it and its band ends in order (``BandEnd``s),
+    the rest of the range after a handover by the sweep method (``sweep_rest(handover)``)."""
+    start_in = {k: bool(hits(k, path.start_min_delta)) for k in (SEPARATION, DOUBLE)}
+    changes = {k: [] for k in (SEPARATION, DOUBLE)}
+    for c in path.changes:
+        motion = f"period-{c.period} (stable orbit)"
+        if c.cause == "grazing":
+            kind = SEPARATION if c.kind == SEPARATION_GRAZING else DOUBLE
+            changes[kind].append(ends.located(c, GRAZING, motion))
+            continue
+        for kind in (SEPARATION, DOUBLE):
+            if hits(kind, c.before) != hits(kind, c.after):
+                end = ends.located(c, c.cause, motion,
+                                   f"period-{c.after_period} (stable orbit)", c.onto)
+                end.min_delta_before, end.min_delta_after = c.before, c.after
+                changes[kind].append(end)
+    h = path.handover
+    if h is not None:
+        rest = sweep_rest(h, path.direction)
+        if rest is None:
+            messages.append(f"sweep {path.direction}: the attractor after the {h.cause} at "
+                            f"omega_h = {h.omega_h:.8g} is no continued orbit; not followed "
+                            "further (fallback off)")
+            return start_in, changes, h.omega_h
+        label, r_start, r_changes = rest
+        where = (f"at its start (from rest at omega_h = {h.omega_h:.8g})" if h.cause == "start"
+                 else f"after the {h.cause} at omega_h = {h.omega_h:.8g}")
+        messages.append(f"sweep {path.direction}: {where} the attractor is {label}, no "
+                        "continued orbit: the rest of the range by the sweep method")
+        for kind in (SEPARATION, DOUBLE):
+            if h.cause != "start" and r_start[kind] != hits(kind, h.before):
+                change = Change(h.omega_h, h.cause, h.point, h.period, h.before, h.before)
+                changes[kind].append(ends.located(
+                    change, h.cause if h.cause in KINDS else JUMP,
+                    f"period-{h.period} (stable orbit)", label, f"{label} response"))
+            elif h.cause == "start":
+                start_in[kind] = r_start[kind]
+            changes[kind] += r_changes[kind]
+    return start_in, changes, path.cut
+
+
 def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
                    fallback: bool = True, transient: int = 40, record: int = 20,
-                   walk_grid_scale: float | None = None, **options):
-    """The reverse-contact limit and the separation onset as grazing points of the continued
-    period-1 orbit (``cfdyn limit --method grazing``): a ``LimitResult`` like the sweep's, each
-    boundary located to ``loc_tol`` in omega_h, its ``grid_error`` estimated on a grid twice
-    as fine (``grid_error``) and its ``uncertainty`` ``loc_tol + GRID_SAFETY * grid_error``.
+                   walk_grid_scale: float | None = None, classify_sides: bool = True,
+                   **options):
+    """Every band of separation and reverse contact that the up and the down sweep see, and
+    the headline limits from them (``cfdyn limit --method grazing``): a ``LimitResult`` like
+    the sweep's, each end located to ``loc_tol`` in omega_h, its ``grid_error`` estimated on a
+    grid twice as fine (``grid_error``) and its ``uncertainty`` ``loc_tol + GRID_SAFETY *
+    grid_error``.
 
-    Up: the sweep follows the branch from the low end while its orbit is stable; the onset is
-    the first grazing met that enters the regime (min delta/b falls through the level as omega_h
-    rises), also on a branch switched at a period doubling on the way.  Down: the same from the
-    high end, the regime lost where min delta/b rises through the level as omega_h falls.  Where
-    the orbit loses stability (or the branch folds) before it grazes, the grazing belongs to no
-    attractor the sweep would see: the boundary is then taken from the sweep method
-    (``fallback``, with ``transient`` and ``record`` forcing periods a trial) and the result
-    says so.
+    The period-1 branch is continued over the range (with branch switching up to period
+    ``SWEEP_PERIOD_DEPTH``) and each sweep's path through the tree found as a slow sweep
+    takes it (``sweep_path``): along stable stretches, the grazings change the regime; at a
+    fold, a subcritical period doubling or a Neimark-Sacker point the sweep jumps to the orbit
+    it lands on, and where the regime differs there the band ends at the bifurcation (solved
+    on the default grid, ``curve_family.polished_bifurcation``).  Where the sweep lands on no
+    continued orbit (a longer period, a torus, chaos) the rest of that sweep is done by the
+    sweep method from the settled state (``fallback``; ``transient`` and ``record`` forcing
+    periods a trial, classified when ``classify_sides``), and the result says so.
 
     Two grids: the walk runs on a grid ``walk_grid_scale`` times coarser than the default
     (``WALK_GRID_SCALE``; 1 when a grid is given), where stability and the order of events are
-    decided; each boundary found is then solved again on the default grid of its frequency
-    (``curve_family.polished_grazing``), which gives the reported value and the stability
-    there.  Where that fails, moves the boundary by more than ``POLISH_MOVE``, finds the orbit
-    unstable, or a bifurcation point lies within ``BIFURCATION_MARGIN`` of a boundary (or of
-    a grazing whose order against it decided that there is none), the whole walk is redone on
-    the default grid.  ``.branch`` is the walk's branch (on its grid).
+    decided; each located end is then solved again on the default grid of its frequency.
+    Where a grazing's solve fails, moves it by more than ``POLISH_MOVE``, finds its orbit
+    unstable, or a bifurcation point lies within ``BIFURCATION_MARGIN`` of a grazing, the whole
+    walk is redone on the default grid.  ``.branch`` is the walk's branch (on its grid),
+    ``.paths`` the two sweeps' paths.
 
-    The walk starts from the state after ``transient`` forcing periods from rest (as the
-    sweep does), and follows contracting stretches of the branch by natural-parameter steps
-    (``continuation(fast=True)``, ``cfdyn.orbits.contracting``)."""
+    The up path starts from the state after ``transient`` forcing periods from rest (as the
+    sweep does), the down path from rest at the top, settled as long."""
     a, b = (float(x) for x in omega_range)
     if not 0 < a < b:
         raise ParameterError(f"option '--range' = {a:g} {b:g} is not allowed: allowed is "
@@ -174,60 +253,84 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
     branch = continuation(instance, "omega_h", a, b, loc_tol=loc_tol, switch=True,
                           max_period=SWEEP_PERIOD_DEPTH, grid_scale=walk_grid_scale,
                           fast=True, **{"settle": transient, **options})
-    kinds = ((SEPARATION, SEPARATION_GRAZING), (DOUBLE, REVERSE_GRAZING))
-    walked = {(gkind, direction): walk(branch, gkind, direction)
-              for _, gkind in kinds for direction in ("up", "down")}
-    if walk_grid_scale != 1.0 and _walk_on_default_grid_needed(instance, branch, walked,
-                                                               BIFURCATION_MARGIN):
-        return grazing_limits(instance, omega_range, loc_tol, fallback, transient, record,
-                              walk_grid_scale=1.0, **options)
+    tree = branch.tree()
+    paths = {d: sweep_path(instance, tree, d, (a, b), transient) for d in ("up", "down")}
     first = instance.at(a)
     rpm_per = None if first.scales is None else first.scales.rpm_per_omega_h
+    ends = _Ends(instance, loc_tol, rpm_per)
+    if walk_grid_scale != 1.0 and _redo_on_default_grid(ends, branch, paths):
+        return grazing_limits(instance, omega_range, loc_tol, fallback, transient, record,
+                              walk_grid_scale=1.0, classify_sides=classify_sides, **options)
     res = LimitResult(instance.name, (a, b), loc_tol, rpm_per_omega_h=rpm_per, method="grazing")
-    res.branch = branch
+    res.branch, res.paths = branch, paths
     if branch.failed:
         res.messages.append(f"continuation: {branch.stop_reason}")
-    sweep = None
-    grid_errors: dict = {}
-    for kind, gkind in kinds:
-        for direction in ("up", "down"):
-            bnd = Boundary(kind, direction, None, None, None, None)
-            sp, on, why = walked[(gkind, direction)]
-            if sp is not None:
-                w = sp.parameter
-                if id(sp) not in grid_errors:  # up and down often meet the same point
-                    grid_errors[id(sp)] = grid_error(instance, sp, LEVELS[gkind], on.period)
-                err = grid_errors[id(sp)]
-                bnd.grid_error = err
-                u = loc_tol + (GRID_SAFETY * err if err is not None else 0.0)
-                bnd.omega_h, bnd.uncertainty, bnd.bracket = w, u, (w - u, w + u)
-                if err is None:
-                    res.messages.append(f"{kind}, sweep {direction}: the grazing could not be "
-                                        "solved on a grid twice as fine: its uncertainty is "
-                                        "the location tolerance alone")
-                bnd.rpm = None if rpm_per is None else w * rpm_per
-                bnd.motion_below = bnd.motion_above = f"period-{on.period} (stable orbit)"
-            elif why and fallback:
-                if sweep is None:
-                    sweep = find_limits(instance.name, params=instance.params,
-                                        omega_range=(a, b), transient=transient,
-                                        record=record,
-                                        steps_per_mesh=options.get("steps_per_mesh"))
-                s = sweep.get(kind, direction)
-                bnd = s
-                res.messages.append(f"{kind}, sweep {direction}: {why}; the sweep's value is "
-                                    "reported")
-            elif why:
-                res.messages.append(f"{kind}, sweep {direction}: {why}")
-            res.boundaries.append(bnd)
-    if res.limit_up is None and res.limit_down is None and len(branch):
+    ev = SweepEvaluator(instance.name, instance.params, transient, record,
+                    options.get("steps_per_mesh"))
+
+    def sweep_rest(h, direction):
+        if not fallback:
+            return None
+        end = b if direction == "up" else a
+        n = max(2, int(np.ceil(abs(end - h.omega_h) / SWEEP_STEP)) + 1)
+        order = np.linspace(h.omega_h, end, n)
+        label = _motion(ev, h.omega_h, h.state) if classify_sides else "not periodic"
+        _, start_in, changes = sweep_changes(ev, order, h.state, tol=SWEEP_TOL,
+                                                rpm_per=rpm_per, classify_sides=classify_sides)
+        return label, start_in, changes
+
+    bands = []
+    for d, path in paths.items():
+        res.messages += [f"sweep {d}: {n}" for n in path.notes]
+        start_in, changes, cut = _path_ends(ends, path, sweep_rest, res.messages)
+        sign = 1.0 if d == "up" else -1.0
+        lo_end = range_end(a if d == "up" else b, rpm_per)
+        hi_end = range_end(b if d == "up" else a, rpm_per) if cut is None else \
+            BandEnd(cut, NOT_FOLLOWED, float("nan"))
+        for kind in (SEPARATION, DOUBLE):
+            ordered = sorted(changes[kind], key=lambda e: sign * e.omega_h)
+            bands += band_list(kind, d, ordered, start_in[kind], lo_end, hi_end)
+    res.set_bands(bands)
+    res.messages += edge_messages(res.bands)
+    if ends.unsolved:
+        res.messages.append("not solved again on a finer grid (uncertainty the walk grid's): " +
+                            "; ".join(ends.unsolved))
+    if not any(x.kind == DOUBLE for x in res.bands) and len(branch):
         p = np.asarray(branch.parameter)
-        ends = sorted({int(np.argmin(p)), int(np.argmax(p))}, key=lambda i: p[i])
+        idx = sorted({int(np.argmin(p)), int(np.argmax(p))}, key=lambda i: p[i])
         res.messages.append(
             f"no reverse contact (double-sided impact) for omega_h in [{a:g}, {b:g}]: " +
             "; ".join(f"delta/b between {branch.min_delta[i]:.4g} and "
-                      f"{branch.max_delta[i]:.4g} at omega_h = {p[i]:.6g}" for i in ends))
+                      f"{branch.max_delta[i]:.4g} at omega_h = {p[i]:.6g}" for i in idx))
     return res
+
+
+SWEEP_STEP = 0.02  # the sweep method's coarse step and tolerance, for the rest of a range
+SWEEP_TOL = 1e-3  # after the path leaves the continued orbits (find_limits' defaults)
+
+
+def _motion(ev, w, y):
+    from ..analysis.classify import classify
+
+    return classify(ev.system(w), transient=ev.transient, periods=max(ev.record, 40),
+                    lyapunov=False, y0=y).label
+
+
+def _redo_on_default_grid(ends, branch, paths) -> bool:
+    """The two-grid check: True where a grazing on a path fails its second solve on the
+    default grid, moves by more than ``POLISH_MOVE``, turns unstable or lies within
+    ``BIFURCATION_MARGIN`` of a bifurcation point (``second_solve_disagrees``), or a grazing
+    anywhere on the tree is that close to one (their order may decide a band)."""
+    for path in paths.values():
+        for c in path.changes:
+            if c.cause != "grazing":
+                continue
+            fine = ends.polished(c.point, c.period)
+            if second_solve_disagrees(branch, c.point,
+                                      fine and (fine.parameter, fine.multipliers),
+                                      BIFURCATION_MARGIN):
+                return True
+    return any(close_call(branch, k, BIFURCATION_MARGIN) for k in LEVELS)
 
 
 __all__ = ["grazing_limits", "walk"]

@@ -51,8 +51,8 @@ def campaign_caption(spec) -> str:
              if spec.task != "panels" and spec.min_mesh_periods else "")
     if spec.task == "limit" and spec.limit_method == "grazing":
         how = (f"limits: grazing points of the continued periodic orbit, located to "
-               f"{spec.limit_tol:g} in omega_h (by the sweep where that orbit loses stability "
-               "first)")
+               f"{spec.limit_tol:g} in omega_h (by the sweep where the sweep leaves the "
+               "continued orbits)")
     else:
         how = (f"{spec.transient} forcing periods of transient{floor}, {spec.record} recorded "
                "per point")

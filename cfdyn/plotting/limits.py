@@ -42,6 +42,92 @@ def plot_limit_search(res, path=None, title=""):
     return fig
 
 
+BAND_COLORS = {"separation": REGIME_COLORS[1], "double-sided impact": REGIME_COLORS[2]}
+DIRECTION_COLORS = {"up": "C0", "down": "C3"}
+
+
+def plot_limit_bands(res, path=None, title=""):
+    """The bands of ``cfdyn limit`` per sweep direction (a strip below) over what they were
+    found on (above): the continued branch tree for the grazing method (max and min of
+    delta/b, stable solid, unstable dashed, special points marked; the sweeps' jumps as arrows
+    from the orbit left to the orbit landed on), the up and down sweeps' smallest delta/b for
+    the sweep method; each band end marked where it lies (a grazing at delta/b = +-1)."""
+    from .branches import plot_branch
+
+    fig, (ax, strip) = plt.subplots(2, 1, figsize=(11, 6.6), sharex=True,
+                                    gridspec_kw={"height_ratios": [4, 1.2]},
+                                    constrained_layout=True)
+    if res.method == "grazing":
+        plot_branch(res.branch, ax=ax)
+        ax.set_xlabel("")
+        for d, p in res.paths.items():
+            jumps = [c for c in p.changes if c.cause != "grazing"]
+            for c in jumps:
+                ax.annotate("", xy=(c.omega_h, c.after), xytext=(c.omega_h, c.before),
+                            arrowprops={"arrowstyle": "-|>", "color": DIRECTION_COLORS[d],
+                                        "lw": 1.3})
+            if jumps:
+                kinds = ", ".join(sorted({c.cause for c in jumps}))
+                ax.plot([], [], color=DIRECTION_COLORS[d], marker=r"$\uparrow$", ls="none",
+                        label=f"sweep {d}: jump of min $\\delta/b$ ({kinds})")
+            if p.handover is not None:
+                ax.axvline(p.handover.omega_h, color=DIRECTION_COLORS[d], ls="-.", lw=1,
+                           label=f"sweep {d}: no continued orbit from $\\omega_h$ = "
+                                 f"{p.handover.omega_h:.5g} (swept)")
+    else:
+        w = np.asarray(res.sweep_omega_h)
+        ax.plot(w, res.sweep_min_delta_up, "o-", ms=3, color=DIRECTION_COLORS["up"],
+                label=r"sweep up: smallest $\delta/b$")
+        ax.plot(w, res.sweep_min_delta_down, "s--", ms=4, mfc="none",
+                color=DIRECTION_COLORS["down"], label=r"sweep down: smallest $\delta/b$")
+        for level in (1.0, -1.0):
+            ax.axhline(level, color="0.5", lw=0.8, ls=":")
+        ax.set_ylabel(r"smallest $\delta/b$ of the steady response")
+        for bnd in res.bands:
+            for end in (bnd.enter, bnd.leave):
+                if end.min_delta_before is None:
+                    continue
+                ax.annotate("", xy=(end.omega_h, end.min_delta_after),
+                            xytext=(end.omega_h, end.min_delta_before),
+                            arrowprops={"arrowstyle": "-|>", "lw": 1.3,
+                                        "color": DIRECTION_COLORS[bnd.direction]})
+    rows = {"up": 1.0, "down": 0.0}
+    for bnd in res.bands:
+        y = rows[bnd.direction] + (0.2 if bnd.kind == "separation" else -0.2)
+        lo, hi = bnd.low.omega_h, bnd.high.omega_h
+        strip.plot([lo, hi], [y, y], lw=7, solid_capstyle="butt", color=BAND_COLORS[bnd.kind])
+        for end in (bnd.enter, bnd.leave):
+            if end.cause in ("range end", "not followed further"):
+                continue
+            if end.cause == "grazing":
+                strip.plot(end.omega_h, y, "|", ms=14, mew=2, color="k")
+            else:
+                dx = 0.012 * (res.range[1] - res.range[0]) * (1 if bnd.direction == "up" else -1)
+                strip.annotate("", xy=(end.omega_h + dx, y), xytext=(end.omega_h, y),
+                               arrowprops={"arrowstyle": "-|>", "color": "k", "lw": 1.5})
+    strip.set_yticks([0.0, 1.0], ["sweep down", "sweep up"])
+    strip.set_ylim(-0.55, 1.55)
+    strip.set_xlim(*res.range)
+    strip.set_xlabel(r"dimensionless mesh frequency $\omega_h$")
+    handles = [Patch(color=BAND_COLORS[k], label=f"band of {k}") for k in BAND_COLORS
+               if any(b.kind == k for b in res.bands)]
+    handles += [plt.Line2D([], [], color="k", marker="|", ls="none", ms=10, mew=2,
+                           label="band end at a grazing"),
+                plt.Line2D([], [], color="k", marker=r"$\rightarrow$", ls="none", ms=10,
+                           label="band end at a jump (the sweep's way)")]
+    strip.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    if res.rpm_per_omega_h:
+        k = res.rpm_per_omega_h
+        sec = ax.secondary_xaxis("top", functions=(lambda x: x * k, lambda r: r / k))
+        sec.set_xlabel("pinion speed [rpm]")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    ax.set_title(wrap_title(title, 100), fontsize=8)
+    if path is not None:
+        fig.savefig(path, dpi=150)
+        plt.close(fig)
+    return fig
+
+
 def plot_limit_chart(camp, path=None, title=""):
     """Limit speed against axis 1 (e.g. k) for each value of axis 2 (e.g. n1)."""
     fig, ax = plt.subplots(figsize=(8.5, 5.2), constrained_layout=True)
