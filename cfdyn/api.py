@@ -432,10 +432,13 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
 def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | None = None,
           transient: int = 40, record: int = 20, steps_per_mesh: int | None = None,
           method: str = "grazing"):
-    """The reverse-contact limit and the separation onset, up and down (``cfdyn limit``):
-    ``method="grazing"`` (the default) locates them as grazing points of the continued orbit
-    (``tol`` 1e-8; the sweep's value, with the reason, where the orbit loses stability
-    first), ``"sweep"`` brackets them by bisection over brute-force sweeps (``tol`` 1e-3).
+    """The reverse-contact limit and the separation onset, up and down, and every band of
+    both regimes each sweep sees (``cfdyn limit``, docs/orbits.md "Bands"):
+    ``method="grazing"`` (the default) follows each sweep's path through the continued branch
+    tree, its band ends grazings or jumps at bifurcations located to ``tol`` (1e-8) plus their
+    grid error (where the sweep lands on no continued orbit, the rest by the sweep method,
+    with the reason); ``"sweep"`` brackets every change of regime by bisection over
+    brute-force sweeps (``tol`` 1e-3).
     ``transient``: forcing periods from rest before the first point (both methods) and a
     sweep's trial; ``record``: a sweep's recorded periods (the grazing method's fallback).
 
@@ -452,10 +455,12 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
         method: ``"grazing"`` or ``"sweep"``.
 
     Returns:
-        LimitResult: the boundaries (kind, direction, ``omega_h`` (dimensionless), its
-            uncertainty in omega_h, ``rpm`` in rev/min, the bracket in omega_h) and
+        LimitResult: ``bands`` (``Band``: kind, direction, ``enter`` and ``leave`` ends, each
+            with ``omega_h`` (dimensionless), cause, uncertainty and grid error in omega_h,
+            ``rpm`` in rev/min), the headline boundaries (kind, direction, ``omega_h``, its
+            uncertainty, ``rpm``, the bracket, the cause), ``hysteresis_widths()`` and
             ``rpm_per_omega_h`` (rev/min per unit omega_h); with ``method="grazing"`` also
-            ``.branch``.
+            ``.branch`` and ``.paths`` (the two sweeps' paths through it).
     """
     from . import validate
     from .analysis.limits import limit_tolerance

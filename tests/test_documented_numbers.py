@@ -273,7 +273,8 @@ def test_default_gear_walks_on_both_grids(gear_limit):
     1e-7 (reverse contact) and 3e-6 (separation), and its multipliers equal the default grid's
     at every point of the walk to 1e-5 (they are at most 0.056); the walk on the default
     grids, located on the grid of its block (380 steps a mesh period, not the default 240 at
-    that frequency), gives 0.4375314294 and 0.3938573214.  The walk is one contracting
+    that frequency), finds 0.4375314294 and 0.3938573214, which the solve on the default grid
+    of each end's frequency brings to the two-grid walk's values (to 1e-9).  The walk is one contracting
     stretch of 156 points, max |mu| below 0.06 over 0.05-1.5 and below 1e-9 under
     omega_h = 0.2."""
     from cfdyn.models.base import default_steps_per_mesh
@@ -302,9 +303,11 @@ def test_default_gear_walks_on_both_grids(gear_limit):
     assert "below 0.06 over the whole range 0.05-1.5 (below 1e-9 under omega_h = 0.2)" in \
         _text(doc)
     on_default = grazing_limits(cfdyn.model("bending-torsion"), walk_grid_scale=1.0)
-    got = {b.kind: b.omega_h for b in on_default.boundaries}
-    _printed(got["double-sided impact"], ".10f", "0.4375314294", doc)
-    _printed(got["separation"], ".10f", "0.3938573214", doc)
+    walked = {p.kind: p.parameter for p in on_default.branch.special}
+    _printed(walked[REVERSE_GRAZING], ".10f", "0.4375314294", doc)
+    _printed(walked[SEPARATION_GRAZING], ".10f", "0.3938573214", doc)
+    for b in on_default.boundaries:  # each end solved on the default grid all the same
+        assert abs(b.omega_h - final[b.kind]) < 1e-9, (b.kind, b.omega_h, final[b.kind])
     grids = {p.steps_per_mesh for p in on_default.branch.special}
     assert grids == {380} and default_steps_per_mesh(final["double-sided impact"]) == 240
     assert "380 steps a mesh period, not the default 240" in _text(doc)

@@ -199,8 +199,9 @@ def test_face_gear_separation_where_newton_is_slow_at_the_grazing_is_found():
 def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
     """sdof, zeta 0.1, F_m 0.1, e_r 0.5, constant stiffness, over 0.3-1.0: the period-1 orbit
     period-doubles, and the period-2 orbit folds, before reverse contact.  The grazing of
-    neither is reported as the limit; the result says why and gives the sweep's limit, the
-    same as --method sweep."""
+    neither is reported as the limit: the up sweep jumps at the period-2 fold onto no
+    continued orbit, the result says so, and the rest of the range is swept; the limit is the
+    sweep method's, within the two uncertainties (test_bands checks every band)."""
     m = cfdyn.model("sdof", zeta=0.1, F_m=0.1, e_r=0.5, kappa="", psi="")
     grazing = cfdyn.limit(m, omega_range=(0.3, 1.0), method="grazing")
     sweep = cfdyn.limit(m, omega_range=(0.3, 1.0), method="sweep")
@@ -212,8 +213,10 @@ def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
     lo, hi = sweep.get("double-sided impact", "up").bracket
     assert all(sp.parameter < lo - (hi - lo) or sp.parameter > hi + (hi - lo)
                for sp in grazings), ([sp.parameter for sp in grazings], lo, hi)
-    assert grazing.limit_up == sweep.limit_up
-    assert any("before it grazes" in m and "double-sided" in m for m in grazing.messages)
+    g, s = grazing.get("double-sided impact", "up"), sweep.get("double-sided impact", "up")
+    assert abs(g.omega_h - s.omega_h) <= g.uncertainty + s.uncertainty
+    assert grazing.paths["up"].handover.cause == "fold"
+    assert any("fold" in m and "no continued orbit" in m for m in grazing.messages)
     assert grazing.get("separation", "up").omega_h == pytest.approx(
         sweep.get("separation", "up").omega_h, abs=sweep.get("separation", "up").uncertainty)
 

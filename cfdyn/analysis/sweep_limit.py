@@ -11,8 +11,8 @@ follows the state:
 2. every change of regime met on each sweep brackets a band end, refined by bisection to
    ``tol``; every trial starts from the state of the bracket end on the side the sweep comes
    from, so the refinement stays on the attractor the sweep follows.  Where min delta/b is
-   continuous across the bisected bracket (its change shrinks with each halving) the end is a
-   grazing, where it does not it is a jump (to another attractor; the sweep cannot tell at
+   continuous across the bisected bracket (``JUMP_RATIO``) the end is a grazing, where it is
+   not it is a jump (to another attractor; the sweep cannot tell at
    what kind of bifurcation).
 
 The bands of each regime and direction follow (``cfdyn.analysis.bands``); the headline
@@ -59,10 +59,21 @@ class SweepEvaluator:
         return seg.delta_range[0], y
 
 
-JUMP_RATIO = 0.6  # a change of regime is a jump where bisection does not shrink the change
-# of min delta/b across the bracket: over the last two halvings it shrinks to a quarter (0.25)
-# where min delta/b is continuous (a grazing, however steep: d min/d omega_h ~ 200 on the
-# paper's gear), and stays (ratio ~1) across a jump to another attractor
+JUMP_RATIO = 0.6  # a change of regime is a jump where min delta/b is not continuous across
+# the bisected bracket, by two quick tests that both must say so: (1) the change across the
+# bracket does not shrink with it (over the last two halvings a continuous change shrinks to
+# about a quarter, a jump's stays, ratio ~1); (2) the far end is not where the near side's
+# slope (its last two points) predicts, off by more than half the change.  Either alone
+# mistakes a steep, curved grazing for a jump (the paper's gear: d min/d omega_h ~ 200; at
+# k = 0.2 min delta/b runs from 0.05 to -1.01 within 0.003 in omega_h, with a kink at the
+# grazing), where only one end of the bracket moves for several halvings.  Where both say
+# jump, ``CONFIRM_HALVINGS`` more halvings decide: a jump's change stays above half of
+# what it was, a continuous one's shrinks about 16 times.
+CONFIRM_HALVINGS = 4
+GRAZING_BIAS = 0.5  # the uncertainty of a band end: half the bracket plus this times tol, the
+JUMP_BIAS = 1.0  # sweep's own bias, which no bracket shows: a finite transient and record and
+# the smallest delta/b over step points at a grazing (measured up to 2.9e-4 at tol 1e-3 on the
+# paper's gear), the slow passage past a fold at a jump (7.9e-4 on the issue-23 sdof case)
 JUMP_DELTA = 0.02  # with fewer than two halvings: a change of min delta/b larger than this
 
 
@@ -72,30 +83,54 @@ def hits(kind: str, min_delta):
     return m < LEVEL[kind] if kind == DOUBLE else m <= LEVEL[kind]
 
 
-def _refine(ev, kind, near, far, y_from, m_near, m_far, tol):
+def _refine(ev, kind, near, far, y_from, m_near, m_far, tol, before=None):
     """Bisect the bracket between ``near`` (the side the sweep comes from) and ``far``, whose
     regimes differ, to ``tol``, every trial continuing from the state of the near end: returns
     ``(near, far, m_near, m_far, y_near, jump)``, ``jump`` whether min delta/b jumps across
-    the bracket (``JUMP_RATIO``)."""
+    the bracket (``JUMP_RATIO``; a bracket to confirm a jump is halved further);
+    ``before``: ``(omega_h, min delta/b)`` of the sweep's point before ``near``."""
     inside = bool(hits(kind, m_near))
     change = [abs(m_far - m_near)]
-    while abs(far - near) > tol:
+    near_side = [before, (near, m_near)] if before is not None else [(near, m_near)]
+
+    def halve():
+        nonlocal near, far, m_near, m_far, y_from
         mid = 0.5 * (near + far)
         m, y = ev(mid, y_from)
         if not np.isfinite(m):
-            break
+            return False
         if bool(hits(kind, m)) == inside:
             near, m_near, y_from = mid, m, y
+            near_side.append((near, m_near))
         else:
             far, m_far = mid, m
         change.append(abs(m_far - m_near))
-    if not np.isfinite(m_far):
-        jump = True
-    elif len(change) >= 3:
-        jump = change[-1] > JUMP_RATIO * change[-3]
-    else:
-        jump = change[-1] > JUMP_DELTA
+        return True
+
+    while abs(far - near) > tol:
+        if not halve():
+            break
+    jump = _looks_like_a_jump(change, near_side, far, m_far)
+    if jump and np.isfinite(m_far) and len(change) >= 3:
+        at_tol = change[-1]
+        for _ in range(CONFIRM_HALVINGS):
+            if not halve():
+                break
+        jump = change[-1] > 0.5 * at_tol
     return near, far, m_near, m_far, y_from, jump
+
+
+def _looks_like_a_jump(change, near_side, far, m_far) -> bool:
+    if not np.isfinite(m_far):
+        return True
+    if len(change) < 3:
+        return change[-1] > JUMP_DELTA
+    keeps = change[-1] > JUMP_RATIO * change[-3]
+    if len(near_side) < 2 or not np.isfinite(near_side[-2][1]):
+        return keeps
+    (w0, m0), (w1, m1) = near_side[-2], near_side[-1]
+    predicted = m1 + (m1 - m0) / (w1 - w0) * (far - w1)
+    return keeps and abs(m_far - predicted) > 0.5 * change[-1]
 
 
 def sweep_changes(ev, order, y0=None, kinds=(SEPARATION, DOUBLE), tol=1e-3, rpm_per=None,
@@ -121,14 +156,15 @@ def sweep_changes(ev, order, y0=None, kinds=(SEPARATION, DOUBLE), tol=1e-3, rpm_
         for i in range(1, len(order)):
             if inside[i] == inside[i - 1] or states[i - 1] is None:
                 continue
+            before = (order[i - 2], mins[i - 2]) if i >= 2 else None
             near, far, m_near, m_far, y_near, jump = _refine(
-                ev, kind, order[i - 1], order[i], states[i - 1], mins[i - 1], mins[i], tol)
+                ev, kind, order[i - 1], order[i], states[i - 1], mins[i - 1], mins[i], tol,
+                before)
             near, far = float(near), float(far)
             w = 0.5 * (near + far)
-            # a jump is seen late by a sweep whose transient is finite (the slow passage past
-            # a fold): claimed to tol beyond the bracket (docs/orbits.md "Bands")
             half = 0.5 * abs(far - near)
-            end = BandEnd(w, JUMP if jump else GRAZING, half + tol if jump else half,
+            end = BandEnd(w, JUMP if jump else GRAZING,
+                          half + (JUMP_BIAS if jump else GRAZING_BIAS) * tol,
                           rpm=None if rpm_per is None else w * rpm_per,
                           bracket=(min(near, far), max(near, far)))
             if classify_sides:

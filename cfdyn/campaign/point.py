@@ -87,7 +87,8 @@ def compute_limit_point(spec, task: PointTask) -> dict:
             res = grazing_limits(ModelInstance(get_model(spec.model), params),
                                  spec.limit_range, loc_tol=spec.limit_tol,
                                  transient=spec.transient, record=spec.record,
-                                 steps_per_mesh=spec.steps_per_mesh or None)
+                                 steps_per_mesh=spec.steps_per_mesh or None,
+                                 classify_sides=False)
         else:
             res = find_limits(spec.model, params=params, omega_range=spec.limit_range,
                               tol=spec.limit_tol, transient=spec.transient,

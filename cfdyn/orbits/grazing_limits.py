@@ -11,8 +11,6 @@ default grid (``curve_family.polished_grazing``): the two-grid rule of ``grazing
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
 from .. import validate
@@ -22,7 +20,7 @@ from ..analysis.sweep_limit import SweepEvaluator, hits, range_end, sweep_change
 from ..errors import ParameterError
 from .continuation import continuation
 from .curve_family import polished_bifurcation, polished_grazing
-from .floquet import KINDS, PERIOD_DOUBLING, is_stable
+from .floquet import KINDS, is_stable
 from .grazing import LEVELS, SEPARATION_GRAZING
 from .sweep_path import Change, sweep_path
 
@@ -35,46 +33,6 @@ GRID_SAFETY = 2.0  # the reported uncertainty: loc_tol plus twice the Richardson
 POLISH_MOVE = 1e-4  # a grazing that moves more than this (omega_h) from walk to default grid,
 BIFURCATION_MARGIN = 1e-3  # or a fold/doubling/torus point this close: the walk is redone on
 # the default grid
-
-
-def walk(branch, kind, direction):
-    """Follow ``branch`` as a slow sweep would (up: from its first point; down: from its last)
-    while its orbit is stable and the parameter moves the sweep's way, stepping onto the branch
-    switched at a period doubling (up); returns ``(special point, branch, None)`` at the first
-    grazing of ``kind`` that enters the regime (up) or leaves it (down), ``(None, None, why)``
-    where the sweep's attractor stops being this orbit first, or ``(None, None, None)``."""
-    b = branch
-    stable = b.stable
-    up = direction == "up"
-    sign = 1.0 if up else -1.0
-    order = list(range(len(b))) if up else list(range(len(b) - 1, -1, -1))
-    if not order:
-        return None, None, f"no period-{b.period} orbit was found"
-    if not stable[order[0]]:
-        return None, None, (f"the period-{b.period} orbit is unstable at omega_h = "
-                            f"{b.parameter[order[0]]:.8g}, where the sweep starts")
-    for previous, i in itertools.pairwise(order):
-        between = sorted((sp for sp in b.special if sp.after == min(previous, i)),
-                         key=lambda sp: sign * sp.parameter)
-        for sp in between:
-            if sp.kind == kind and sp.slope < 0:
-                if not sp.stable:
-                    return None, None, (f"the period-{b.period} orbit grazes at omega_h = "
-                                        f"{sp.parameter:.8g} but is unstable there")
-                return sp, b, None
-            if sp.kind not in KINDS:
-                continue
-            child = next((c for c in b.switched if c.origin is sp), None)
-            if up and sp.kind == PERIOD_DOUBLING and child is not None and len(child) > 1 \
-                    and child.stable[0] and child.parameter[1] > child.parameter[0]:
-                return walk(child, kind, "up")
-            return None, None, (f"the period-{b.period} orbit loses stability at a {sp.kind} "
-                                f"at omega_h = {sp.parameter:.8g} before it grazes: the "
-                                "sweep's attractor beyond is another orbit")
-        if sign * (b.parameter[i] - b.parameter[previous]) < 0 or not stable[i]:
-            return None, None, (f"the period-{b.period} branch turns back or loses stability "
-                                f"near omega_h = {b.parameter[previous]:.8g} before it grazes")
-    return None, None, None
 
 
 def _near_bifurcation(branch, w: float, margin: float) -> bool:
@@ -333,4 +291,4 @@ def _redo_on_default_grid(ends, branch, paths) -> bool:
     return any(close_call(branch, k, BIFURCATION_MARGIN) for k in LEVELS)
 
 
-__all__ = ["grazing_limits", "walk"]
+__all__ = ["grazing_limits"]

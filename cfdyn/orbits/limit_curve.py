@@ -24,6 +24,7 @@ The curve starts from the first grazing that a slow upward sweep meets at the fi
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,6 +35,7 @@ from ..models.base import default_steps_per_mesh
 from . import floquet
 from .continuation import continuation
 from .curve_family import CurveFamily, grazing_condition, solve_on_curve
+from .floquet import KINDS, PERIOD_DOUBLING
 from .grazing import LEVELS, REVERSE_GRAZING
 from .grazing_limits import (
     BIFURCATION_MARGIN,
@@ -42,10 +44,53 @@ from .grazing_limits import (
     WALK_SETTLE,
     close_call,
     second_solve_disagrees,
-    walk,
 )
 
 MIN_STEP_FRACTION = 1e-4
+
+
+def walk(branch, kind, direction):
+    """The grazing a limit curve starts from: follow ``branch`` as a slow sweep would (up:
+    from its first point; down: from its last) while its orbit is stable and the parameter
+    moves the sweep's way, stepping onto the branch switched at a period doubling (up);
+    returns ``(special point, branch, None)`` at the first grazing of ``kind`` that enters
+    the regime (up) or leaves it (down), ``(None, None, why)`` where the sweep's attractor
+    stops being this orbit first, or ``(None, None, None)``.
+    (A limit curve follows a grazing; where the up sweep reaches reverse contact by a jump
+    instead, ``cfdyn limit``'s bands say so, ``sweep_path``, and the curve does not start.)"""
+    b = branch
+    stable = b.stable
+    up = direction == "up"
+    sign = 1.0 if up else -1.0
+    order = list(range(len(b))) if up else list(range(len(b) - 1, -1, -1))
+    if not order:
+        return None, None, f"no period-{b.period} orbit was found"
+    if not stable[order[0]]:
+        return None, None, (f"the period-{b.period} orbit is unstable at omega_h = "
+                            f"{b.parameter[order[0]]:.8g}, where the sweep starts")
+    for previous, i in itertools.pairwise(order):
+        between = sorted((sp for sp in b.special if sp.after == min(previous, i)),
+                         key=lambda sp: sign * sp.parameter)
+        for sp in between:
+            if sp.kind == kind and sp.slope < 0:
+                if not sp.stable:
+                    return None, None, (f"the period-{b.period} orbit grazes at omega_h = "
+                                        f"{sp.parameter:.8g} but is unstable there")
+                return sp, b, None
+            if sp.kind not in KINDS:
+                continue
+            child = next((c for c in b.switched if c.origin is sp), None)
+            if up and sp.kind == PERIOD_DOUBLING and child is not None and len(child) > 1 \
+                    and child.stable[0] and child.parameter[1] > child.parameter[0]:
+                return walk(child, kind, "up")
+            return None, None, (f"the period-{b.period} orbit loses stability at a {sp.kind} "
+                                f"at omega_h = {sp.parameter:.8g} before it grazes: the "
+                                "sweep's attractor beyond is another orbit")
+        if sign * (b.parameter[i] - b.parameter[previous]) < 0 or not stable[i]:
+            return None, None, (f"the period-{b.period} branch turns back or loses stability "
+                                f"near omega_h = {b.parameter[previous]:.8g} before it grazes")
+    return None, None, None
+
 
 
 @dataclass

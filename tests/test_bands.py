@@ -1,0 +1,175 @@
+"""Bands of ``cfdyn limit`` (issue 23): every interval of separation and of double-sided impact
+that the up and the down sweep see, each end with its value, cause and uncertainty; both
+methods band for band; each uncertainty against a reference the test computes (a closed form,
+DOP853, or the same solve on a grid four times finer)."""
+
+import json
+
+import numpy as np
+import pytest
+from conftest import run_cli
+from scipy.optimize import brentq
+
+import cfdyn
+from cfdyn.analysis.bands import GRAZING, RANGE_END
+from cfdyn.models.base import default_steps_per_mesh
+from cfdyn.orbits.curve_family import polished_bifurcation
+from cfdyn.orbits.floquet import FOLD
+
+# the issue's case: the sdof pair under a harmonic force, constant stiffness, no error: the
+# in-contact branch is linear and separates where F_a / D(w) = F_m, and it folds past the
+# lower root (light damping), so the up and the down sweep separate over different bands
+ISSUE = dict(zeta=0.05, F_m=0.12, F_a=0.028, kappa="", psi="", e_r=0.0)
+ISSUE_RANGE = (0.5, 1.5)
+# the sdof pair whose period-1 orbit period-doubles, and the period-2 orbit folds, before
+# it reaches reverse contact (test_grazing)
+UNSTABLE = dict(zeta=0.1, F_m=0.1, e_r=0.5, kappa="", psi="")
+# the paper's gear with all damping halved and the error doubled: a period-doubling bubble
+# at 1.2306-1.2434 inside double-sided impact (results/README.md)
+HALF_DAMPED = dict(c_m=1250, c_x1=1130, c_y1=1055, c_x2=8000, c_y2=7750, e_r=10e-6)
+
+
+def _closed_form_separation(zeta, F_m, F_a, lo, hi):
+    """The roots of F_a / D(w) = F_m, D = sqrt((1 - w^2)^2 + (2 zeta w)^2): where the linear
+    in-contact response's smallest delta/b, 1 + F_m - F_a / D, reaches the drive edge +1."""
+    def f(w):
+        return F_a / np.hypot(1 - w * w, 2 * zeta * w) - F_m
+    w = np.linspace(lo, hi, 4001)
+    v = f(w)
+    return [brentq(f, w[i], w[i + 1], xtol=1e-14) for i in range(w.size - 1)
+            if v[i] * v[i + 1] < 0]
+
+
+def _bands(res, kind, direction):
+    return sorted((b for b in res.bands if b.kind == kind and b.direction == direction),
+                  key=lambda b: b.low.omega_h)
+
+
+@pytest.fixture(scope="module")
+def issue_case():
+    m = cfdyn.model("sdof", **ISSUE)
+    return (m, cfdyn.limit(m, omega_range=ISSUE_RANGE),
+            cfdyn.limit(m, omega_range=ISSUE_RANGE, method="sweep"))
+
+
+def test_issue_case_has_a_band_each_way_with_the_fold_jump_down(issue_case):
+    """The issue's case by the grazing method: up, separation from the lower closed-form root
+    to the upper one, both grazings (the up sweep jumps at the fold near 0.8896 onto the
+    separated branch, still separating: no end there); down, from the upper root to the fold
+    near 0.7367, where the sweep jumps back into contact onto a stable period-1 orbit.  No
+    reverse contact.  Each grazing lies within its uncertainty of the closed form, the
+    uncertainty at most 10 times the error (plus the 1e-8 location tolerance); the fold within
+    its uncertainty of the fold solved on a grid four times finer than the default.  The
+    hysteresis of separation is the up entry minus the down exit at the lower end, 0 at the
+    upper end (both sweeps leave or enter at the same grazing)."""
+    m, g, _ = issue_case
+    roots = _closed_form_separation(ISSUE["zeta"], ISSUE["F_m"], ISSUE["F_a"], *ISSUE_RANGE)
+    assert len(roots) == 2
+    (up,), (down,) = _bands(g, "separation", "up"), _bands(g, "separation", "down")
+    assert not _bands(g, "double-sided impact", "up") and g.limit_up is None
+    assert (up.enter.cause, up.leave.cause) == (GRAZING, GRAZING)
+    assert (down.enter.cause, down.leave.cause) == (GRAZING, FOLD)
+    assert "period-1" in down.leave.onto and down.leave.motion_after.startswith("period-1")
+    for end, exact in ((up.enter, roots[0]), (up.leave, roots[1]), (down.enter, roots[1])):
+        err = abs(end.omega_h - exact)
+        assert err <= end.uncertainty <= 10 * err + g.tol, (end, exact)
+    fold = down.leave
+    sp = next(sp for sp in g.branch.special
+              if sp.kind == FOLD and abs(sp.parameter - fold.omega_h) < 1e-4)
+    fine = polished_bifurcation(m, sp, steps=4 * default_steps_per_mesh(sp.parameter))
+    assert abs(fold.omega_h - fine.parameter) <= fold.uncertainty, (fold, fine.parameter)
+    widths = g.hysteresis_widths()
+    assert len(widths) == 1
+    assert widths[0]["lower_omega_h"] == pytest.approx(up.enter.omega_h - fold.omega_h)
+    assert widths[0]["upper_omega_h"] == 0.0
+    assert g.get("separation", "up").omega_h == up.enter.omega_h
+    assert g.get("separation", "down").omega_h == fold.omega_h
+
+
+def _assert_bands_agree(g, s):
+    """Band for band: the same bands of each regime and direction, each end of one method
+    within the two methods' uncertainties of the other's (range ends equal)."""
+    for kind in ("separation", "double-sided impact"):
+        for d in ("up", "down"):
+            gb, sb = _bands(g, kind, d), _bands(s, kind, d)
+            assert len(gb) == len(sb), (kind, d, gb, sb)
+            for x, y in zip(gb, sb, strict=True):
+                for ex, ey in ((x.enter, y.enter), (x.leave, y.leave)):
+                    assert (ex.cause == RANGE_END) == (ey.cause == RANGE_END), (kind, d, ex, ey)
+                    assert abs(ex.omega_h - ey.omega_h) <= ex.uncertainty + ey.uncertainty, \
+                        (kind, d, ex, ey)
+
+
+def test_issue_case_methods_agree_band_for_band(issue_case):
+    """The sweep method (bisection over brute-force sweeps, another algorithm) sees the same
+    bands; its down exit is a jump (min delta/b 0.70 to 1.06 across its bracket) and its
+    bracket lags the fold by 7.9e-4 (the slow passage of a finite transient), within the
+    tolerance it adds at a jump."""
+    _, g, s = issue_case
+    _assert_bands_agree(g, s)
+    (down,) = _bands(s, "separation", "down")
+    assert down.leave.cause == "jump" and down.leave.min_delta_after > 1.0
+
+
+@pytest.mark.parametrize("case", ["unstable", "light", "bubble", "k=0.2", "n1=2"])
+def test_methods_agree_band_for_band(case):
+    """Band for band on the cases where the sweep's attractor leaves the period-1 orbit:
+    the sdof pair whose orbit period-doubles and folds before reverse contact (the grazing
+    method's up path jumps at the period-2 fold onto no continued orbit and sweeps the rest;
+    its down sweep starts on an aperiodic attractor); the light-damping sdof pair (folds 0.4511
+    and 0.7291); the half-damped gear across its period-doubling bubble (a stable period-2
+    branch walked up and back); and two gears of a chart over k and n1."""
+    models = {
+        "unstable": (cfdyn.model("sdof", **UNSTABLE), (0.3, 1.0)),
+        "light": (cfdyn.model("sdof", zeta=0.02, kappa="", psi="", e_r=0.1, F_m=0.1),
+                  (0.3, 1.0)),
+        "bubble": (cfdyn.model("bending-torsion", **HALF_DAMPED), (1.22, 1.25)),
+        "k=0.2": (cfdyn.model("bending-torsion", k=0.2), (0.3, 0.6)),
+        "n1=2": (cfdyn.model("bending-torsion", n1=2), (0.3, 0.6)),
+    }
+    m, r = models[case]
+    g = cfdyn.limit(m, omega_range=r)
+    s = cfdyn.limit(m, omega_range=r, method="sweep")
+    _assert_bands_agree(g, s)
+    for res in (g, s):  # never a null headline under a message that says a value is reported
+        for b in res.boundaries:
+            assert (b.omega_h is None) == (b.cause is None)
+        assert not any("value is reported" in msg for msg in res.messages)
+    if case == "unstable":
+        assert g.paths["up"].handover is not None
+        assert any("no continued orbit" in msg for msg in g.messages)
+    if case == "bubble":
+        periods = {c.period for c in g.paths["up"].changes}
+        assert not g.paths["up"].handover and periods <= {1, 2}
+
+
+def test_default_gear_methods_agree_band_for_band(default_gear_limit, default_gear_sweep_limit):
+    """The paper's gear: one band of each regime each way, from the grazing to the range's
+    end, the same by both methods."""
+    _assert_bands_agree(default_gear_limit, default_gear_sweep_limit)
+    for kind in ("separation", "double-sided impact"):
+        for d in ("up", "down"):
+            (b,) = _bands(default_gear_limit, kind, d)
+            end = b.enter if d == "up" else b.leave
+            assert end.cause == GRAZING
+
+
+def test_limit_json_and_text_give_every_band(tmp_path, assert_png):
+    """`cfdyn limit` on the issue's case: the JSON has both bands with causes and the
+    hysteresis widths; the text names the fold jump and both bands; --plot draws the figure."""
+    args = ["limit", "--model", "sdof",
+            *[x for k, v in ISSUE.items() for x in ("--set", f"{k}={v}")],
+            "--range", *map(str, ISSUE_RANGE)]
+    out = run_cli(*args, "--json")
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
+    causes = sorted((b["direction"], b["enter"]["cause"], b["leave"]["cause"])
+                    for b in d["bands"])
+    assert causes == [("down", "grazing", "fold"), ("up", "grazing", "grazing")]
+    assert d["separation_omega_h_down"] is not None and d["hysteresis_widths"]
+    png = tmp_path / "bands.png"
+    out = run_cli(*args, "--plot", png)
+    assert out.returncode == 0, out.stderr
+    assert "jump at a fold onto the stable period-1 orbit" in out.stdout
+    assert "bands, sweep up:" in out.stdout and "bands, sweep down:" in out.stdout
+    assert_png(png)
