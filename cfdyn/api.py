@@ -431,7 +431,7 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
 
 def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | None = None,
           transient: int = 40, record: int = 20, steps_per_mesh: int | None = None,
-          method: str = "grazing"):
+          method: str = "grazing", accuracy: float | None = None):
     """The reverse-contact limit and the separation onset, up and down, and every band of
     both regimes each sweep sees (``cfdyn limit``, docs/orbits.md "Bands"):
     ``method="grazing"`` (the default) follows each sweep's path through the continued branch
@@ -453,6 +453,9 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
         steps_per_mesh: RK4 steps per mesh period; None: the default grid (at least 64 a mesh
             period and a step of at most 0.06 in tau).
         method: ``"grazing"`` or ``"sweep"``.
+        accuracy: with ``"grazing"``, the grid error (in omega_h, dimensionless) each band
+            end is refined below by halving its grid (at most 16 times finer); None: each end
+            on the default grid, its grid error estimated on one twice as fine.
 
     Returns:
         LimitResult: ``bands`` (``Band``: kind, direction, ``enter`` and ``leave`` ends, each
@@ -477,11 +480,17 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
                               "forcing periods")
     steps_per_mesh = _steps_arg("steps_per_mesh", steps_per_mesh)
     inst.at(omega_range[0], steps_per_mesh)  # the grid at the low end fits (or one line why)
+    if accuracy is not None:
+        if method != "grazing":
+            raise ParameterError(f"option '--accuracy' = {validate.shown(accuracy)} is not "
+                                 "allowed with --method sweep: allowed only with grazing")
+        accuracy = validate.number("--accuracy", accuracy, 1e-14, 1e-2)
     if method == "grazing":
         from .orbits.grazing_limits import grazing_limits
 
         return grazing_limits(inst, omega_range, loc_tol=tol, transient=transient,
-                              record=record, steps_per_mesh=steps_per_mesh)
+                              record=record, steps_per_mesh=steps_per_mesh,
+                              accuracy=accuracy)
     return find_limits(inst.name, params=inst.params, omega_range=omega_range, tol=tol,
                        transient=transient, record=record, steps_per_mesh=steps_per_mesh)
 
@@ -530,7 +539,8 @@ def periodic_orbit(target, omega_h: float | None = None, period: int = 1, y0=Non
 
 
 CONTINUATION_OPTIONS = ("switch", "ds", "ds_min", "ds_max", "max_points", "tol", "loc_tol",
-                        "settle", "steps_per_mesh", "y0", "fast", "max_period", "grid_scale")
+                        "settle", "steps_per_mesh", "y0", "fast", "max_period", "grid_scale",
+                        "grid_errors", "accuracy")
 
 
 def _continuation_args(inst: ModelInstance, parameter, start, stop, omega_h, period,
@@ -618,7 +628,10 @@ def _continuation_args(inst: ModelInstance, parameter, start, stop, omega_h, per
               "fast": lambda v: validate.flag("fast", v),
               "max_period": lambda v: validate.integer("max_period", v, period, 1024,
                                                        "forcing periods"),
-              "grid_scale": lambda v: validate.number("grid_scale", v, 1.0, 100.0)}
+              "grid_scale": lambda v: validate.number("grid_scale", v, 1.0, 100.0),
+              "grid_errors": lambda v: validate.flag("grid_errors", v),
+              "accuracy": lambda v: None if v is None else validate.number("--accuracy", v,
+                                                                           1e-14, 1e-2)}
     for key, check in checks.items():
         if key in opts:
             opts[key] = check(opts[key])
@@ -653,19 +666,25 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
             rest to the first orbit's start, 40 by default: the sweep's transient),
             ``steps_per_mesh`` (RK4 steps per mesh period), ``y0`` (a start state at tau = 0,
             dimensionless, or an ``Orbit``), ``fast``, ``max_period`` (of switched branches, in
-            forcing periods), ``grid_scale`` (at least 1: a coarser walk grid).
+            forcing periods), ``grid_scale`` (at least 1: a coarser walk grid), ``grid_errors``
+            (True, the default: each special point's grid error and uncertainty, in the
+            parameter's unit, from a solve on a grid twice as fine), ``accuracy`` (each special
+            point refined on halved grids until its grid error is below it, in the
+            parameter's unit).
 
     Returns:
         Branch: per point ``parameter`` (in its unit), ``states`` at tau = 0
             (dimensionless), Floquet ``multipliers`` (dimensionless), ``stable``,
             ``min_delta`` and ``max_delta`` (delta/b), ``regime``, ``steps_per_mesh``; the
-            special points; ``stop_reason``.
+            special points, each with ``grid_error`` and ``uncertainty`` (in the parameter's
+            unit); ``stop_reason``.
     """
     from .orbits.continuation import continuation as run
 
     inst = _instance(target)
     start, stop, options = _continuation_args(inst, parameter, start, stop, omega_h, period,
                                               options)
+    options.setdefault("grid_errors", True)
     return run(inst, parameter, start, stop, omega_h=omega_h, period=period, **options)
 
 
@@ -693,8 +712,8 @@ def limit_curves(target, name: str, start: float, stop: float, points: int = 11,
     Returns:
         list: ``(label, LimitCurve)`` pairs; per point of a curve the value of ``name`` (in
             its unit), the limit ``omega_h`` (dimensionless), the grazing orbit's state
-            (dimensionless) and multipliers, and ``rpm_per_omega_h`` (rev/min per unit
-            omega_h).
+            (dimensionless) and multipliers, ``rpm_per_omega_h`` (rev/min per unit
+            omega_h), and the ``grid_error`` and ``uncertainty`` of the limit (in omega_h).
     """
     from . import validate
     from .orbits.grazing import LEVELS

@@ -273,10 +273,10 @@ def test_default_gear_walks_on_both_grids(gear_limit):
     1e-7 (reverse contact) and 3e-6 (separation), and its multipliers equal the default grid's
     at every point of the walk to 1e-5 (they are at most 0.056); the walk on the default
     grids, located on the grid of its block (380 steps a mesh period, not the default 240 at
-    that frequency), finds 0.4375314294 and 0.3938573214, which the solve on the default grid
-    of each end's frequency brings to the two-grid walk's values (to 1e-9).  The walk is one contracting
-    stretch of 156 points, max |mu| below 0.06 over 0.05-1.5 and below 1e-9 under
-    omega_h = 0.2."""
+    that frequency), finds 0.4375314294 and 0.3938573214, which the solve on the default
+    grid of each end's frequency brings to the two-grid walk's values (to 1e-9).  The walk is
+    one contracting stretch of 156 points, max |mu| below 0.06 over 0.05-1.5 and below 1e-9
+    under omega_h = 0.2."""
     from cfdyn.models.base import default_steps_per_mesh
     from cfdyn.orbits.grazing import REVERSE_GRAZING, SEPARATION_GRAZING
     from cfdyn.orbits.grazing_limits import grazing_limits

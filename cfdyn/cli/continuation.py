@@ -60,6 +60,9 @@ def continue_branch(
         help="Where every Floquet multiplier lies within 0.2 of zero, follow the branch by "
              "natural-parameter steps (cheaper; docs/orbits.md), or use the arclength "
              "throughout.")] = True,
+    accuracy: Annotated[float | None, typer.Option(
+        help="Halve the grid of each special point until its estimated grid error is below "
+             "this, in the parameter's unit (at most 16 times finer).")] = None,
     as_json: JsonOpt = False,
     quiet: QuietLinesOpt = False,
 ):
@@ -106,7 +109,7 @@ def continue_branch(
     try:
         branch = continuation(inst, param, start, stop, omega_h=omega_h, period=period,
                               max_points=max_points, steps_per_mesh=steps_per_mesh,
-                              switch=switch, fast=stretches)
+                              switch=switch, fast=stretches, accuracy=accuracy)
     except Interrupted as exc:  # what is computed goes to --out, marked; nothing is shown
         kept = _keep_interrupted(exc.partial, out_path, inst, omega_h)
         raise Interrupted(f"{exc}; {kept}" if kept else str(exc), kept=bool(kept)) from None
@@ -160,7 +163,9 @@ def continue_branch(
             for sp in b.special:
                 note = "" if sp.smooth else (" (non-smooth: the multiplier jumps across the "
                                              "unit circle here)")
-                say(f"  {sp.kind} at {param} = {sp.parameter:.10g}{note}")
+                err = ("" if sp.uncertainty is None else
+                       f" +- {sp.uncertainty:.1e} (grid error {sp.grid_error:.1e})")
+                say(f"  {sp.kind} at {param} = {sp.parameter:.10g}{err}{note}")
         for i, c in enumerate(curves):
             pts = ", ".join(f"{q:g}: {w:.6f}" for q, w in zip(c.values, c.omega_h,
                                                                strict=True))

@@ -204,9 +204,13 @@ def limit(
         help="Width to which each boundary is refined (default 1e-3 for the sweep method, 1e-8 "
              "for grazing).")] = None,
     method: Annotated[str, typer.Option(
-        help="grazing: grazing points of the continued periodic orbit, to 1e-8 (falls back to "
-             "the sweep where the orbit loses stability first); sweep: bisection over "
-             "brute-force sweeps.")] = "grazing",
+        help="grazing: each sweep's path through the continued orbits, band ends at grazings "
+             "and jumps located to 1e-8 plus their grid error (the sweep method beyond where "
+             "it lands on no continued orbit); sweep: bisection over brute-force sweeps.")]
+    = "grazing",
+    accuracy: Annotated[float | None, typer.Option(
+        help="With grazing: halve the grid of each band end until its estimated grid error "
+             "is below this, in omega_h (at most 16 times finer).")] = None,
     over: Annotated[list[str] | None, typer.Option(
         help="name=a:b:n or name=v1,v2 (once or twice): with grazing, the limit followed in "
              "the first as a curve, one per value of the second; with sweep, or with --out or "
@@ -307,7 +311,7 @@ def limit(
 
     instance = make_model(model, **values)
     res = find_limit(instance, omega_range=tuple(range_), tol=tol,
-                     transient=transient, record=record, method=method)
+                     transient=transient, record=record, method=method, accuracy=accuracy)
     if plot is not None:
         from ..plotting.captions import model_caption
         from ..plotting.limits import plot_limit_bands
@@ -406,9 +410,11 @@ def _limit_curves(model, values, axes, omega_range, plot, as_json):
         return
     for c, lab in zip(curves, labels, strict=True):
         head = f"{lab}: " if lab else ""
-        for q, w, r, st in zip(c.values, c.omega_h, c.rpm_per_omega_h, c.stable, strict=True):
+        for q, w, r, st, u in zip(c.values, c.omega_h, c.rpm_per_omega_h, c.stable,
+                                  c.uncertainty, strict=True):
             rpm = "" if r is None else f" = {w * r:,.0f} rpm"
-            typer.echo(f"{head}{c.name} = {q:g}: limit omega_h {w:.8f}{rpm}"
+            err = "" if u is None else f" +- {u:.1e}"
+            typer.echo(f"{head}{c.name} = {q:g}: limit omega_h {w:.10f}{err}{rpm}"
                        f"{'' if st else ' (unstable orbit)'}")
         for q, why in c.gaps:
             typer.echo(f"{head}{c.name} = {q:g}: no limit ({why})")

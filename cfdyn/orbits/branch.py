@@ -21,12 +21,15 @@ HDF5 layout (``save_branches``)::
         special/  kind (m,) text  parameter (m,)  multipliers (m, N)  state (m, N)
                   min_delta (m,)  max_delta (m,)  after (m,): the point it lies after
                   smooth (m,)  slope (m,): sign of d(min delta/b)/dp at a grazing
+                  grid_error (m,)  uncertainty (m,): in the parameter's unit, NaN where
+                  not estimated
 
 ``load_branches`` checks every part before it uses it (the datasets of each group, one length
 along a branch, ``(n, N)`` states and multipliers, special points after existing points,
 attribute types, parents before their children, each origin a special point of its parent)
 and raises ``ParameterError`` only, in one line naming the file and the part.  Files before
-``after``, ``smooth`` and ``slope`` read with their defaults (-1, true, 0).
+``after``, ``smooth`` and ``slope`` read with their defaults (-1, true, 0), files before
+``grid_error`` and ``uncertainty`` with None.
 """
 
 from __future__ import annotations
@@ -64,6 +67,11 @@ class SpecialPoint:
         after: the index of the branch point it was located after (-1: unknown).
         smooth: False where the multiplier jumps across the unit circle.
         slope: at a grazing, the sign of d(min delta/b)/d(parameter) there.
+        grid_error: the RK4 grid's error of ``parameter``, estimated by solving the point
+            again on a grid twice as fine (``orbits.grid_error``), in the parameter's unit;
+            None where not estimated.
+        uncertainty: bounds the error of ``parameter``: the location tolerance plus twice
+            ``grid_error``; None where not estimated.
         stable: True when every multiplier lies inside the unit circle.
     """
 
@@ -77,6 +85,8 @@ class SpecialPoint:
     after: int = -1  # index of the branch point it was located after (-1: unknown)
     smooth: bool = True  # False: the multiplier jumps across the circle (floquet)
     slope: float = 0.0  # grazing: sign of d(min delta/b)/d(parameter) there
+    grid_error: float | None = None
+    uncertainty: float | None = None
 
     @property
     def stable(self) -> bool:
@@ -84,7 +94,8 @@ class SpecialPoint:
 
     def as_dict(self) -> dict:
         return {"type": self.kind, "parameter": self.parameter, "smooth": self.smooth,
-                "stable": self.stable, "slope": self.slope,
+                "stable": self.stable, "slope": self.slope, "grid_error": self.grid_error,
+                "uncertainty": self.uncertainty,
                 "multipliers": as_records(self.multipliers),
                 "min_delta_over_b": self.min_delta, "max_delta_over_b": self.max_delta}
 
@@ -274,7 +285,14 @@ def _write_branch(g, b: Branch, parent: int) -> None:
         "after": (np.array([p.after for p in ps], dtype=np.int64), *LABELS["after"]),
         "smooth": (np.array([p.smooth for p in ps], dtype=bool), *LABELS["smooth"]),
         "slope": (np.array([p.slope for p in ps], dtype=float), *LABELS["slope"]),
+        "grid_error": (_or_nan([p.grid_error for p in ps]), LABELS["grid_error"][0], p_units),
+        "uncertainty": (_or_nan([p.uncertainty for p in ps]), LABELS["uncertainty"][0],
+                        p_units),
     }, special, state, mode)
+
+
+def _or_nan(values) -> np.ndarray:
+    return np.array([np.nan if v is None else v for v in values], dtype=float)
 
 
 def _write_table(g, columns: dict, row, state, mode) -> None:
@@ -411,6 +429,8 @@ def _read_special(r: _BranchFile, g, n: int, N: int) -> list[SpecialPoint]:
     after = r.array(s, "after", "iu", (m,), each, optional=True)
     smooth = r.array(s, "smooth", "biu", (m,), each, optional=True)
     slope = r.array(s, "slope", "iuf", (m,), each, optional=True)
+    grid_error = r.array(s, "grid_error", "iuf", (m,), each, optional=True)  # later still
+    unc = r.array(s, "uncertainty", "iuf", (m,), each, optional=True)
     after = np.full(m, -1) if after is None else after
     bad = np.flatnonzero((after < -1) | (after >= n))
     if bad.size:
@@ -419,8 +439,16 @@ def _read_special(r: _BranchFile, g, n: int, N: int) -> list[SpecialPoint]:
     return [SpecialPoint(_text(kind[i]), float(parameter[i]), multipliers[i].astype(complex),
                          state[i].astype(float), float(lo[i]), float(hi[i]),
                          after=int(after[i]), smooth=True if smooth is None else bool(smooth[i]),
-                         slope=0.0 if slope is None else float(slope[i]))
+                         slope=0.0 if slope is None else float(slope[i]),
+                         grid_error=_finite_or_none(grid_error, i),
+                         uncertainty=_finite_or_none(unc, i))
             for i in range(m)]
+
+
+def _finite_or_none(values, i):
+    if values is None or not np.isfinite(values[i]):
+        return None
+    return float(values[i])
 
 
 def _origin(r: _BranchFile, g, parent: Branch) -> SpecialPoint | None:

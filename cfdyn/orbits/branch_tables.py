@@ -32,6 +32,10 @@ LABELS = {
     "after": ("index of the branch point it lies after (-1: unknown)", "1"),
     "smooth": ("multiplier crosses the unit circle smoothly (false: it jumps)", None),
     "slope": ("grazing: sign of d(min delta/b)/d(parameter) there", "1"),
+    "grid_error": ("RK4 grid's error of the special point's parameter, by Richardson "
+                   "extrapolation from a grid twice as fine (NaN: not estimated)", None),
+    "uncertainty": ("bound of the error of the special point's parameter: location "
+                    "tolerance plus twice the grid error (NaN: not estimated)", None),
 }
 
 
@@ -79,6 +83,12 @@ def branch_dataset(branch):
                               _a(*LABELS["min_delta"])),
         "special_max_delta": ("special", np.array([p.max_delta for p in sp], float),
                               _a(*LABELS["max_delta"])),
+        "special_grid_error": ("special", np.array(
+            [np.nan if p.grid_error is None else p.grid_error for p in sp], float),
+            _a(LABELS["grid_error"][0], p_units)),
+        "special_uncertainty": ("special", np.array(
+            [np.nan if p.uncertainty is None else p.uncertainty for p in sp], float),
+            _a(LABELS["uncertainty"][0], p_units)),
     }
     coords = {"point": ("point", np.arange(n), _a(*LABELS["point"])),
               "parameter": ("point", np.asarray(branch.parameter, float), _a(p_name, p_units)),

@@ -40,8 +40,10 @@ from .branch_family import (
     grid_for,
     regrid_steps,
 )
+from .curve_family import special_point_on_grid
 from .floquet import FOLD, NEIMARK_SACKER, PERIOD_DOUBLING
 from .grazing import LEVELS
+from .grid_error import refined, uncertainty
 from .shooting import periodic_orbit
 from .switching import collapsed, switch
 
@@ -61,7 +63,8 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
                  loc_tol: float = 1e-8, settle: int = START_SETTLE,
                  steps_per_mesh: int | None = None,
                  switch: bool = False, max_period: int = MAX_SWITCH_PERIOD,
-                 grid_scale: float = 1.0, fast: bool = True) -> Branch:
+                 grid_scale: float = 1.0, fast: bool = True, grid_errors: bool = False,
+                 accuracy: float | None = None) -> Branch:
     """Continue the period-``period`` orbit from ``parameter = start`` towards ``stop``
     (either direction), around folds, labelling each point stable or unstable and locating
     folds, period doublings and Neimark-Sacker points; with ``switch``, also the period-2n
@@ -74,7 +77,10 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     (the default): contracting stretches by natural-parameter steps where every multiplier
     is small (``contracting``); ``fast=False``: the arclength throughout.  Always
     returns what was computed, with ``stop_reason``; an interrupt raises ``Interrupted``
-    whose ``partial`` is the branch cut where it stopped (``cfdyn.interrupts``)."""
+    whose ``partial`` is the branch cut where it stopped (``cfdyn.interrupts``).
+    ``grid_errors``: each located special point of the tree also gets its ``grid_error`` and
+    ``uncertainty`` (``special_point_errors``); with ``accuracy``, each is refined on halved
+    grids until its grid error is below it."""
     model = instance.model
     require(model, "forced", "continuation of periodic orbits")
     start = validate.number("--start", start)
@@ -132,7 +138,34 @@ def continuation(instance, parameter: str, start: float, stop: float, omega_h=No
     except Interrupted as exc:
         exc.partial = branch  # the tree as far as it got (a switched branch cut is left out)
         raise
+    if grid_errors or accuracy is not None:
+        special_point_errors(instance, branch, None if frequency else parameter, omega_h,
+                             loc_tol, accuracy)
     return branch
+
+
+def special_point_errors(instance, branch, name, omega_h, loc_tol, accuracy=None) -> None:
+    """Each special point of ``branch`` and the branches switched from it solved again on a
+    grid twice as fine (``curve_family.special_point_on_grid``, over omega_h for ``name``
+    None, else over ``name`` at fixed ``omega_h``), its ``grid_error`` the Richardson estimate
+    and its ``uncertainty`` ``loc_tol + GRID_SAFETY * grid_error`` (``orbits.grid_error``);
+    with ``accuracy``, the point replaced (in place: a switched branch's ``origin`` stays the
+    same object) by its solution on the grid halved until the error is below it."""
+    for _, b in branch.tree():
+        for sp in b.special:
+            if sp.steps_per_mesh <= 0:
+                continue
+
+            def solve(steps, sp=sp, period=b.period):
+                return special_point_on_grid(instance, sp, period, steps, name, omega_h)
+
+            point, err = refined(solve, sp, sp.steps_per_mesh, accuracy)
+            if point is not sp:
+                for f in ("parameter", "state", "multipliers", "min_delta", "max_delta",
+                          "steps_per_mesh"):
+                    setattr(sp, f, getattr(point, f))
+            sp.grid_error = err
+            sp.uncertainty = None if err is None else uncertainty(loc_tol, err)
 
 
 def follow(fam, branch, pt: BranchPoint, cfg: Settings):

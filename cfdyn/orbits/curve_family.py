@@ -26,6 +26,7 @@ import numpy as np
 from ..errors import CfdynError
 from ..models.base import default_steps_per_mesh
 from . import floquet
+from .grazing import LEVELS
 from .newton import Evaluation, Policy, solve
 from .runs import run_orbit
 
@@ -110,10 +111,29 @@ class CurveFamily:
     def problem(self, q) -> CurveProblem:
         return CurveProblem(self, q)
 
+    @staticmethod
+    def free_step(x: float) -> float:
+        """The central-difference step of the free unknown (omega_h) at ``x``."""
+        return 1e-7 * max(1.0, abs(x))
+
+
+class FixedFrequencyFamily(CurveFamily):
+    """The orbits of one gear at fixed ``omega_h`` over its parameter ``name``: the free
+    unknown is ``name`` (a point of a branch continued in it, solved again), omega_h the fixed
+    value; ``system(q, omega_h)``."""
+
+    def system(self, q, w):
+        return self.instance.with_values(**{self.name: q}).at(w, self.steps)
+
+    @staticmethod
+    def free_step(x: float) -> float:
+        return 1e-7 * abs(x) if x != 0 else 1e-7  # relative: b = 5e-5 m, c_m = 2500 N s/m
+
 
 class CurveProblem:
-    """Newton's problem at fixed ``q``: unknowns ``x = (y, omega_h)``; an evaluation's
-    ``data`` is ``(run, system)``."""
+    """Newton's problem at fixed ``q``: unknowns ``x = (y, omega_h)`` (for a
+    ``FixedFrequencyFamily``, ``(y, Q)`` at fixed omega_h ``q``); an evaluation's ``data`` is
+    ``(run, system)``."""
 
     def __init__(self, fam: CurveFamily, q):
         self.fam, self.q = fam, q
@@ -134,7 +154,7 @@ class CurveProblem:
         n = y.size
         J = np.zeros((n + 1, n + 1))
         J[:n, :n] = run.monodromy - np.eye(n)
-        h = 1e-7 * max(1.0, abs(w))
+        h = self.fam.free_step(w)
         J[:, n] = (self._at(y, w + h)[2] - self._at(y, w - h)[2]) / (2 * h)
         row = self.fam.condition.gradient(run)
         if row is None:  # central differences of the condition in the state
@@ -182,18 +202,45 @@ def polished_bifurcation(instance, found, period: int = 1, tol: float = 1e-10,
     period), as ``polished_grazing`` solves a grazing, with the condition det(M - mu I) = 0
     (mu = +1 at a fold, -1 at a period doubling) or |mu| = 1 for the complex pair nearest
     the circle (``TorusCondition``); None where Newton fails."""
+    condition = condition_of(found, period)
+    return None if condition is None else _polished(instance, found, condition, tol, steps)
+
+
+def condition_of(found, period: int = 1):
+    """The condition that defines the special point ``found`` (a grazing, fold, period
+    doubling or Neimark-Sacker point) for orbits of ``period`` forcing periods; None for
+    another kind."""
+    if found.kind in LEVELS:
+        return grazing_condition(LEVELS[found.kind], period)
     if found.kind == floquet.NEIMARK_SACKER:
-        return _polished(instance, found, TorusCondition(period), tol, steps)
+        return TorusCondition(period)
     mu = BIFURCATION_MULTIPLIER.get(found.kind)
-    if mu is None:
+    return None if mu is None else FoldCondition(period, mu)
+
+
+def special_point_on_grid(instance, found, period, steps, name=None, omega_h=None,
+                          tol: float = 1e-10):
+    """The special point ``found`` of a branch over omega_h (``name`` None) or over the gear
+    parameter ``name`` at fixed ``omega_h``, solved again on ``steps`` a mesh period by Newton
+    on ``(y, parameter)`` with the condition that defines it (``condition_of``); ``found``
+    with the new parameter, state, multipliers, extent and grid, or None."""
+    condition = condition_of(found, period)
+    if condition is None:
         return None
-    return _polished(instance, found, FoldCondition(period, mu), tol, steps)
+    if name is None:
+        return _polished(instance, found, condition, tol, steps)
+    fam = FixedFrequencyFamily(instance, name, steps, condition)
+    return _solved(fam, found, omega_h, condition, tol, steps)
 
 
 def _polished(instance, found, condition, tol, steps):
     steps = steps or default_steps_per_mesh(found.parameter)
     fam = CurveFamily(instance, None, steps, condition)
-    sol = solve_on_curve(fam, found.state.copy(), found.parameter, None, tol)
+    return _solved(fam, found, None, condition, tol, steps)
+
+
+def _solved(fam, found, q, condition, tol, steps):
+    sol = solve_on_curve(fam, found.state.copy(), found.parameter, q, tol)
     if sol is None:
         return None
     y, w, M, s, run = sol
@@ -204,6 +251,18 @@ def _polished(instance, found, condition, tol, steps):
                                steps_per_mesh=steps)
 
 
-__all__ = ["ON_CURVE", "CurveFamily", "CurveProblem", "FoldCondition", "GrazingCondition",
-           "TorusCondition", "grazing_condition", "polished_bifurcation", "polished_grazing",
-           "solve_on_curve"]
+__all__ = [
+    "ON_CURVE",
+    "CurveFamily",
+    "CurveProblem",
+    "FixedFrequencyFamily",
+    "FoldCondition",
+    "GrazingCondition",
+    "TorusCondition",
+    "condition_of",
+    "grazing_condition",
+    "polished_bifurcation",
+    "polished_grazing",
+    "solve_on_curve",
+    "special_point_on_grid",
+]

@@ -51,7 +51,7 @@ def fold_curves(instance, name: str, start: float, stop: float, omega_range=(0.0
                 history[-1] = (float(target), sol[0], sol[1])
             else:
                 history.append((float(target), sol[0], sol[1]))
-            append_point(curve, float(target), sol, 0)
+            append_point(curve, float(target), sol, 0, fam, tol)
         curves.append(curve)
     return curves
 

@@ -18,18 +18,18 @@ from ..analysis.bands import GRAZING, JUMP, NOT_FOLLOWED, BandEnd, band_list, ed
 from ..analysis.limits import DOUBLE, SEPARATION, LimitResult
 from ..analysis.sweep_limit import SweepEvaluator, hits, range_end, sweep_changes
 from ..errors import ParameterError
+from ..models.base import default_steps_per_mesh
 from .continuation import continuation
-from .curve_family import polished_bifurcation, polished_grazing
+from .curve_family import special_point_on_grid
 from .floquet import KINDS, is_stable
 from .grazing import LEVELS, SEPARATION_GRAZING
+from .grid_error import refined, uncertainty
 from .sweep_path import Change, sweep_path
 
 SWEEP_PERIOD_DEPTH = 4  # the limit follows switched branches up to period 4, then the sweep
 WALK_GRID_SCALE = 4.0  # the walk's grid: a step of at most 0.24 in tau instead of 0.06
 WALK_SETTLE = 40  # forcing periods from rest before the walk's first orbit: the sweep's
 # transient (cfdyn limit --method sweep), so both start on the same attractor
-GRID_SAFETY = 2.0  # the reported uncertainty: loc_tol plus twice the Richardson estimate of
-# the grid's error (a margin for a grid not yet in RK4's asymptotic range)
 POLISH_MOVE = 1e-4  # a grazing that moves more than this (omega_h) from walk to default grid,
 BIFURCATION_MARGIN = 1e-3  # or a fold/doubling/torus point this close: the walk is redone on
 # the default grid
@@ -59,45 +59,22 @@ def second_solve_disagrees(branch, found, fine, margin: float) -> bool:
         not is_stable(fine[1]) or _near_bifurcation(branch, fine[0], margin)
 
 
-def grid_error(instance, sp, level: float, period: int = 1) -> float | None:
-    """The RK4 grid's error of the located grazing ``sp`` (on ``sp.steps_per_mesh`` steps a
-    mesh period), estimated by Richardson extrapolation: the grazing solved again on a grid
-    twice as fine (``curve_family.polished_grazing``), the error of ``sp.parameter`` then
-    ``16/15 |w_h - w_(h/2)|`` for the 4th-order RK4 (its kink splitting keeps the order, docs/
-    accuracy.md).  None where the finer solve fails."""
-    finer = polished_grazing(instance, sp, level, period, steps=2 * sp.steps_per_mesh)
-    if finer is None:
-        return None
-    return abs(sp.parameter - finer.parameter) * 16.0 / 15.0
-
-
-def bifurcation_grid_error(instance, sp, period: int = 1) -> float | None:
-    """``grid_error`` for a located fold, period doubling or Neimark-Sacker point ``sp``
-    (``curve_family.polished_bifurcation`` on a grid twice as fine)."""
-    finer = polished_bifurcation(instance, sp, period, steps=2 * sp.steps_per_mesh)
-    if finer is None:
-        return None
-    return abs(sp.parameter - finer.parameter) * 16.0 / 15.0
-
-
 class _Ends:
     """The band ends of the grazing method: each located point of a path solved on the default
     grid once (``polished``), its grid error estimated once (``located``)."""
 
-    def __init__(self, instance, loc_tol, rpm_per):
+    def __init__(self, instance, loc_tol, rpm_per, accuracy=None):
         self.instance, self.loc_tol, self.rpm_per = instance, loc_tol, rpm_per
+        self.accuracy = accuracy
         self._polished: dict = {}
         self._errors: dict = {}
         self.unsolved: list[str] = []
 
     def polished(self, sp, period):
         """``sp`` on the default grid (None where the solve fails)."""
-        if id(sp) not in self._polished:
-            if sp.kind in LEVELS:
-                self._polished[id(sp)] = polished_grazing(self.instance, sp, LEVELS[sp.kind],
-                                                          period)
-            else:
-                self._polished[id(sp)] = polished_bifurcation(self.instance, sp, period)
+        if id(sp) not in self._polished:  # on the default grid of its frequency
+            self._polished[id(sp)] = special_point_on_grid(
+                self.instance, sp, period, default_steps_per_mesh(sp.parameter))
         return self._polished[id(sp)]
 
     def located(self, change, cause, motion_before, motion_after=None, onto=None):
@@ -111,16 +88,20 @@ class _Ends:
             err = None
             self.unsolved.append(f"{cause} at omega_h = {w:.8g}")
         else:
-            w = fine.parameter
             if id(fine) not in self._errors:
-                self._errors[id(fine)] = (
-                    grid_error(self.instance, fine, LEVELS[fine.kind], change.period)
-                    if fine.kind in LEVELS else
-                    bifurcation_grid_error(self.instance, fine, change.period))
-            err = self._errors[id(fine)]
-            u = self.loc_tol + (GRID_SAFETY * err if err is not None else 0.0)
+                self._errors[id(fine)] = refined(
+                    lambda steps: special_point_on_grid(self.instance, fine, change.period,
+                                                        steps),
+                    fine, fine.steps_per_mesh, self.accuracy)
+            point, err = self._errors[id(fine)]
+            w = point.parameter
+            u = uncertainty(self.loc_tol, err)
             if err is None:
                 self.unsolved.append(f"{cause} at omega_h = {w:.8g} (grid twice as fine)")
+            elif self.accuracy is not None and err > self.accuracy:
+                self.unsolved.append(f"{cause} at omega_h = {w:.8g} (grid error {err:.1e} "
+                                     f"above the accuracy asked, {self.accuracy:g}, on "
+                                     f"{point.steps_per_mesh} steps a mesh period)")
         return BandEnd(w, cause, u, grid_error=err,
                        rpm=None if self.rpm_per is None else w * self.rpm_per,
                        bracket=(w - u, w + u), onto=onto, motion_before=motion_before,
@@ -172,12 +153,13 @@ def _path_ends(ends, path, sweep_rest, messages):
 def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
                    fallback: bool = True, transient: int = 40, record: int = 20,
                    walk_grid_scale: float | None = None, classify_sides: bool = True,
-                   **options):
+                   accuracy: float | None = None, **options):
     """Every band of separation and reverse contact that the up and the down sweep see, and
     the headline limits from them (``cfdyn limit --method grazing``): a ``LimitResult`` like
     the sweep's, each end located to ``loc_tol`` in omega_h, its ``grid_error`` estimated on a
-    grid twice as fine (``grid_error``) and its ``uncertainty`` ``loc_tol + GRID_SAFETY *
-    grid_error``.
+    grid twice as fine and its ``uncertainty`` ``loc_tol + GRID_SAFETY * grid_error``
+    (``orbits.grid_error``); with ``accuracy``, each end on the grid halved until its grid
+    error is below it (``grid_error.refined``).
 
     The period-1 branch is continued over the range (with branch switching up to period
     ``SWEEP_PERIOD_DEPTH``) and each sweep's path through the tree found as a slow sweep
@@ -215,10 +197,11 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
     paths = {d: sweep_path(instance, tree, d, (a, b), transient) for d in ("up", "down")}
     first = instance.at(a)
     rpm_per = None if first.scales is None else first.scales.rpm_per_omega_h
-    ends = _Ends(instance, loc_tol, rpm_per)
+    ends = _Ends(instance, loc_tol, rpm_per, accuracy)
     if walk_grid_scale != 1.0 and _redo_on_default_grid(ends, branch, paths):
         return grazing_limits(instance, omega_range, loc_tol, fallback, transient, record,
-                              walk_grid_scale=1.0, classify_sides=classify_sides, **options)
+                              walk_grid_scale=1.0, classify_sides=classify_sides,
+                              accuracy=accuracy, **options)
     res = LimitResult(instance.name, (a, b), loc_tol, rpm_per_omega_h=rpm_per, method="grazing")
     res.branch, res.paths = branch, paths
     if branch.failed:

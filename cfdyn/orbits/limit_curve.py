@@ -45,6 +45,7 @@ from .grazing_limits import (
     close_call,
     second_solve_disagrees,
 )
+from .grid_error import richardson_error, uncertainty
 
 MIN_STEP_FRACTION = 1e-4
 
@@ -96,7 +97,9 @@ def walk(branch, kind, direction):
 @dataclass
 class LimitCurve:
     """A grazing point followed in ``name``: per value of ``name``, the limit ``omega_h``, the
-    state of the grazing orbit and its multipliers; why it stopped."""
+    state of the grazing orbit and its multipliers, the grid error of ``omega_h`` and its
+    uncertainty (``orbits.grid_error``; None where the finer solve failed); why it
+    stopped."""
 
     model: str
     kind: str
@@ -106,6 +109,8 @@ class LimitCurve:
     states: list[np.ndarray] = field(default_factory=list)
     multipliers: list[np.ndarray] = field(default_factory=list)
     rpm_per_omega_h: list[float | None] = field(default_factory=list)
+    grid_error: list[float | None] = field(default_factory=list)  # of omega_h, per point
+    uncertainty: list[float | None] = field(default_factory=list)  # of omega_h, per point
     segment: list[int] = field(default_factory=list)  # a new one where the curve restarted
     gaps: list[tuple[float, str]] = field(default_factory=list)  # values without a point
     edges: list[float] = field(default_factory=list)  # ends of the valid values (geometry)
@@ -121,10 +126,12 @@ class LimitCurve:
     def as_dict(self) -> dict:
         return {"model": self.model, "kind": self.kind, "parameter": self.name,
                 "points": [{self.name: q, "omega_h": w, "rpm": None if r is None else w * r,
-                            "stable": floquet.is_stable(mu), "segment": k}
-                           for q, w, r, mu, k in zip(self.values, self.omega_h,
-                                                     self.rpm_per_omega_h, self.multipliers,
-                                                     self.segment, strict=True)],
+                            "stable": floquet.is_stable(mu), "segment": k, "grid_error": e,
+                            "uncertainty": u}
+                           for q, w, r, mu, k, e, u in zip(
+                               self.values, self.omega_h, self.rpm_per_omega_h,
+                               self.multipliers, self.segment, self.grid_error,
+                               self.uncertainty, strict=True)],
                 "gaps": [{self.name: q, "why": why} for q, why in self.gaps],
                 "stop_reason": self.stop_reason}
 
@@ -152,7 +159,7 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
                 edge = _edge(instance, name, history[-1][0], target, omega_range[0])
                 sol = follow_to(fam, history, edge, tol, width)
                 if sol is not None:
-                    append_point(curve, edge, sol, segment)
+                    append_point(curve, edge, sol, segment, fam, tol)
                     curve.edges.append(edge)
             curve.gaps.append((target, invalid))
             history = []
@@ -171,7 +178,7 @@ def grazing_curve(instance, name: str, start: float, stop: float, kind: str = RE
                 continue
             segment += 1
         history.append((target, sol[0], sol[1]))
-        append_point(curve, target, sol, segment)
+        append_point(curve, target, sol, segment, fam, tol)
     curve.stop_reason = f"reached {name} = {stop:g}"
     if not curve.values:
         curve.stop_reason = f"no {kind} anywhere in {name} {start:g}-{stop:g}"
@@ -219,8 +226,15 @@ def checked_range(instance, name, start, stop, points):
             validate.integer("points", points, 2, 10_000))
 
 
-def append_point(curve, q, sol, segment):
+def append_point(curve, q, sol, segment, fam, tol):
+    """Store the curve's point ``sol`` at ``q``, with the grid error of its omega_h: the
+    point solved again on a grid twice as fine as ``fam``'s (``orbits.grid_error``)."""
     ys, ws, M, s, _ = sol
+    finer = CurveFamily(fam.instance, fam.name, 2 * fam.steps, fam.condition)
+    again = solve_on_curve(finer, ys.copy(), ws, q, tol)
+    err = None if again is None else richardson_error(ws, again[1])
+    curve.grid_error.append(err)
+    curve.uncertainty.append(None if err is None else uncertainty(tol, err))
     curve.values.append(float(q))
     curve.omega_h.append(float(ws))
     curve.states.append(ys.copy())
