@@ -138,9 +138,10 @@ def test_methods_agree_band_for_band(case):
     if case == "unstable":
         assert g.paths["up"].handover is not None
         assert any("no continued orbit" in msg for msg in g.messages)
-    if case == "bubble":
-        periods = {c.period for c in g.paths["up"].changes}
-        assert not g.paths["up"].handover and periods <= {1, 2}
+    if case == "bubble":  # period 1, the period-2 branch across the bubble, period 1 again
+        for d, path in g.paths.items():
+            assert [leg[0] for leg in path.legs] == [1, 2, 1], (d, path.legs)
+            assert path.handover is None and not path.changes
 
 
 def test_default_gear_methods_agree_band_for_band(default_gear_limit, default_gear_sweep_limit):

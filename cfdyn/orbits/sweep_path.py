@@ -96,6 +96,8 @@ class Path:
     handover: Handover | None = None
     notes: list[str] = field(default_factory=list)
     cut: float | None = None  # where it stopped short of the range's end (why: in notes)
+    legs: list[tuple[int, float]] = field(default_factory=list)  # (period, omega_h where it
+    # starts) of each stable stretch walked, in order
 
     def stop(self, w: float, why: str) -> None:
         self.cut = float(w)
@@ -129,13 +131,24 @@ def land(instance, tree, y, w, steps, period_hint=1, settle=LAND_SETTLE, sign=1.
             except CfdynError:
                 continue
             if o.stable and np.max(np.abs(o.state - y)) < 0.5 * s.scale:
-                orbit = o
+                orbit = _least_period(s, o)
                 break
         if orbit is not None:
             break
     if orbit is None:
         return None, None, y
     return _on_tree(tree, orbit, s, w, sign), orbit, y
+
+
+def _least_period(s, orbit):
+    """``orbit`` with its least period: a period-1 orbit is also a fixed point of P^2 and
+    P^4, and shooting for period 2 finds it where it is the attractor."""
+    for d in (1, 2):
+        if d < orbit.period and orbit.period % d == 0:
+            end = run_orbit(s, orbit.state, d).end
+            if np.max(np.abs(end - orbit.state)) < 1e-7 * s.scale:
+                return periodic_orbit(s, period=d, y0=orbit.state, tol=1e-10, max_iter=12)
+    return orbit
 
 
 def _on_tree(tree, orbit, s, w, sign):
@@ -244,6 +257,7 @@ def _walk(instance, tree, parents, path, pos, sign, omega_range):
     br, prev, i, w_from = pos
     p = br.parameter
     step = i - prev
+    path.legs.append((br.period, float(p[prev]) if np.isinf(w_from) else float(w_from)))
     while 0 <= i < len(br):
         between = sorted((sp for sp in br.special if sp.after == min(prev, i)
                           and sign * (sp.parameter - w_from) > 0),
