@@ -136,12 +136,12 @@ def test_methods_agree_band_for_band(case):
             assert (b.omega_h is None) == (b.cause is None)
         assert not any("value is reported" in msg for msg in res.messages)
     if case == "unstable":
-        assert g.paths["up"].handover is not None
+        assert g.paths["up"].swept and g.paths["up"].swept[0].cause == "fold"
         assert any("no continued orbit" in msg for msg in g.messages)
     if case == "bubble":  # period 1, the period-2 branch across the bubble, period 1 again
         for d, path in g.paths.items():
             assert [leg[0] for leg in path.legs] == [1, 2, 1], (d, path.legs)
-            assert path.handover is None and not path.changes
+            assert not path.swept and not path.changes
 
 
 def test_default_gear_methods_agree_band_for_band(default_gear_limit, default_gear_sweep_limit):
@@ -174,3 +174,28 @@ def test_limit_json_and_text_give_every_band(tmp_path, assert_png):
     assert "jump at a fold onto the stable period-1 orbit" in out.stdout
     assert "bands, sweep up:" in out.stdout and "bands, sweep down:" in out.stdout
     assert_png(png)
+
+
+def test_limit_charts_over_k_and_n1_agree_by_both_methods(tmp_path):
+    """A limit chart over k x n1 (`cfdyn limit --over k=0.1,0.2 --over n1=1,2 --out F.h5`) by
+    each method: point for point, the stored reverse-contact limits and separation onsets, up
+    and down, within the sweep method's uncertainty at a grazing (half its 1e-3 bracket plus
+    half the tolerance, 1e-3 in all) of each other, and met at the same points."""
+    rows = {}
+    for method in ("grazing", "sweep"):
+        out = run_cli("limit", "--over", "k=0.1,0.2", "--over", "n1=1,2", "--range", "0.3",
+                      "0.6", "--method", method, "--out", tmp_path / f"{method}.h5",
+                      "--workers", "1", "--json")
+        assert out.returncode == 0, out.stderr
+        rows[method] = {(r["k"], r["n1"]): r for r in json.loads(out.stdout)["rows"]}
+    assert rows["grazing"].keys() == rows["sweep"].keys() and len(rows["sweep"]) == 4
+    keys = ("limit_up", "limit_down", "separation_up", "separation_down")
+    for point, g in rows["grazing"].items():
+        s = rows["sweep"][point]
+        for k in keys:
+            if k not in g:
+                continue
+            assert (g[k] is None) == (s[k] is None), (point, k, g[k], s[k])
+            if g[k] is not None:
+                assert abs(g[k] - s[k]) <= 1e-3, (point, k, g[k], s[k])
+    assert any(g["limit_up"] is not None for g in rows["grazing"].values())

@@ -215,7 +215,7 @@ def test_an_orbit_unstable_before_it_grazes_is_not_reported_as_the_limit():
                for sp in grazings), ([sp.parameter for sp in grazings], lo, hi)
     g, s = grazing.get("double-sided impact", "up"), sweep.get("double-sided impact", "up")
     assert abs(g.omega_h - s.omega_h) <= g.uncertainty + s.uncertainty
-    assert grazing.paths["up"].handover.cause == "fold"
+    assert grazing.paths["up"].swept[0].cause == "fold"
     assert any("fold" in m and "no continued orbit" in m for m in grazing.messages)
     assert grazing.get("separation", "up").omega_h == pytest.approx(
         sweep.get("separation", "up").omega_h, abs=sweep.get("separation", "up").uncertainty)

@@ -134,19 +134,27 @@ def _looks_like_a_jump(change, near_side, far, m_far) -> bool:
 
 
 def sweep_changes(ev, order, y0=None, kinds=(SEPARATION, DOUBLE), tol=1e-3, rpm_per=None,
-                  classify_sides=True):
+                  classify_sides=True, stop=None):
     """One sweep over the values ``order`` (increasing: up; decreasing: down), each point
     continuing from the state of the one before (``y0`` at the first; None: rest), and every
-    change of regime met, bisected to ``tol``: returns ``(mins, start_in, changes)``, the
-    smallest delta/b at each value, per kind whether the first point is in the regime, and per
-    kind the ``BandEnd``s in the order met (cause ``GRAZING`` where min delta/b is continuous
-    across the bisected bracket, ``JUMP`` where it is not, ``_refine``)."""
+    change of regime met, bisected to ``tol``: returns ``(mins, start_in, changes,
+    stopped)``, the smallest delta/b at each value, per kind whether the first point is in the
+    regime, per kind the ``BandEnd``s in the order met (cause ``GRAZING`` where min delta/b is
+    continuous across the bisected bracket, ``JUMP`` where it is not, ``_refine``), and what
+    ``stop(omega_h, state)`` returned where it first returned something (the sweep ends at
+    that value; None where it never did)."""
     mins, states = [], []
     y = y0
-    for w in order:
+    stopped = None
+    for k, w in enumerate(order):
         m, y = ev(w, y)
         mins.append(m)
         states.append(y)
+        if stop is not None and k > 0 and y is not None:
+            stopped = stop(float(w), y)
+            if stopped is not None:
+                order = order[:k + 1]
+                break
     mins = np.array(mins)
     start_in, changes = {}, {}
     for kind in kinds:
@@ -174,7 +182,7 @@ def sweep_changes(ev, order, y0=None, kinds=(SEPARATION, DOUBLE), tol=1e-3, rpm_
                 end.onto = f"{motion} with min delta/b {m_far:.3g}"
                 end.min_delta_before, end.min_delta_after = float(m_near), float(m_far)
             changes[kind].append(end)
-    return mins, start_in, changes
+    return mins, start_in, changes, stopped
 
 
 def range_end(w: float, rpm_per) -> BandEnd:
@@ -214,8 +222,8 @@ def find_limits(model: str = "bending-torsion", params=None, values=None,
     bands = []
     for direction in ("up", "down"):
         order = grid if direction == "up" else grid[::-1]
-        mins, start_in, changes = sweep_changes(ev, order, None, tol=tol, rpm_per=rpm_per,
-                                                classify_sides=classify_sides)
+        mins, start_in, changes, _ = sweep_changes(ev, order, None, tol=tol, rpm_per=rpm_per,
+                                                   classify_sides=classify_sides)
         if direction == "up":
             res.sweep_min_delta_up = [float(x) for x in mins]
         else:

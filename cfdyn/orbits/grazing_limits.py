@@ -24,7 +24,7 @@ from .curve_family import special_point_on_grid
 from .floquet import KINDS, is_stable
 from .grazing import LEVELS, SEPARATION_GRAZING
 from .grid_error import refined, uncertainty
-from .sweep_path import Change, sweep_path
+from .sweep_path import JUMP_OFFSET, Change, sweep_path
 
 SWEEP_PERIOD_DEPTH = 4  # the limit follows switched branches up to period 4, then the sweep
 WALK_GRID_SCALE = 4.0  # the walk's grid: a step of at most 0.24 in tau instead of 0.06
@@ -77,12 +77,21 @@ class _Ends:
                 self.instance, sp, period, default_steps_per_mesh(sp.parameter))
         return self._polished[id(sp)]
 
+    def rpm(self, w):
+        return None if self.rpm_per is None else w * self.rpm_per
+
     def located(self, change, cause, motion_before, motion_after=None, onto=None):
         """The ``BandEnd`` of a path's ``change``: its point on the default grid, the
         uncertainty loc_tol + GRID_SAFETY grid_error."""
         sp = change.point
         fine = None if sp is None else self.polished(sp, change.period)
-        if fine is None:  # unlocated (a stretch's end) or unsolved: the walk grid's value
+        if fine is None and change.bracket is not None:  # a bisected loss of stability
+            w = change.omega_h
+            u = 0.5 * (change.bracket[1] - change.bracket[0]) + JUMP_OFFSET
+            err = None
+            self.unsolved.append(f"{cause} at omega_h = {w:.8g} (bisected on the orbit's "
+                                 "stability, on the walk's grid)")
+        elif fine is None:  # unlocated (a stretch's end) or unsolved: the walk grid's value
             w = change.omega_h
             u = self.loc_tol if sp is None else max(self.loc_tol, POLISH_MOVE)
             err = None
@@ -102,15 +111,16 @@ class _Ends:
                 self.unsolved.append(f"{cause} at omega_h = {w:.8g} (grid error {err:.1e} "
                                      f"above the accuracy asked, {self.accuracy:g}, on "
                                      f"{point.steps_per_mesh} steps a mesh period)")
-        return BandEnd(w, cause, u, grid_error=err,
-                       rpm=None if self.rpm_per is None else w * self.rpm_per,
+        return BandEnd(w, cause, u, grid_error=err, rpm=self.rpm(w),
                        bracket=(w - u, w + u), onto=onto, motion_before=motion_before,
                        motion_after=motion_after or motion_before)
 
 
-def _path_ends(ends, path, sweep_rest, messages):
-    """Per regime, whether ``path`` starts in it and its band ends in order (``BandEnd``s),
-    the rest of the range after a handover by the sweep method (``sweep_rest(handover)``)."""
+def _path_ends(ends, path):
+    """Per regime, whether ``path`` starts in it and its band ends in the order met: the
+    grazings and jumps on continued orbits (located, ``_Ends``), and inside each stretch
+    swept by the sweep method its ends, with a band end at the jump into it where the regime
+    differs across, and at its return onto a continued orbit where that differs."""
     start_in = {k: bool(hits(k, path.start_min_delta)) for k in (SEPARATION, DOUBLE)}
     changes = {k: [] for k in (SEPARATION, DOUBLE)}
     for c in path.changes:
@@ -125,29 +135,34 @@ def _path_ends(ends, path, sweep_rest, messages):
                                    f"period-{c.after_period} (stable orbit)", c.onto)
                 end.min_delta_before, end.min_delta_after = c.before, c.after
                 changes[kind].append(end)
-    h = path.handover
-    if h is not None:
-        rest = sweep_rest(h, path.direction)
-        if rest is None:
-            messages.append(f"sweep {path.direction}: the attractor after the {h.cause} at "
-                            f"omega_h = {h.omega_h:.8g} is no continued orbit; not followed "
-                            "further (fallback off)")
-            return start_in, changes, h.omega_h
-        label, r_start, r_changes = rest
-        where = (f"at its start (from rest at omega_h = {h.omega_h:.8g})" if h.cause == "start"
-                 else f"after the {h.cause} at omega_h = {h.omega_h:.8g}")
-        messages.append(f"sweep {path.direction}: {where} the attractor is {label}, no "
-                        "continued orbit: the rest of the range by the sweep method")
+    for sw in path.swept:
         for kind in (SEPARATION, DOUBLE):
-            if h.cause != "start" and r_start[kind] != hits(kind, h.before):
-                change = Change(h.omega_h, h.cause, h.point, h.period, h.before, h.before)
+            if sw.cause == "start":
+                start_in[kind] = sw.start_in[kind]
+            elif sw.start_in[kind] != hits(kind, sw.before):
+                change = Change(sw.omega_h, sw.cause, sw.point, sw.period, sw.before, sw.before,
+                                bracket=sw.bracket)
                 changes[kind].append(ends.located(
-                    change, h.cause if h.cause in KINDS else JUMP,
-                    f"period-{h.period} (stable orbit)", label, f"{label} response"))
-            elif h.cause == "start":
-                start_in[kind] = r_start[kind]
-            changes[kind] += r_changes[kind]
-    return start_in, changes, path.cut
+                    change, sw.cause if sw.cause in KINDS else JUMP,
+                    f"period-{sw.period} (stable orbit)", sw.motion, f"{sw.motion} response"))
+            changes[kind] += sw.changes[kind]
+            if sw.rejoined and sw.end_in[kind] != hits(kind, sw.rejoin_min_delta):
+                changes[kind].append(BandEnd(sw.end, JUMP, SWEEP_STEP, rpm=ends.rpm(sw.end),
+                                             onto="continued orbit"))
+    sign = 1.0 if path.direction == "up" else -1.0
+    return start_in, {k: sorted(v, key=lambda e: sign * e.omega_h) for k, v in changes.items()}
+
+
+def _swept_messages(path) -> list[str]:
+    out = []
+    for sw in path.swept:
+        where = (f"at its start (from rest at omega_h = {sw.omega_h:.8g})" if sw.cause == "start"
+                 else f"after the {sw.cause} at omega_h = {sw.omega_h:.8g}")
+        back = (f"back on a continued orbit at omega_h = {sw.end:.6g}" if sw.rejoined
+                else "to the end of the range")
+        out.append(f"sweep {path.direction}: {where} the attractor is {sw.motion}, no "
+                   f"continued orbit: swept by the sweep method, {back}")
+    return out
 
 
 def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
@@ -194,9 +209,31 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
                           max_period=SWEEP_PERIOD_DEPTH, grid_scale=walk_grid_scale,
                           fast=True, **{"settle": transient, **options})
     tree = branch.tree()
-    paths = {d: sweep_path(instance, tree, d, (a, b), transient) for d in ("up", "down")}
     first = instance.at(a)
     rpm_per = None if first.scales is None else first.scales.rpm_per_omega_h
+    ev = SweepEvaluator(instance.name, instance.params, transient, record,
+                        options.get("steps_per_mesh"))
+
+    def sweeper(sw, direction, rejoin, y):
+        """The sweep method over the rest of the range from ``y`` (``sweep_path.Swept``),
+        until ``rejoin`` lands it on the tree."""
+        sign = 1.0 if direction == "up" else -1.0
+        w0 = sw.omega_h if sw.cause == "start" else sw.omega_h + sign * JUMP_OFFSET
+        end = b if direction == "up" else a
+        order = np.linspace(w0, end, max(2, int(np.ceil(abs(end - w0) / SWEEP_STEP)) + 1))
+        sw.motion = _motion(ev, w0, y) if classify_sides else "not a continued orbit"
+
+        def stop(w, state):
+            return None if rejoin(w, state) is None else w
+
+        mins, sw.start_in, sw.changes, back = sweep_changes(
+            ev, order, y, tol=SWEEP_TOL, rpm_per=rpm_per, classify_sides=classify_sides,
+            stop=stop)
+        sw.end = float(end if back is None else back)
+        sw.end_in = {k: bool(hits(k, mins[-1])) for k in (SEPARATION, DOUBLE)}
+
+    paths = {d: sweep_path(instance, tree, d, (a, b), transient,
+                           sweeper if fallback else None) for d in ("up", "down")}
     ends = _Ends(instance, loc_tol, rpm_per, accuracy)
     if walk_grid_scale != 1.0 and _redo_on_default_grid(ends, branch, paths):
         return grazing_limits(instance, omega_range, loc_tol, fallback, transient, record,
@@ -206,31 +243,15 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
     res.branch, res.paths = branch, paths
     if branch.failed:
         res.messages.append(f"continuation: {branch.stop_reason}")
-    ev = SweepEvaluator(instance.name, instance.params, transient, record,
-                    options.get("steps_per_mesh"))
-
-    def sweep_rest(h, direction):
-        if not fallback:
-            return None
-        end = b if direction == "up" else a
-        n = max(2, int(np.ceil(abs(end - h.omega_h) / SWEEP_STEP)) + 1)
-        order = np.linspace(h.omega_h, end, n)
-        label = _motion(ev, h.omega_h, h.state) if classify_sides else "not periodic"
-        _, start_in, changes = sweep_changes(ev, order, h.state, tol=SWEEP_TOL,
-                                                rpm_per=rpm_per, classify_sides=classify_sides)
-        return label, start_in, changes
-
     bands = []
     for d, path in paths.items():
-        res.messages += [f"sweep {d}: {n}" for n in path.notes]
-        start_in, changes, cut = _path_ends(ends, path, sweep_rest, res.messages)
-        sign = 1.0 if d == "up" else -1.0
+        res.messages += [f"sweep {d}: {n}" for n in path.notes] + _swept_messages(path)
+        start_in, changes = _path_ends(ends, path)
         lo_end = range_end(a if d == "up" else b, rpm_per)
-        hi_end = range_end(b if d == "up" else a, rpm_per) if cut is None else \
-            BandEnd(cut, NOT_FOLLOWED, float("nan"))
+        hi_end = range_end(b if d == "up" else a, rpm_per) if path.cut is None else \
+            BandEnd(path.cut, NOT_FOLLOWED, float("nan"))
         for kind in (SEPARATION, DOUBLE):
-            ordered = sorted(changes[kind], key=lambda e: sign * e.omega_h)
-            bands += band_list(kind, d, ordered, start_in[kind], lo_end, hi_end)
+            bands += band_list(kind, d, changes[kind], start_in[kind], lo_end, hi_end)
     res.set_bands(bands)
     res.messages += edge_messages(res.bands)
     if ends.unsolved:

@@ -68,32 +68,58 @@ class Change:
     kind: str | None = None
     onto: str | None = None
     after_period: int | None = None  # the period of the orbit landed on
+    bracket: tuple[float, float] | None = None  # an unlocated loss of stability bisected
 
 
 @dataclass
-class Handover:
-    """Where the path leaves the tree: the sweep's settled state there and its motion."""
+class Swept:
+    """A stretch of the range where the sweep's attractor is no continued orbit, done by the
+    sweep method: from where the path left the tree to where its state lands on a stable
+    stretch of the tree again (``rejoined``) or the range's end.
+
+    Attributes:
+        omega_h: where the path left the tree (the bifurcation's value, or the range's top
+            for a down sweep that starts off the tree).
+        cause: the bifurcation the sweep jumped at, ``"start"`` or ``"end"``.
+        point: the located bifurcation, or None.
+        period: the period of the orbit followed before.
+        before: min delta/b of that orbit (NaN at a start).
+        motion: the attractor's motion where the stretch starts (classified), in words.
+        start_in: per regime, whether the swept attractor is in it at the stretch's start.
+        changes: per regime, the sweep method's band ends inside the stretch, in order.
+        end: where the stretch ends (a value of the sweep's grid).
+        end_in: per regime, whether the sweep is in it at ``end``.
+        rejoined: whether it ended on a continued orbit (the path walks on from there).
+        rejoin_min_delta: min delta/b of that orbit.
+    """
 
     omega_h: float
-    state: np.ndarray
-    before: float  # min delta/b of the orbit followed up to the jump
     cause: str
     point: object | None
     period: int
-    steps: int  # the grid (steps a mesh period) of the settled state
+    before: float
+    motion: str = ""
+    start_in: dict = field(default_factory=dict)
+    changes: dict = field(default_factory=dict)
+    end: float = float("nan")
+    end_in: dict = field(default_factory=dict)
+    rejoined: bool = False
+    rejoin_min_delta: float = float("nan")
+    bracket: tuple[float, float] | None = None  # an unlocated loss of stability bisected
 
 
 @dataclass
 class Path:
-    """The sweep's path in one direction: the start, the changes met in order, and where it
-    ends (the range's end, or a ``Handover`` to the brute-force sweep)."""
+    """The sweep's path in one direction: the start, the changes met on continued orbits in
+    order, the stretches swept by the sweep method where the attractor is none (``swept``),
+    and where it stopped short of the range's end, if it did (``cut``)."""
 
     direction: str
     start_omega_h: float
     start_min_delta: float
     start_period: int = 1
     changes: list[Change] = field(default_factory=list)
-    handover: Handover | None = None
+    swept: list[Swept] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     cut: float | None = None  # where it stopped short of the range's end (why: in notes)
     legs: list[tuple[int, float]] = field(default_factory=list)  # (period, omega_h where it
@@ -214,15 +240,19 @@ def _pd_partner(tree, branch, sp, sign):
     return None
 
 
-def sweep_path(instance, tree, direction, omega_range, transient=40) -> Path:
+def sweep_path(instance, tree, direction, omega_range, transient=40, sweeper=None) -> Path:
     """The path of the ``direction`` sweep over ``omega_range`` through ``tree``
-    (``Branch.tree()`` of the continued period-1 branch; see the module docstring)."""
+    (``Branch.tree()`` of the continued period-1 branch; see the module docstring).  Where
+    the sweep lands on no continued orbit, ``sweeper(swept, direction, rejoin)`` (None: the
+    path stops there) sweeps on by the sweep method from the settled state and fills the
+    ``Swept`` stretch, calling ``rejoin(omega_h, state)`` at each of its points: a landing on
+    the tree, where the path walks on, or None."""
     sign = _sign(direction)
     a, b = omega_range
     root = tree[0][1]
-    parents = _parents(tree)
     if not len(root):
         raise CfdynError("the continuation found no orbit")
+    ctx = _Context(instance, tree, _parents(tree), sign, (a, b), sweeper)
     if direction == "up":  # the root was continued from the sweep's start (rest, settled)
         path = Path(direction, root.parameter[0], root.min_delta[0], root.period)
         if not root.stable[0]:
@@ -233,27 +263,81 @@ def sweep_path(instance, tree, direction, omega_range, transient=40) -> Path:
             return path
         pos = (root, 0, 1, -np.inf)
     else:
-        s = instance.at(b, root.steps_per_mesh[-1])
-        landing, orbit, y = land(instance, tree, s.static_state.copy(), b,
-                                 root.steps_per_mesh[-1], settle=transient, sign=sign)
+        steps = root.steps_per_mesh[-1]
+        s = instance.at(b, steps)
+        landing, orbit, y = land(instance, tree, s.static_state.copy(), b, steps,
+                                 settle=transient, sign=sign)
         if landing is None:
             lo = float("nan") if orbit is None else orbit.min_delta
             path = Path(direction, b, lo)
-            path.handover = Handover(b, y, lo, "start", None, 1, root.steps_per_mesh[-1])
-            return path
-        path = Path(direction, b, orbit.min_delta, orbit.period)
-        pos = (landing.branch, landing.prev, landing.index, b)
+            pos = ctx.sweep(path, Swept(b, "start", None, 1, lo), y, steps)
+        else:
+            path = Path(direction, b, orbit.min_delta, orbit.period)
+            pos = (landing.branch, landing.prev, landing.index, b)
     for _ in range(MAX_LEGS):
-        pos = _walk(instance, tree, parents, path, pos, sign, (a, b))
         if pos is None:
             return path
+        pos = _walk(ctx, path, pos)
     path.stop(pos[3], f"the {direction} sweep's path stopped after {MAX_LEGS} stretches")
     return path
 
 
-def _walk(instance, tree, parents, path, pos, sign, omega_range):
+@dataclass
+class _Context:
+    instance: object
+    tree: list
+    parents: dict
+    sign: float
+    omega_range: tuple
+    sweeper: object
+
+    def sweep(self, path, swept, y, steps):
+        """Sweep on from ``y`` (``swept`` starts there); the position where the sweep
+        rejoins the tree, or None where it does not (or no sweeper is given)."""
+        if self.sweeper is None:
+            path.stop(swept.omega_h, f"the attractor after the {swept.cause} at omega_h = "
+                      f"{swept.omega_h:.8g} is no continued orbit; not followed further")
+            return None
+        landed = []
+
+        def rejoin(w, state):
+            if not _near_tree(self.tree, self.instance.at(w, steps), state, w):
+                return None
+            landing, _, _ = land(self.instance, self.tree, state, w, steps, settle=5,
+                                 sign=self.sign)
+            if landing is not None:
+                landed.append((landing, w))
+            return landing
+
+        self.sweeper(swept, path.direction, rejoin, y)
+        path.swept.append(swept)
+        if not landed:
+            return None
+        landing, w = landed[-1]
+        swept.rejoined, swept.rejoin_min_delta = True, landing.orbit.min_delta
+        return (landing.branch, landing.prev, landing.index, w)
+
+
+def _near_tree(tree, s, y, w) -> bool:
+    """Whether ``y`` (a state at tau = 0 at ``w``) lies within ``MATCH`` of the stored
+    state of a stable stretch of the tree there (a cheap test before shooting)."""
+    for _, b in tree:
+        p = b.parameter
+        stable = b.stable
+        for j in range(len(b) - 1):
+            lo, hi = sorted((p[j], p[j + 1]))
+            if lo <= w <= hi and hi > lo and stable[j] and stable[j + 1]:
+                t = (w - p[j]) / (p[j + 1] - p[j])
+                ref = (1 - t) * b.states[j] + t * b.states[j + 1]
+                if np.max(np.abs(ref - y)) < MATCH * s.scale:
+                    return True
+    return False
+
+
+def _walk(ctx, path, pos):
     """Walk one stable stretch from ``pos = (branch, prev, i, w_from)``; returns the next
     stretch's ``pos`` or None where the path ends (appending to ``path`` what it meets)."""
+    sign = ctx.sign
     br, prev, i, w_from = pos
     p = br.parameter
     step = i - prev
@@ -263,27 +347,30 @@ def _walk(instance, tree, parents, path, pos, sign, omega_range):
                           and sign * (sp.parameter - w_from) > 0),
                          key=lambda sp: sign * sp.parameter)
         for sp in between:
+            if sp.kind in LEVELS and not sp.stable:  # unstable between stable points
+                return _transition(ctx, path, br, None, prev, unstable_at=sp.parameter)
             if sp.kind in LEVELS:
                 path.changes.append(Change(sp.parameter, "grazing", sp, br.period,
                                            sp.min_delta, sp.min_delta, kind=sp.kind))
             elif sp.kind in KINDS:
-                return _transition(instance, tree, parents, path, br, sp, prev, sign,
-                                   omega_range)
-        if sign * (p[i] - p[prev]) < 0 or not br.stable[i]:
-            return _transition(instance, tree, parents, path, br, None, prev, sign,
-                               omega_range)
+                return _transition(ctx, path, br, sp, prev)
+        if sign * (p[i] - p[prev]) < 0:
+            return _transition(ctx, path, br, None, prev)
+        if not br.stable[i]:
+            return _transition(ctx, path, br, None, prev, unstable_at=p[i])
         w_from = -sign * np.inf
         prev, i = i, i + step
-    return _branch_end(instance, tree, parents, path, br, prev, step, sign, omega_range)
+    return _branch_end(ctx, path, br, prev, step)
 
 
-def _branch_end(instance, tree, parents, path, br, last, step, sign, omega_range):
-    a, b = omega_range
+def _branch_end(ctx, path, br, last, step):
+    sign = ctx.sign
+    a, b = ctx.omega_range
     w = br.parameter[last]
     end = b if sign > 0 else a
     if abs(w - end) <= 1e-9 * max(1.0, abs(end)):
         return None  # the range's end
-    parent = parents.get(id(br))
+    parent = ctx.parents.get(id(br))
     if parent is not None:
         sp = None
         if step > 0 and br.rejoined_at is not None:
@@ -295,40 +382,74 @@ def _branch_end(instance, tree, parents, path, br, last, step, sign, omega_range
         across = None if sp is None else _beyond(parent, sp, sign)
         if across is not None:
             return (parent, across[0], across[1], sp.parameter)
-    return _transition(instance, tree, parents, path, br, None, last, sign, omega_range,
-                       cause="end")
+    return _transition(ctx, path, br, None, last, cause="end")
 
 
-def _transition(instance, tree, parents, path, br, sp, prev, sign, omega_range, cause=None):
-    """Where the followed stretch ends at ``sp`` (None: unlocated, after point ``prev``):
-    continuously onto a period-doubled branch, or a jump (``land``)."""
+def _transition(ctx, path, br, sp, prev, cause=None, unstable_at=None):
+    """Where the followed stretch ends at ``sp`` (None: unlocated, after point ``prev``, the
+    orbit found unstable at ``unstable_at``): continuously onto a period-doubled branch, or a
+    jump (``land``)."""
+    sign = ctx.sign
     if sp is not None and sp.kind == PERIOD_DOUBLING:
-        partner = _pd_partner(tree, br, sp, sign)
+        partner = _pd_partner(ctx.tree, br, sp, sign)
         if partner is not None:
             c, j0, j1 = partner
             return (c, j0, j1, sp.parameter)
-    a, b = omega_range
-    w0 = br.parameter[prev] if sp is None else sp.parameter
-    y0 = br.states[prev] if sp is None else sp.state
-    before = br.min_delta[prev] if sp is None else sp.min_delta
+    a, b = ctx.omega_range
+    steps = br.steps_per_mesh[min(prev, len(br) - 1)]
+    bracket = None
+    if sp is not None:
+        w0, y0, before = sp.parameter, sp.state, sp.min_delta
+    elif unstable_at is not None:  # located by bisection on the stability
+        lo, hi, y0, before = _stability_lost(ctx, br, prev, unstable_at, steps)
+        w0, bracket = 0.5 * (lo + hi), tuple(sorted((lo, hi)))
+    else:
+        w0, y0, before = br.parameter[prev], br.states[prev], br.min_delta[prev]
     cause = cause or (sp.kind if sp is not None else "loss of stability")
-    w = w0 + sign * JUMP_OFFSET
+    w = (w0 if bracket is None else (bracket[1] if sign > 0 else bracket[0])) + \
+        sign * JUMP_OFFSET
     if not a <= w <= b:
         return None
-    steps = br.steps_per_mesh[min(prev, len(br) - 1)]
     try:
-        landing, _, y = land(instance, tree, y0.copy(), w, steps, br.period, sign=sign)
+        landing, _, y = land(ctx.instance, ctx.tree, y0.copy(), w, steps, br.period,
+                             sign=sign)
     except CfdynError as exc:
         path.stop(w0, f"the jump at omega_h = {w0:.8g} could not be followed: {exc}")
         return None
     if landing is None:
-        path.handover = Handover(w, y, before, cause, sp, br.period, steps)
-        return None
+        return ctx.sweep(path, Swept(w0, cause, sp, br.period, before, bracket=bracket), y,
+                         steps)
     o = landing.orbit
     onto = f"stable period-{o.period} orbit (min delta/b {o.min_delta:.4g})"
     path.changes.append(Change(w0, cause, sp, br.period, before, o.min_delta, onto=onto,
-                               after_period=o.period))
+                               after_period=o.period, bracket=bracket))
     return (landing.branch, landing.prev, landing.index, w)
 
 
-__all__ = ["Change", "Handover", "Path", "land", "sweep_path"]
+STABILITY_TOL = 1e-6  # omega_h: a loss of stability that no test function located (the
+# multipliers jump across the circle at a grazing, say) is bisected to this
+
+
+def _stability_lost(ctx, br, prev, unstable_at, steps):
+    """Between the stable point ``prev`` of ``br`` and ``unstable_at``, where its orbit was
+    found unstable, the bracket of the loss of stability bisected to ``STABILITY_TOL``, each
+    trial an orbit shot at fixed omega_h from the last stable one: ``(lo, hi, state at the
+    stable end, its min delta/b)`` (lo, hi in the sweep's order: lo stable)."""
+    stable_w, bad_w = br.parameter[prev], unstable_at
+    y, lo_delta = br.states[prev], br.min_delta[prev]
+    while abs(bad_w - stable_w) > STABILITY_TOL:
+        mid = 0.5 * (stable_w + bad_w)
+        try:
+            o = periodic_orbit(ctx.instance.at(mid, steps), period=br.period, y0=y,
+                               tol=1e-10, max_iter=12)
+        except CfdynError:
+            bad_w = mid
+            continue
+        if o.stable and np.max(np.abs(o.state - y)) < 0.5 * o.system.scale:
+            stable_w, y, lo_delta = mid, o.state, o.min_delta
+        else:
+            bad_w = mid
+    return stable_w, bad_w, y, lo_delta
+
+
+__all__ = ["Change", "Path", "Swept", "land", "sweep_path"]

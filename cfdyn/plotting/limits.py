@@ -70,10 +70,11 @@ def plot_limit_bands(res, path=None, title=""):
                 kinds = ", ".join(sorted({c.cause for c in jumps}))
                 ax.plot([], [], color=DIRECTION_COLORS[d], marker=r"$\uparrow$", ls="none",
                         label=f"sweep {d}: jump of min $\\delta/b$ ({kinds})")
-            if p.handover is not None:
-                ax.axvline(p.handover.omega_h, color=DIRECTION_COLORS[d], ls="-.", lw=1,
-                           label=f"sweep {d}: no continued orbit from $\\omega_h$ = "
-                                 f"{p.handover.omega_h:.5g} (swept)")
+            for k, sw in enumerate(p.swept):
+                lo, hi = sorted((sw.omega_h, sw.end))
+                ax.axvspan(lo, hi, color=DIRECTION_COLORS[d], alpha=0.07, lw=0,
+                           label=(f"sweep {d}: on no continued orbit (swept)" if k == 0
+                                  else None))
     else:
         w = np.asarray(res.sweep_omega_h)
         ax.plot(w, res.sweep_min_delta_up, "o-", ms=3, color=DIRECTION_COLORS["up"],
