@@ -340,6 +340,7 @@ def _walk(ctx, path, pos):
     sign = ctx.sign
     br, prev, i, w_from = pos
     p = br.parameter
+    stable = br.stable  # a property that computes every point's: once a stretch
     step = i - prev
     path.legs.append((br.period, float(p[prev]) if np.isinf(w_from) else float(w_from)))
     while 0 <= i < len(br):
@@ -356,7 +357,7 @@ def _walk(ctx, path, pos):
                 return _transition(ctx, path, br, sp, prev)
         if sign * (p[i] - p[prev]) < 0:
             return _transition(ctx, path, br, None, prev)
-        if not br.stable[i]:
+        if not stable[i]:
             return _transition(ctx, path, br, None, prev, unstable_at=p[i])
         w_from = -sign * np.inf
         prev, i = i, i + step
