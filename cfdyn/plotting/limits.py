@@ -112,10 +112,13 @@ def plot_limit_bands(res, path=None, title=""):
     strip.set_xlabel(r"dimensionless mesh frequency $\omega_h$")
     handles = [Patch(color=BAND_COLORS[k], label=f"band of {k}") for k in BAND_COLORS
                if any(b.kind == k for b in res.bands)]
-    handles += [plt.Line2D([], [], color="k", marker="|", ls="none", ms=10, mew=2,
-                           label="band end at a grazing"),
-                plt.Line2D([], [], color="k", marker=r"$\rightarrow$", ls="none", ms=10,
-                           label="band end at a jump (the sweep's way)")]
+    causes = {e.cause for b in res.bands for e in (b.enter, b.leave)}
+    if "grazing" in causes:
+        handles.append(plt.Line2D([], [], color="k", marker="|", ls="none", ms=10, mew=2,
+                                  label="band end at a grazing"))
+    if causes - {"grazing", "range end", "not followed further"}:
+        handles.append(plt.Line2D([], [], color="k", marker=r"$\rightarrow$", ls="none",
+                                  ms=10, label="band end at a jump (the sweep's way)"))
     strip.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     if res.rpm_per_omega_h:
         k = res.rpm_per_omega_h
