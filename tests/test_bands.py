@@ -86,16 +86,24 @@ def test_issue_case_has_a_band_each_way_with_the_fold_jump_down(issue_case):
     assert g.get("separation", "down").omega_h == fold.omega_h
 
 
+def _kind_of_end(end) -> str:
+    """A band end's cause as both methods can name it: a grazing, a range end, or a jump
+    (the sweep method cannot tell at which bifurcation)."""
+    return end.cause if end.cause in (GRAZING, RANGE_END) else "jump"
+
+
 def _assert_bands_agree(g, s):
     """Band for band: the same bands of each regime and direction, each end of one method
-    within the two methods' uncertainties of the other's (range ends equal)."""
+    within the two methods' uncertainties of the other's, of the same kind (grazing, jump or
+    range end; range ends equal)."""
     for kind in ("separation", "double-sided impact"):
         for d in ("up", "down"):
             gb, sb = _bands(g, kind, d), _bands(s, kind, d)
             assert len(gb) == len(sb), (kind, d, gb, sb)
             for x, y in zip(gb, sb, strict=True):
                 for ex, ey in ((x.enter, y.enter), (x.leave, y.leave)):
-                    assert (ex.cause == RANGE_END) == (ey.cause == RANGE_END), (kind, d, ex, ey)
+                    assert _kind_of_end(ex) == _kind_of_end(ey), (kind, d, ex, ey)
+                    assert ex.uncertainty is not None and ey.uncertainty is not None
                     assert abs(ex.omega_h - ey.omega_h) <= ex.uncertainty + ey.uncertainty, \
                         (kind, d, ex, ey)
 
@@ -131,10 +139,12 @@ def test_methods_agree_band_for_band(case):
     g = cfdyn.limit(m, omega_range=r)
     s = cfdyn.limit(m, omega_range=r, method="sweep")
     _assert_bands_agree(g, s)
-    for res in (g, s):  # never a null headline under a message that says a value is reported
+    for res in (g, s):  # a headline is None only where its regime has no band end there
         for b in res.boundaries:
-            assert (b.omega_h is None) == (b.cause is None)
-        assert not any("value is reported" in msg for msg in res.messages)
+            mine = _bands(res, b.kind, b.direction)
+            if b.omega_h is None:
+                ends = [x.enter if b.direction == "up" else x.leave for x in mine[:1]]
+                assert all(e.cause == RANGE_END for e in ends), (b, mine)
     if case == "unstable":
         assert g.paths["up"].swept and g.paths["up"].swept[0].cause == "fold"
         assert any("no continued orbit" in msg for msg in g.messages)
@@ -192,10 +202,38 @@ def test_limit_charts_over_k_and_n1_agree_by_both_methods(tmp_path):
     keys = ("limit_up", "limit_down", "separation_up", "separation_down")
     for point, g in rows["grazing"].items():
         s = rows["sweep"][point]
+        if "skipped" in g:  # an invalid geometry, the same for both
+            assert "skipped" in s
+            continue
         for k in keys:
-            if k not in g:
-                continue
             assert (g[k] is None) == (s[k] is None), (point, k, g[k], s[k])
             if g[k] is not None:
                 assert abs(g[k] - s[k]) <= 1e-3, (point, k, g[k], s[k])
     assert any(g["limit_up"] is not None for g in rows["grazing"].values())
+
+
+def test_a_sweep_that_diverges_ends_its_bands_there():
+    """The sweep method's sweep over values where the response diverges at one point: the
+    sweep ends before it (there is no state to continue from), the regime tracking is not
+    flipped by the failed point, and the band that runs into it ends there, not followed
+    further (a fake evaluator: min delta/b falls linearly through +1, NaN from 0.55)."""
+    from cfdyn.analysis.bands import NOT_FOLLOWED
+    from cfdyn.analysis.sweep_limit import sweep_changes
+
+    def ev(w, y):
+        if w >= 0.55:
+            return float("nan"), None
+        return 2.0 - 3.0 * w, np.zeros(1)
+
+    order = np.linspace(0.3, 0.7, 21)
+    run = sweep_changes(ev, order, None, tol=1e-6, classify_sides=False)
+    assert run.failed_at == pytest.approx(0.56)
+    (end,) = run.changes["separation"]
+    assert end.cause == GRAZING and abs(end.omega_h - 1 / 3) < 1e-6
+    assert run.start_in == {"separation": False, "double-sided impact": False}
+    from cfdyn.analysis.bands import BandEnd, band_list
+    from cfdyn.analysis.sweep_limit import range_end
+
+    (band,) = band_list("separation", "up", run.changes["separation"], False,
+                        range_end(0.3, None), BandEnd(run.failed_at, NOT_FOLLOWED, np.nan))
+    assert band.enter is end and band.leave.cause == NOT_FOLLOWED

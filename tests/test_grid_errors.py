@@ -122,3 +122,28 @@ def test_limit_curve_points_carry_error_bars_that_hold():
                           strict=True):
         ref = solve_on_curve(fine, y.copy(), w, q, 1e-10)[1]
         assert abs(w - ref) <= u, (q, w, ref, u)
+
+
+def test_refinement_stops_at_sixteen_times_and_keeps_a_known_error():
+    """``grid_error.refined`` on a point whose value on n steps is 1 + 1/n^4 (RK4's
+    order): the Richardson estimate equals the true error to rounding; with an unreachable
+    target the point reported is 16 times finer than the start, its error the estimate
+    against 32 times; where a finer solve fails, the last point whose error is known is
+    reported with that error."""
+    from types import SimpleNamespace
+
+    from cfdyn.orbits.grid_error import refined
+
+    def point(n):
+        return SimpleNamespace(parameter=1.0 + 1.0 / n ** 4, steps=n)
+
+    p, err = refined(point, point(10), 10)
+    assert p.steps == 10 and err == pytest.approx(1e-4, rel=1e-9)
+    p, err = refined(point, point(10), 10, target=1e-300)
+    assert p.steps == 160 and err == pytest.approx(1.0 / 160 ** 4, rel=1e-9)
+
+    def failing(n):
+        return None if n >= 40 else point(n)
+
+    p, err = refined(failing, point(10), 10, target=1e-300)
+    assert p.steps == 10 and err == pytest.approx(1e-4, rel=1e-9)

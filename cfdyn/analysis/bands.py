@@ -37,9 +37,16 @@ class BandEnd:
 
     Attributes:
         omega_h: where the band ends (dimensionless mesh frequency).
-        cause: ``GRAZING``, ``JUMP``, ``RANGE_END`` or the bifurcation the sweep jumps at.
-        uncertainty: bounds the error of ``omega_h``: the location tolerance plus twice the
-            grid error (grazing method) or half the bracket (sweep method); 0 at a range end.
+        cause: ``GRAZING``; a jump: at the bifurcation named (``"fold"``, ``"period-
+            doubling"``, ``"neimark-sacker"``), at a ``"loss of stability"`` that no test
+            function located, where the continued branch ends (``"end"``), or ``JUMP`` (a
+            jump of unknown cause: the sweep method's, or into or out of a stretch it swept);
+            ``RANGE_END``; ``NOT_FOLLOWED``.
+        uncertainty: bounds the error of ``omega_h``: at a located point the location
+            tolerance plus twice the grid error (``orbits.grid_error``); at an unlocated one
+            (between two branch points) half its bracket plus the jump's offset; by the sweep
+            method half the bracket plus its bias allowance (``sweep_limit.GRAZING_BIAS``);
+            0 at a range end; None where no bound is known (the result's messages say why).
         grid_error: the RK4 grid's error of ``omega_h``, estimated on a grid twice as fine
             (grazing method; None where not estimated).
         rpm: ``omega_h`` as pinion speed (rev/min; None for a model without gear scales).
@@ -55,7 +62,7 @@ class BandEnd:
 
     omega_h: float
     cause: str
-    uncertainty: float
+    uncertainty: float | None
     grid_error: float | None = None
     rpm: float | None = None
     bracket: tuple[float, float] | None = None
@@ -72,11 +79,22 @@ class BandEnd:
             return f"omega_h = {self.omega_h:.{digits}f}{rpm} (end of the range)"
         if self.cause == NOT_FOLLOWED:
             return f"omega_h = {self.omega_h:.{digits}f}{rpm} (not followed further)"
+        unc = "(uncertainty unknown)" if self.uncertainty is None else \
+            f"+- {self.uncertainty:.1e}"
         grid = "" if self.grid_error is None else f", grid error {self.grid_error:.1e}"
         onto = "" if self.onto is None else f" onto the {self.onto}"
-        cause = self.cause if self.cause in (GRAZING, JUMP) else f"jump at a {self.cause}"
-        return (f"omega_h = {self.omega_h:.{digits}f} +- {self.uncertainty:.1e}{grid}{rpm} "
-                f"({cause}{onto})")
+        return (f"omega_h = {self.omega_h:.{digits}f} {unc}{grid}{rpm} "
+                f"({cause_words(self.cause)}{onto})")
+
+
+def cause_words(cause: str) -> str:
+    """A band end's cause as a phrase: "grazing", "jump at a fold", "jump where the branch
+    ends", ..."""
+    if cause in (GRAZING, JUMP):
+        return cause
+    if cause == "end":
+        return "jump where the continued branch ends"
+    return f"jump at a {cause}"
 
 
 @dataclass
@@ -129,7 +147,8 @@ def band_list(kind: str, direction: str, changes, start_in: bool, start: BandEnd
 def headline(bands: list[Band], kind: str, direction: str) -> BandEnd | None:
     """The boundary a user reads first: up, the lowest entry into ``kind`` (None where the up
     sweep starts in it: then the range is to be lowered); down, the lowest speed at which the
-    down sweep leaves it (None where it is still in it at the range's low end)."""
+    down sweep leaves it (None where it is still in it at the range's low end).  None also
+    where that end is where the path was not followed further."""
     mine = sorted((b for b in bands if b.kind == kind and b.direction == direction),
                   key=lambda b: b.low.omega_h)
     if not mine:

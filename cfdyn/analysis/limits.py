@@ -44,7 +44,7 @@ class Boundary:
     kind: str  # DOUBLE or SEPARATION
     direction: str  # up or down
     omega_h: float | None  # boundary estimate (bracket midpoint); None if not met in range
-    uncertainty: float | None  # half the bracket: the sweep's last; loc_tol + 2 grid_error
+    uncertainty: float | None  # bounds the error of omega_h (BandEnd.uncertainty)
     rpm: float | None
     bracket: tuple[float, float] | None
     motion_below: str | None = None

@@ -24,6 +24,8 @@ The motion on either side of each band end is classified as the sweep meets it
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .. import validate
@@ -31,7 +33,7 @@ from ..errors import ParameterError
 from ..integrate.rk4 import STATUS_OK
 from ..models import build_system
 from ..response import advance
-from .bands import GRAZING, JUMP, RANGE_END, BandEnd, band_list, edge_messages
+from .bands import GRAZING, JUMP, NOT_FOLLOWED, RANGE_END, BandEnd, band_list, edge_messages
 from .limits import DOUBLE, LEVEL, SEPARATION, LimitResult
 
 
@@ -70,10 +72,12 @@ JUMP_RATIO = 0.6  # a change of regime is a jump where min delta/b is not contin
 # jump, ``CONFIRM_HALVINGS`` more halvings decide: a jump's change stays above half of
 # what it was, a continuous one's shrinks about 16 times.
 CONFIRM_HALVINGS = 4
-GRAZING_BIAS = 0.5  # the uncertainty of a band end: half the bracket plus this times tol, the
-JUMP_BIAS = 1.0  # sweep's own bias, which no bracket shows: a finite transient and record and
-# the smallest delta/b over step points at a grazing (measured up to 2.9e-4 at tol 1e-3 on the
-# paper's gear), the slow passage past a fold at a jump (7.9e-4 on the issue-23 sdof case)
+GRAZING_BIAS = 0.5  # the uncertainty of a band end: half the bracket plus the sweep's own
+JUMP_BIAS = 1.0  # bias, which no bracket shows: this times tol, and at least the floor below.
+GRAZING_FLOOR = 5e-5  # A grazing: a finite transient and record, and min delta/b read at step
+JUMP_FLOOR = 1e-3  # points (the separation bracket lies 1e-5 above the paper's gear's grazing
+# at tol 1e-8; up to 2.9e-4 off in all at tol 1e-3); a jump: the slow passage past a fold,
+# which does not shrink with tol (5e-4 on the issue-23 sdof case at any tol)
 JUMP_DELTA = 0.02  # with fewer than two halvings: a change of min delta/b larger than this
 
 
@@ -133,36 +137,61 @@ def _looks_like_a_jump(change, near_side, far, m_far) -> bool:
     return keeps and abs(m_far - predicted) > 0.5 * change[-1]
 
 
+@dataclass
+class SweepRun:
+    """What one sweep gave (``sweep_changes``).
+
+    Attributes:
+        mins: the smallest delta/b at each value swept (up to where it stopped).
+        start_in: per regime, whether the first value is in it.
+        changes: per regime, the ``BandEnd``s in the order met.
+        stopped: what ``stop`` returned where it first returned something (None: never).
+        failed_at: the value where the response diverged and the sweep ended (None: none).
+    """
+
+    mins: np.ndarray
+    start_in: dict
+    changes: dict
+    stopped: object = None
+    failed_at: float | None = None
+
+
 def sweep_changes(ev, order, y0=None, kinds=(SEPARATION, DOUBLE), tol=1e-3, rpm_per=None,
-                  classify_sides=True, stop=None):
+                  classify_sides=True, stop=None) -> SweepRun:
     """One sweep over the values ``order`` (increasing: up; decreasing: down), each point
     continuing from the state of the one before (``y0`` at the first; None: rest), and every
-    change of regime met, bisected to ``tol``: returns ``(mins, start_in, changes,
-    stopped)``, the smallest delta/b at each value, per kind whether the first point is in the
-    regime, per kind the ``BandEnd``s in the order met (cause ``GRAZING`` where min delta/b is
-    continuous across the bisected bracket, ``JUMP`` where it is not, ``_refine``), and what
-    ``stop(omega_h, state)`` returned where it first returned something (the sweep ends at
-    that value; None where it never did)."""
+    change of regime met, bisected to ``tol`` (``SweepRun``): per kind the ``BandEnd``s in the
+    order met (cause ``GRAZING`` where min delta/b is continuous across the bisected bracket,
+    ``JUMP`` where it is not, ``_refine``).  The sweep ends where ``stop(omega_h, state)``
+    first returns something, or before a value where the response diverges (there is no
+    state to go on from: ``failed_at``)."""
     mins, states = [], []
     y = y0
-    stopped = None
+    stopped = failed_at = None
     for k, w in enumerate(order):
-        m, y = ev(w, y)
+        m, y_new = ev(w, y)
+        if y_new is None or not np.isfinite(m):
+            failed_at, order = float(w), order[:k]
+            break
+        y = y_new
         mins.append(m)
         states.append(y)
-        if stop is not None and k > 0 and y is not None:
+        if stop is not None and k > 0:
             stopped = stop(float(w), y)
             if stopped is not None:
                 order = order[:k + 1]
                 break
     mins = np.array(mins)
+    if not len(order):
+        return SweepRun(mins, dict.fromkeys(kinds, False), {k: [] for k in kinds}, stopped,
+                        failed_at)
     start_in, changes = {}, {}
     for kind in kinds:
         inside = hits(kind, mins)
         start_in[kind] = bool(inside[0])
         changes[kind] = []
         for i in range(1, len(order)):
-            if inside[i] == inside[i - 1] or states[i - 1] is None:
+            if inside[i] == inside[i - 1]:
                 continue
             before = (order[i - 2], mins[i - 2]) if i >= 2 else None
             near, far, m_near, m_far, y_near, jump = _refine(
@@ -171,8 +200,9 @@ def sweep_changes(ev, order, y0=None, kinds=(SEPARATION, DOUBLE), tol=1e-3, rpm_
             near, far = float(near), float(far)
             w = 0.5 * (near + far)
             half = 0.5 * abs(far - near)
-            end = BandEnd(w, JUMP if jump else GRAZING,
-                          half + (JUMP_BIAS if jump else GRAZING_BIAS) * tol,
+            bias = max(JUMP_BIAS * tol, JUMP_FLOOR) if jump else \
+                max(GRAZING_BIAS * tol, GRAZING_FLOOR)
+            end = BandEnd(w, JUMP if jump else GRAZING, half + bias,
                           rpm=None if rpm_per is None else w * rpm_per,
                           bracket=(min(near, far), max(near, far)))
             if classify_sides:
@@ -182,7 +212,7 @@ def sweep_changes(ev, order, y0=None, kinds=(SEPARATION, DOUBLE), tol=1e-3, rpm_
                 end.onto = f"{motion} with min delta/b {m_far:.3g}"
                 end.min_delta_before, end.min_delta_after = float(m_near), float(m_far)
             changes[kind].append(end)
-    return mins, start_in, changes, stopped
+    return SweepRun(mins, start_in, changes, stopped, failed_at)
 
 
 def range_end(w: float, rpm_per) -> BandEnd:
@@ -222,15 +252,22 @@ def find_limits(model: str = "bending-torsion", params=None, values=None,
     bands = []
     for direction in ("up", "down"):
         order = grid if direction == "up" else grid[::-1]
-        mins, start_in, changes, _ = sweep_changes(ev, order, None, tol=tol, rpm_per=rpm_per,
-                                                   classify_sides=classify_sides)
+        run = sweep_changes(ev, order, None, tol=tol, rpm_per=rpm_per,
+                            classify_sides=classify_sides)
+        mins = np.full(order.size, np.nan)
+        mins[:run.mins.size] = run.mins
         if direction == "up":
             res.sweep_min_delta_up = [float(x) for x in mins]
         else:
             res.sweep_min_delta_down = [float(x) for x in mins[::-1]]
+        last = range_end(order[-1], rpm_per)
+        if run.failed_at is not None:
+            res.messages.append(f"sweep {direction}: the response diverged at omega_h = "
+                                f"{run.failed_at:.6g}; not followed further")
+            last = BandEnd(run.failed_at, NOT_FOLLOWED, float("nan"))
         for kind in (SEPARATION, DOUBLE):
-            bands += band_list(kind, direction, changes[kind], start_in[kind],
-                               range_end(order[0], rpm_per), range_end(order[-1], rpm_per))
+            bands += band_list(kind, direction, run.changes[kind], run.start_in[kind],
+                               range_end(order[0], rpm_per), last)
     res.set_bands(bands)
     res.messages += edge_messages(res.bands)
     if not any(b.kind == DOUBLE for b in res.bands):

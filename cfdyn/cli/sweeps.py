@@ -322,6 +322,8 @@ def limit(
     if as_json:
         print_json(res.as_dict())
         return
+    from ..analysis.bands import cause_words
+
     digits = 10 if res.method == "grazing" else 4
     for kind in (DOUBLE, SEPARATION):
         for d in ("up", "down"):
@@ -331,8 +333,10 @@ def limit(
             rpm = "" if b.rpm is None else f" = {b.rpm:,.0f} rpm"
             grid = "" if b.grid_error is None else f" (grid error {b.grid_error:.1e})"
             what = "onset" if d == "up" else "lost"
-            typer.echo(f"{kind} {what}, sweep {d}: omega_h = {b.omega_h:.{digits}f} +- "
-                       f"{b.uncertainty:.1e}{grid}{rpm}; {b.cause}; motion {b.motion_below} "
+            unc = "(uncertainty unknown)" if b.uncertainty is None else \
+                f"+- {b.uncertainty:.1e}"
+            typer.echo(f"{kind} {what}, sweep {d}: omega_h = {b.omega_h:.{digits}f} {unc}"
+                       f"{grid}{rpm}; {cause_words(b.cause)}; motion {b.motion_below} "
                        f"below, {b.motion_above} above")
     if res.hysteresis is not None:
         typer.echo(f"hysteresis of the limit: {res.hysteresis:.4f} in omega_h")

@@ -1,12 +1,13 @@
-"""The reverse-contact limit and the separation onset as grazing points of the continued
-period-1 orbit: ``cfdyn limit --method grazing`` (docs/orbits.md).
+"""The bands of separation and reverse contact each sweep sees, and the limits from them,
+located on the continued orbits: ``cfdyn limit --method grazing`` (docs/orbits.md "Bands").
 
 The branch is continued over the range of omega_h with branch switching (up to period
-``SWEEP_PERIOD_DEPTH``) and walked as a slow sweep would follow it (``walk``): up from its low
-end, down from its high end, while its orbit is stable.  The first grazing of each kind met
-(``orbits.grazing``) is the boundary; where the orbit loses stability first, the sweep's value
-is taken instead.  The walk runs on a coarse grid and each boundary is solved again on the
-default grid (``curve_family.polished_grazing``): the two-grid rule of ``grazing_limits``.
+``SWEEP_PERIOD_DEPTH``) and each sweep's path through the tree found as a slow sweep takes it
+(``sweep_path``): grazings of stable orbits and jumps at bifurcations end bands; where the
+sweep's attractor is no continued orbit, the sweep method fills in (``sweep_limit``).  The
+walk runs on a coarse grid and each band end is solved again on the default grid
+(``curve_family.special_point_on_grid``), its grid error on a grid twice as fine
+(``grid_error``): the two-grid rule of ``grazing_limits``.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from .curve_family import special_point_on_grid
 from .floquet import KINDS, is_stable
 from .grazing import LEVELS, SEPARATION_GRAZING
 from .grid_error import refined, uncertainty
-from .sweep_path import JUMP_OFFSET, Change, sweep_path
+from .sweep_path import JUMP_OFFSET, Change, Swept, sweep_path
 
 SWEEP_PERIOD_DEPTH = 4  # the limit follows switched branches up to period 4, then the sweep
 WALK_GRID_SCALE = 4.0  # the walk's grid: a step of at most 0.24 in tau instead of 0.06
@@ -85,17 +86,16 @@ class _Ends:
         uncertainty loc_tol + GRID_SAFETY grid_error."""
         sp = change.point
         fine = None if sp is None else self.polished(sp, change.period)
-        if fine is None and change.bracket is not None:  # a bisected loss of stability
+        if fine is None and change.bracket is not None:  # unlocated: between two points
             w = change.omega_h
             u = 0.5 * (change.bracket[1] - change.bracket[0]) + JUMP_OFFSET
             err = None
-            self.unsolved.append(f"{cause} at omega_h = {w:.8g} (bisected on the orbit's "
-                                 "stability, on the walk's grid)")
-        elif fine is None:  # unlocated (a stretch's end) or unsolved: the walk grid's value
-            w = change.omega_h
-            u = self.loc_tol if sp is None else max(self.loc_tol, POLISH_MOVE)
-            err = None
-            self.unsolved.append(f"{cause} at omega_h = {w:.8g}")
+            self.unsolved.append(f"{cause} at omega_h = {w:.8g} (not a located point: "
+                                 "bracketed on the walk's grid, its grid error not estimated)")
+        elif fine is None:  # its solve on the default grid failed: no bound to claim
+            w, u, err = change.omega_h, None, None
+            self.unsolved.append(f"{cause} at omega_h = {w:.8g} (not solved on the default "
+                                 "grid: uncertainty unknown)")
         else:
             if id(fine) not in self._errors:
                 self._errors[id(fine)] = refined(
@@ -104,15 +104,23 @@ class _Ends:
                     fine, fine.steps_per_mesh, self.accuracy)
             point, err = self._errors[id(fine)]
             w = point.parameter
-            u = uncertainty(self.loc_tol, err)
+            if err is None and sp.steps_per_mesh and sp.steps_per_mesh < fine.steps_per_mesh:
+                # the finer solve failed: the walk grid's value against the default grid's
+                ratio = fine.steps_per_mesh / sp.steps_per_mesh
+                err = abs(sp.parameter - fine.parameter) / (ratio ** 4 - 1.0)
+                self.unsolved.append(f"{cause} at omega_h = {w:.8g} (not solved on a grid "
+                                     "twice as fine: its grid error from the walk's grid)")
+            u = None if err is None else uncertainty(self.loc_tol, err)
             if err is None:
-                self.unsolved.append(f"{cause} at omega_h = {w:.8g} (grid twice as fine)")
+                self.unsolved.append(f"{cause} at omega_h = {w:.8g} (not solved on a grid "
+                                     "twice as fine: uncertainty unknown)")
             elif self.accuracy is not None and err > self.accuracy:
                 self.unsolved.append(f"{cause} at omega_h = {w:.8g} (grid error {err:.1e} "
                                      f"above the accuracy asked, {self.accuracy:g}, on "
                                      f"{point.steps_per_mesh} steps a mesh period)")
         return BandEnd(w, cause, u, grid_error=err, rpm=self.rpm(w),
-                       bracket=(w - u, w + u), onto=onto, motion_before=motion_before,
+                       bracket=None if u is None else (w - u, w + u), onto=onto,
+                       motion_before=motion_before,
                        motion_after=motion_after or motion_before)
 
 
@@ -123,7 +131,11 @@ def _path_ends(ends, path):
     differs across, and at its return onto a continued orbit where that differs."""
     start_in = {k: bool(hits(k, path.start_min_delta)) for k in (SEPARATION, DOUBLE)}
     changes = {k: [] for k in (SEPARATION, DOUBLE)}
-    for c in path.changes:
+    for event in path.events:  # in the order the sweep meets them
+        if isinstance(event, Swept):
+            _swept_ends(ends, event, start_in, changes)
+            continue
+        c = event
         motion = f"period-{c.period} (stable orbit)"
         if c.cause == "grazing":
             kind = SEPARATION if c.kind == SEPARATION_GRAZING else DOUBLE
@@ -135,22 +147,26 @@ def _path_ends(ends, path):
                                    f"period-{c.after_period} (stable orbit)", c.onto)
                 end.min_delta_before, end.min_delta_after = c.before, c.after
                 changes[kind].append(end)
-    for sw in path.swept:
-        for kind in (SEPARATION, DOUBLE):
-            if sw.cause == "start":
-                start_in[kind] = sw.start_in[kind]
-            elif sw.start_in[kind] != hits(kind, sw.before):
-                change = Change(sw.omega_h, sw.cause, sw.point, sw.period, sw.before, sw.before,
-                                bracket=sw.bracket)
-                changes[kind].append(ends.located(
-                    change, sw.cause if sw.cause in KINDS else JUMP,
-                    f"period-{sw.period} (stable orbit)", sw.motion, f"{sw.motion} response"))
-            changes[kind] += sw.changes[kind]
-            if sw.rejoined and sw.end_in[kind] != hits(kind, sw.rejoin_min_delta):
-                changes[kind].append(BandEnd(sw.end, JUMP, SWEEP_STEP, rpm=ends.rpm(sw.end),
-                                             onto="continued orbit"))
-    sign = 1.0 if path.direction == "up" else -1.0
-    return start_in, {k: sorted(v, key=lambda e: sign * e.omega_h) for k, v in changes.items()}
+    return start_in, changes
+
+
+def _swept_ends(ends, sw, start_in, changes):
+    """The band ends of a stretch swept by the sweep method: at the jump into it where the
+    regime differs across, its own, and at its return onto a continued orbit where the
+    regime differs there."""
+    for kind in (SEPARATION, DOUBLE):
+        if sw.cause == "start":
+            start_in[kind] = sw.start_in[kind]
+        elif sw.start_in[kind] != hits(kind, sw.before):
+            change = Change(sw.omega_h, sw.cause, sw.point, sw.period, sw.before, sw.before,
+                            bracket=sw.bracket)
+            changes[kind].append(ends.located(
+                change, sw.cause if sw.cause in KINDS else JUMP,
+                f"period-{sw.period} (stable orbit)", sw.motion, f"{sw.motion} response"))
+        changes[kind] += sw.changes[kind]
+        if sw.rejoined and sw.end_in[kind] != hits(kind, sw.rejoin_min_delta):
+            changes[kind].append(BandEnd(sw.end, JUMP, SWEEP_STEP, rpm=ends.rpm(sw.end),
+                                         onto="continued orbit"))
 
 
 def _swept_messages(path) -> list[str]:
@@ -226,11 +242,13 @@ def grazing_limits(instance, omega_range=(0.05, 1.5), loc_tol: float = 1e-8,
         def stop(w, state):
             return None if rejoin(w, state) is None else w
 
-        mins, sw.start_in, sw.changes, back = sweep_changes(
-            ev, order, y, tol=SWEEP_TOL, rpm_per=rpm_per, classify_sides=classify_sides,
-            stop=stop)
-        sw.end = float(end if back is None else back)
-        sw.end_in = {k: bool(hits(k, mins[-1])) for k in (SEPARATION, DOUBLE)}
+        run = sweep_changes(ev, order, y, tol=SWEEP_TOL, rpm_per=rpm_per,
+                            classify_sides=classify_sides, stop=stop)
+        sw.start_in, sw.changes, sw.failed_at = run.start_in, run.changes, run.failed_at
+        sw.end = float(run.stopped if run.stopped is not None else
+                       run.failed_at if run.failed_at is not None else end)
+        last = run.mins[-1] if run.mins.size else np.nan
+        sw.end_in = {k: bool(hits(k, last)) for k in (SEPARATION, DOUBLE)}
 
     paths = {d: sweep_path(instance, tree, d, (a, b), transient,
                            sweeper if fallback else None) for d in ("up", "down")}
@@ -281,16 +299,25 @@ def _motion(ev, w, y):
 def _redo_on_default_grid(ends, branch, paths) -> bool:
     """The two-grid check: True where a grazing on a path fails its second solve on the
     default grid, moves by more than ``POLISH_MOVE``, turns unstable or lies within
-    ``BIFURCATION_MARGIN`` of a bifurcation point (``second_solve_disagrees``), or a grazing
-    anywhere on the tree is that close to one (their order may decide a band)."""
+    ``BIFURCATION_MARGIN`` of a bifurcation point (``second_solve_disagrees``); where a
+    bifurcation a path jumps at fails its second solve or moves that far; where a path's
+    stretch ends between two points (unlocated: bracketed on the walk's grid); or where a
+    grazing anywhere on the tree lies within the margin of a bifurcation (their order may
+    decide a band)."""
     for path in paths.values():
-        for c in path.changes:
-            if c.cause != "grazing":
+        for c in path.events:
+            if c.bracket is not None:
+                return True
+            sp = getattr(c, "point", None)
+            if sp is None:
                 continue
-            fine = ends.polished(c.point, c.period)
-            if second_solve_disagrees(branch, c.point,
-                                      fine and (fine.parameter, fine.multipliers),
-                                      BIFURCATION_MARGIN):
+            fine = ends.polished(sp, c.period)
+            if c.cause == "grazing":
+                if second_solve_disagrees(branch, sp,
+                                          fine and (fine.parameter, fine.multipliers),
+                                          BIFURCATION_MARGIN):
+                    return True
+            elif fine is None or abs(fine.parameter - sp.parameter) > POLISH_MOVE:
                 return True
     return any(close_call(branch, k, BIFURCATION_MARGIN) for k in LEVELS)
 

@@ -37,18 +37,20 @@ def refined(solve, found, steps: int, target: float | None = None):
     """``(point, grid_error)``: ``found`` (a point on ``steps`` a mesh period, with a
     ``parameter``) and the error of its parameter, from ``solve(2 * steps)`` (the point on the
     grid twice as fine, or None).  With ``target``: while the error is above it, the finer
-    point becomes the one reported and the grid is halved again (at most
-    ``MAX_REFINEMENTS``); the error is None where a finer solve fails."""
+    point becomes the one reported and the grid is halved again, the point reported at most
+    ``2^MAX_REFINEMENTS`` times finer than ``found``.  Where a finer solve fails, the last
+    point whose error is known is reported with it (None where there is none)."""
+    known = (found, None)  # the last point whose error is known, with it
     point = found
-    for _ in range(MAX_REFINEMENTS + 1):
+    for k in range(MAX_REFINEMENTS + 1):
         finer = solve(2 * steps)
         if finer is None:
-            return point, None
-        err = richardson_error(point.parameter, finer.parameter)
-        if target is None or err <= target:
-            return point, err
+            return known
+        known = (point, richardson_error(point.parameter, finer.parameter))
+        if target is None or known[1] <= target or k == MAX_REFINEMENTS:
+            return known
         point, steps = finer, 2 * steps
-    return point, err
+    return known
 
 
 __all__ = ["GRID_SAFETY", "MAX_REFINEMENTS", "RICHARDSON", "refined", "richardson_error",

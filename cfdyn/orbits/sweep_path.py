@@ -83,7 +83,8 @@ class Swept:
         cause: the bifurcation the sweep jumped at, ``"start"`` or ``"end"``.
         point: the located bifurcation, or None.
         period: the period of the orbit followed before.
-        before: min delta/b of that orbit (NaN at a start).
+        before: min delta/b of that orbit (at a start: of the orbit shot there, NaN where
+            none closed).
         motion: the attractor's motion where the stretch starts (classified), in words.
         start_in: per regime, whether the swept attractor is in it at the stretch's start.
         changes: per regime, the sweep method's band ends inside the stretch, in order.
@@ -106,6 +107,7 @@ class Swept:
     rejoined: bool = False
     rejoin_min_delta: float = float("nan")
     bracket: tuple[float, float] | None = None  # an unlocated loss of stability bisected
+    failed_at: float | None = None  # where the swept response diverged
 
 
 @dataclass
@@ -125,9 +127,16 @@ class Path:
     legs: list[tuple[int, float]] = field(default_factory=list)  # (period, omega_h where it
     # starts) of each stable stretch walked, in order
 
+    events: list = field(default_factory=list)  # the changes and swept stretches, in order
+
     def stop(self, w: float, why: str) -> None:
         self.cut = float(w)
         self.notes.append(why)
+
+    def add(self, event) -> None:
+        """A ``Change`` or a ``Swept`` stretch, in the order the sweep meets them."""
+        self.events.append(event)
+        (self.swept if isinstance(event, Swept) else self.changes).append(event)
 
 
 @dataclass
@@ -253,27 +262,24 @@ def sweep_path(instance, tree, direction, omega_range, transient=40, sweeper=Non
     if not len(root):
         raise CfdynError("the continuation found no orbit")
     ctx = _Context(instance, tree, _parents(tree), sign, (a, b), sweeper)
-    if direction == "up":  # the root was continued from the sweep's start (rest, settled)
+    if direction == "up" and root.stable[0]:  # continued from the sweep's start (rest)
         path = Path(direction, root.parameter[0], root.min_delta[0], root.period)
-        if not root.stable[0]:
-            path.stop(root.parameter[0], f"the period-{root.period} orbit is unstable at "
-                      f"omega_h = {root.parameter[0]:.8g}, where the sweep starts")
-            return path
         if len(root) < 2:
             return path
         pos = (root, 0, 1, -np.inf)
-    else:
-        steps = root.steps_per_mesh[-1]
-        s = instance.at(b, steps)
-        landing, orbit, y = land(instance, tree, s.static_state.copy(), b, steps,
+    else:  # from rest at the sweep's start, settled and landed as a jump is
+        w = a if direction == "up" else b
+        steps = root.steps_per_mesh[0 if direction == "up" else -1]
+        s = instance.at(w, steps)
+        landing, orbit, y = land(instance, tree, s.static_state.copy(), w, steps,
                                  settle=transient, sign=sign)
         if landing is None:
             lo = float("nan") if orbit is None else orbit.min_delta
-            path = Path(direction, b, lo)
-            pos = ctx.sweep(path, Swept(b, "start", None, 1, lo), y, steps)
+            path = Path(direction, w, lo)
+            pos = ctx.sweep(path, Swept(w, "start", None, 1, lo), y, steps)
         else:
-            path = Path(direction, b, orbit.min_delta, orbit.period)
-            pos = (landing.branch, landing.prev, landing.index, b)
+            path = Path(direction, w, orbit.min_delta, orbit.period)
+            pos = (landing.branch, landing.prev, landing.index, w)
     for _ in range(MAX_LEGS):
         if pos is None:
             return path
@@ -310,7 +316,11 @@ class _Context:
             return landing
 
         self.sweeper(swept, path.direction, rejoin, y)
-        path.swept.append(swept)
+        path.add(swept)
+        if swept.failed_at is not None:
+            path.stop(swept.failed_at, f"the response diverged at omega_h = "
+                      f"{swept.failed_at:.6g}; not followed further")
+            return None
         if not landed:
             return None
         landing, w = landed[-1]
@@ -351,12 +361,12 @@ def _walk(ctx, path, pos):
             if sp.kind in LEVELS and not sp.stable:  # unstable between stable points
                 return _transition(ctx, path, br, None, prev, unstable_at=sp.parameter)
             if sp.kind in LEVELS:
-                path.changes.append(Change(sp.parameter, "grazing", sp, br.period,
-                                           sp.min_delta, sp.min_delta, kind=sp.kind))
+                path.add(Change(sp.parameter, "grazing", sp, br.period, sp.min_delta,
+                                sp.min_delta, kind=sp.kind))
             elif sp.kind in KINDS:
                 return _transition(ctx, path, br, sp, prev)
-        if sign * (p[i] - p[prev]) < 0:
-            return _transition(ctx, path, br, None, prev)
+        if sign * (p[i] - p[prev]) < 0:  # turned back without a located fold
+            return _transition(ctx, path, br, None, prev, span=abs(p[i] - p[prev]))
         if not stable[i]:
             return _transition(ctx, path, br, None, prev, unstable_at=p[i])
         w_from = -sign * np.inf
@@ -383,13 +393,15 @@ def _branch_end(ctx, path, br, last, step):
         across = None if sp is None else _beyond(parent, sp, sign)
         if across is not None:
             return (parent, across[0], across[1], sp.parameter)
-    return _transition(ctx, path, br, None, last, cause="end")
+    span = abs(w - br.parameter[last - step]) if 0 <= last - step < len(br) else 0.0
+    return _transition(ctx, path, br, None, last, cause="end", span=span)
 
 
-def _transition(ctx, path, br, sp, prev, cause=None, unstable_at=None):
+def _transition(ctx, path, br, sp, prev, cause=None, unstable_at=None, span=0.0):
     """Where the followed stretch ends at ``sp`` (None: unlocated, after point ``prev``, the
-    orbit found unstable at ``unstable_at``): continuously onto a period-doubled branch, or a
-    jump (``land``)."""
+    orbit found unstable at ``unstable_at``, or the branch turning back or ending there,
+    located to ``span``, the step to its neighbour): continuously onto a period-doubled
+    branch, or a jump (``land``)."""
     sign = ctx.sign
     if sp is not None and sp.kind == PERIOD_DOUBLING:
         partner = _pd_partner(ctx.tree, br, sp, sign)
@@ -406,9 +418,12 @@ def _transition(ctx, path, br, sp, prev, cause=None, unstable_at=None):
         w0, bracket = 0.5 * (lo + hi), tuple(sorted((lo, hi)))
     else:
         w0, y0, before = br.parameter[prev], br.states[prev], br.min_delta[prev]
+        bracket = (w0 - span, w0 + span)
     cause = cause or (sp.kind if sp is not None else "loss of stability")
-    w = (w0 if bracket is None else (bracket[1] if sign > 0 else bracket[0])) + \
-        sign * JUMP_OFFSET
+    if unstable_at is not None:  # past the bracket of the loss
+        w = (bracket[1] if sign > 0 else bracket[0]) + sign * JUMP_OFFSET
+    else:
+        w = w0 + sign * JUMP_OFFSET
     if not a <= w <= b:
         return None
     try:
@@ -422,8 +437,8 @@ def _transition(ctx, path, br, sp, prev, cause=None, unstable_at=None):
                          steps)
     o = landing.orbit
     onto = f"stable period-{o.period} orbit (min delta/b {o.min_delta:.4g})"
-    path.changes.append(Change(w0, cause, sp, br.period, before, o.min_delta, onto=onto,
-                               after_period=o.period, bracket=bracket))
+    path.add(Change(w0, cause, sp, br.period, before, o.min_delta, onto=onto,
+                    after_period=o.period, bracket=bracket))
     return (landing.branch, landing.prev, landing.index, w)
 
 

@@ -10,38 +10,6 @@ from ..analysis.motion import motion_class
 from .response import plt, wrap_title
 from .sweeps import REGIME_COLORS, REGIME_LABELS
 
-
-def plot_limit_search(res, path=None, title=""):
-    """Smallest delta/b of the steady response against omega_h (up and down sweeps) with the
-    separation (delta/b = 1) and back-contact (delta/b = -1) levels and the refined limits."""
-    fig, ax = plt.subplots(figsize=(9, 5), constrained_layout=True)
-    w = np.asarray(res.sweep_omega_h)
-    ax.axhspan(-1, 1, color="0.92", zorder=0, label=r"backlash $|\delta/b|\leq 1$")
-    ax.plot(w, res.sweep_min_delta_up, "o-", ms=3, color="C0", label="sweep up")
-    ax.plot(w, res.sweep_min_delta_down, "s--", ms=4, mfc="none", color="C3",
-            label="sweep down")
-    for b in res.boundaries:
-        if b.omega_h is None:
-            continue
-        color = "C0" if b.direction == "up" else "C3"
-        ls = "-" if b.kind.startswith("double") else ":"
-        rpm = "" if b.rpm is None else f" = {b.rpm:,.0f} rpm"
-        ax.axvline(b.omega_h, color=color, ls=ls, lw=1,
-                   label=f"{b.kind} onset ({b.direction}): {b.omega_h:.4f}{rpm}")
-    ax.set_xlabel(r"dimensionless mesh frequency $\omega_h$")
-    ax.set_ylabel(r"smallest $\delta/b$ of the steady response")
-    if res.rpm_per_omega_h:
-        k = res.rpm_per_omega_h
-        sec = ax.secondary_xaxis("top", functions=(lambda x: x * k, lambda r: r / k))
-        sec.set_xlabel("pinion speed [rpm]")
-    ax.legend(fontsize=7, loc="lower left")
-    ax.set_title(wrap_title(title, 110), fontsize=8)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
-
-
 BAND_COLORS = {"separation": REGIME_COLORS[1], "double-sided impact": REGIME_COLORS[2]}
 DIRECTION_COLORS = {"up": "C0", "down": "C3"}
 
