@@ -189,8 +189,9 @@ def test_limit_json_and_text_give_every_band(tmp_path, assert_png):
 def test_limit_charts_over_k_and_n1_agree_by_both_methods(tmp_path):
     """A limit chart over k x n1 (`cfdyn limit --over k=0.1,0.2 --over n1=1,2 --out F.h5`) by
     each method: point for point, the stored reverse-contact limits and separation onsets, up
-    and down, within the sweep method's uncertainty at a grazing (half its 1e-3 bracket plus
-    half the tolerance, 1e-3 in all) of each other, and met at the same points."""
+    and down, within the two stored uncertainties of each other (the grazing method's below
+    1e-6, the sweep's its half bracket plus half the tolerance), and met at the same
+    points."""
     rows = {}
     for method in ("grazing", "sweep"):
         out = run_cli("limit", "--over", "k=0.1,0.2", "--over", "n1=1,2", "--range", "0.3",
@@ -208,7 +209,10 @@ def test_limit_charts_over_k_and_n1_agree_by_both_methods(tmp_path):
         for k in keys:
             assert (g[k] is None) == (s[k] is None), (point, k, g[k], s[k])
             if g[k] is not None:
-                assert abs(g[k] - s[k]) <= 1e-3, (point, k, g[k], s[k])
+                u = k.replace("_", "_uncertainty_", 1)
+                ug, us = g[u], s[u]
+                assert ug < 1e-6 and 5e-4 <= us <= 1.1e-3, (point, k, ug, us)
+                assert abs(g[k] - s[k]) <= ug + us, (point, k, g[k], s[k], ug, us)
     assert any(g["limit_up"] is not None for g in rows["grazing"].values())
 
 
@@ -237,3 +241,29 @@ def test_a_sweep_that_diverges_ends_its_bands_there():
     (band,) = band_list("separation", "up", run.changes["separation"], False,
                         range_end(0.3, None), BandEnd(run.failed_at, NOT_FOLLOWED, np.nan))
     assert band.enter is end and band.leave.cause == NOT_FOLLOWED
+
+
+def test_a_chart_written_before_the_uncertainties_reads_and_resumes(tmp_path):
+    """A limit chart file without the uncertainty datasets (as written before them): it opens,
+    they read as NaN, and resuming it with a point pending again computes that point and
+    writes the datasets, that point's uncertainty finite."""
+    import h5py
+
+    out = tmp_path / "chart.h5"
+    args = ["limit", "--model", "sdof", "--set", "F_m=0.1", "--set", "F_a=0.05", "--set",
+            "e_r=0", "--set", "kappa=", "--set", "psi=", "--over", "zeta=0.05,0.08",
+            "--range", "0.55", "0.85", "--out", out, "--workers", "1", "--json"]
+    assert run_cli(*args).returncode == 0
+    names = [f"{q}_uncertainty_{d}" for q in ("limit", "separation") for d in ("up", "down")]
+    with h5py.File(out, "r+") as f:
+        for name in names:
+            del f[f"points/{name}"]
+        f["points/status"][0, 1] = 0  # pending again
+    camp = cfdyn.open_campaign(out)
+    assert np.isnan(camp["separation_uncertainty_up"]).all()
+    assert "separation_uncertainty_up" in camp.to_xarray()
+    res = run_cli("campaign", "resume", out, "--workers", "1")
+    assert res.returncode == 0, res.stderr
+    camp = cfdyn.open_campaign(out)
+    assert np.isfinite(camp["separation_uncertainty_up"][0, 1])
+    assert np.isnan(camp["separation_uncertainty_up"][0, 0])  # the point kept as it was

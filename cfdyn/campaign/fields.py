@@ -43,6 +43,13 @@ POINT_FIELDS: dict[str, tuple[str, str | None, dict]] = {
     "separation_up": (f"{_SEPARATION} up, in omega_h", "1", {}),
     "separation_down": (f"{_SEPARATION} down, in omega_h", "1", {}),
     "separation_rpm_up": (f"{_SEPARATION} up, as pinion speed", "rpm", {}),
+    "limit_uncertainty_up": (f"bound of the error of the {_LIMIT} up, in omega_h", "1", {}),
+    "limit_uncertainty_down": (f"bound of the error of the {_LIMIT} down, in omega_h", "1",
+                               {}),
+    "separation_uncertainty_up": (f"bound of the error of the {_SEPARATION} up, in omega_h",
+                                  "1", {}),
+    "separation_uncertainty_down": (f"bound of the error of the {_SEPARATION} down, in "
+                                    "omega_h", "1", {}),
     "n_sections": ("number of Poincare section points stored", "1", {}),
     "final_state": ("state the point's run ended in (dimensionless, docs/model.md)", "1", {}),
 }

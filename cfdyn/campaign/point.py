@@ -109,6 +109,9 @@ def compute_limit_point(spec, task: PointTask) -> dict:
             "limit_rpm_up": val(DOUBLE, "up", "rpm"), "limit_rpm_down": val(DOUBLE, "down", "rpm"),
             "separation_up": val(SEPARATION, "up"), "separation_down": val(SEPARATION, "down"),
             "separation_rpm_up": val(SEPARATION, "up", "rpm"),
+            **{f"{name}_uncertainty_{d}": val(kind, d, "uncertainty")
+               for name, kind in (("limit", DOUBLE), ("separation", SEPARATION))
+               for d in ("up", "down")},
             "sections": np.empty(0), "final_state": None}
 
 

@@ -82,7 +82,15 @@ SCALARS = {
     "separation_up": (np.float64, np.nan),
     "separation_down": (np.float64, np.nan),
     "separation_rpm_up": (np.float64, np.nan),
+    "limit_uncertainty_up": (np.float64, np.nan),
+    "limit_uncertainty_down": (np.float64, np.nan),
+    "separation_uncertainty_up": (np.float64, np.nan),
+    "separation_uncertainty_down": (np.float64, np.nan),
 }
+# written since the limits' uncertainties (issue 23): files before them read as NaN, and a
+# resumed one gains them
+LATER_FIELDS = ("limit_uncertainty_up", "limit_uncertainty_down",
+                "separation_uncertainty_up", "separation_uncertainty_down")
 
 
 # ------------------------------------------------------------------ per-point fields
@@ -317,6 +325,16 @@ def checkpoint(path: Path, state: CampaignState) -> None:
         _layout(dst, state)
         with h5py.File(path, "r", rdcc_nbytes=0) as src:
             for name in fields:
+                if name not in src["points"]:  # a field of a later version: filled here
+                    d_ds = dst["points"][name]
+                    for (b, i0), points in touched.items():
+                        sel = (b, slice(i0, min(i0 + width, n1)))
+                        block = d_ds[sel]
+                        for i, values in points:
+                            if name in values:
+                                _put(block, (i - i0,), values[name])
+                        d_ds[sel] = block
+                    continue
                 s_ds, d_ds = src["points"][name], dst["points"][name]
                 sid, did = s_ds.id, d_ds.id
                 for k in range(sid.get_num_chunks()):
@@ -373,6 +391,9 @@ def read_point_arrays(f: h5py.File) -> dict:
     layout only: ``check_campaign_file`` has checked them; anything else is not read)."""
     p = f["points"]
     arrays = {k: p[k][()] for k in POINT_DATASETS if k in p}
+    for k in LATER_FIELDS:  # a file written before them
+        if k not in arrays:
+            arrays[k] = np.full(p["status"].shape, SCALARS[k][1])
     for k in ("reason", "label"):  # fixed-length bytes (variable-length in files before 0.2)
         arrays[k] = np.array([x.decode(errors="ignore") if isinstance(x, bytes) else str(x)
                               for x in arrays[k].ravel()], dtype=object).reshape(arrays[k].shape)
@@ -474,6 +495,8 @@ def _check_point_datasets(f: h5py.File, spec, fields: dict, nb: int, n1: int) ->
         part = f"points/{name}"
         if part not in f and legacy and spec.task == "orbit" and name in LIMIT_FIELDS:
             continue  # written before limit charts existed; orbit readers never use it
+        if part not in f and name in LATER_FIELDS:
+            continue  # written before the limits' uncertainties: read as NaN
         ds = _dataset(f, part, f": a campaign of task '{spec.task}' holds it")
         shape = (nb, n1, *extra)
         if ds.shape != shape:
@@ -539,6 +562,8 @@ def _check_writable(f: h5py.File, fields: dict, n1: int) -> None:
     """A campaign with work left is continued by checkpoints that copy its chunks as they are
     stored: every per-point dataset must have the type, chunks and filters cfdyn writes."""
     for name, (dtype, _, extra) in fields.items():
+        if f"points/{name}" not in f and name in LATER_FIELDS:
+            continue  # not in a file before them: the next checkpoint creates it
         ds = f[f"points/{name}"]
         part = f"dataset 'points/{name}'"
         if ds.dtype != np.dtype(dtype):

@@ -286,7 +286,9 @@ def limit(
                     row["skipped"] = camp["reason"][b, i]
                 else:
                     for k in ("limit_up", "limit_rpm_up", "limit_down", "limit_rpm_down",
-                              "separation_up", "separation_rpm_up", "separation_down"):
+                              "separation_up", "separation_rpm_up", "separation_down",
+                              "limit_uncertainty_up", "limit_uncertainty_down",
+                              "separation_uncertainty_up", "separation_uncertainty_down"):
                         v = float(camp[k][b, i])
                         row[k] = None if v != v else v
                 rows.append(row)

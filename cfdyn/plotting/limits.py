@@ -101,7 +101,8 @@ def plot_limit_bands(res, path=None, title=""):
 
 
 def plot_limit_chart(camp, path=None, title=""):
-    """Limit speed against axis 1 (e.g. k) for each value of axis 2 (e.g. n1)."""
+    """Limit speed against axis 1 (e.g. k) for each value of axis 2 (e.g. n1), with the
+    stored uncertainty of each point as an error bar (visible for the sweep method's 1e-3)."""
     fig, ax = plt.subplots(figsize=(8.5, 5.2), constrained_layout=True)
     x = camp.axis
     name2 = camp.spec.axes[1].name if camp.axis2 is not None else None
@@ -113,8 +114,10 @@ def plot_limit_chart(camp, path=None, title=""):
         up = camp["limit_rpm_up"][b] if use_rpm else camp["limit_up"][b]
         down = camp["limit_rpm_down"][b] if use_rpm else camp["limit_down"][b]
         sep = camp["separation_rpm_up"][b] if use_rpm else camp["separation_up"][b]
-        ax.plot(x, up, "o-", color=color, label=f"reverse contact, up {lab}")
-        ax.plot(x, down, "s--", mfc="none", color=color, label=f"reverse contact, down {lab}")
+        ax.errorbar(x, up, yerr=_error_bars(camp, "limit", "up", b, use_rpm), fmt="o-",
+                    capsize=2, color=color, label=f"reverse contact, up {lab}")
+        ax.errorbar(x, down, yerr=_error_bars(camp, "limit", "down", b, use_rpm), fmt="s--",
+                    mfc="none", capsize=2, color=color, label=f"reverse contact, down {lab}")
         ax.plot(x, sep, "^:", ms=4, color=color, alpha=0.7, label=f"separation onset {lab}")
         skipped = np.where(camp["status"][b] == 2)[0]
         if skipped.size:
@@ -146,6 +149,15 @@ def plot_limit_chart(camp, path=None, title=""):
         fig.savefig(path, dpi=150)
         plt.close(fig)
     return fig
+
+
+def _error_bars(camp, name, direction, b, use_rpm):
+    """The stored uncertainty of ``name`` (limit, separation) ``direction`` of branch ``b``
+    as error bars, in rpm where the chart is (NaN where none was stored: an older file)."""
+    unc = np.asarray(camp[f"{name}_uncertainty_{direction}"][b], float)
+    if use_rpm:
+        unc = unc * camp[f"{name}_rpm_{direction}"][b] / camp[f"{name}_{direction}"][b]
+    return np.where(np.isfinite(unc), unc, 0.0)
 
 
 def plot_regime_map(camp, path=None, title="", direction="up", curves=None):
