@@ -29,6 +29,7 @@ nav:
   - The model: model.md
   - Analyses: analysis.md
   - Periodic orbits and continuation: orbits.md
+  - Every attractor at a speed: attractors.md
   - Campaigns: campaigns.md
   - Accuracy: accuracy.md
   - Performance: performance.md

@@ -538,6 +538,71 @@ def periodic_orbit(target, omega_h: float | None = None, period: int = 1, y0=Non
     return run(system, period=period, y0=y0, tol=tol, settle=settle)
 
 
+def attractors(target, omega_h: float | None = None, starts: int = 256, grid=None,
+               axes: tuple[str, str] | None = None, box: dict | None = None, seed: int = 0,
+               max_periods: int = 400, max_period: int = 8, steps_per_mesh: int | None = None):
+    """Every attractor reached from a set of starts at one speed, with its type, contact
+    regime, a state on it, its section set and its basin fraction (``cfdyn attractors``,
+    docs/attractors.md).  Periodic attractors are polished by shooting (multipliers given);
+    starts that diverge or do not settle within ``max_periods`` are counted, never dropped.
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
+        omega_h: the dimensionless mesh frequency (None: that of a bound ``System``, else the
+            model's default).
+        starts: the number of starts of a scrambled Sobol sample over ``box`` (seeded by
+            ``seed``); ignored with ``grid``.
+        grid: ``(n1, n2)``: starts on an n1 x n2 grid over the two states ``axes`` instead.
+        axes: the two states of a grid (default the first two, ``System.state_names``).
+        box: per state name ``(lo, hi)``, dimensionless (lengths over b, velocities
+            d/dtau); states not named stay at the static solution; None: static -+ 2 in the
+            first two states.
+        seed: the Sobol sample's seed.
+        max_periods: forcing periods a start may take before it is classified.
+        max_period: the longest period looked for by the recurrence test, in forcing
+            periods.
+        steps_per_mesh: RK4 steps per mesh period; None: the default grid.
+
+    Returns:
+        Attractors: ``attractors`` (label, period, regime, state, sections, min and max of
+            delta/b, multipliers, count, ``fraction`` and its ``stderr``, dimensionless) by
+            decreasing fraction; per start its attractor (``assignment``: -1 diverged, -2 not
+            settled) and forcing periods; ``to_xarray()``.
+    """
+    from . import validate
+    from .basins.finder import find_attractors
+    from .basins.starts import grid_starts, sobol_starts
+
+    system = _system(target, omega_h, steps_per_mesh)
+    require(system.model, "forced", "an attractor search (it needs a forcing period)")
+    max_periods = validate.integer("--max-periods", max_periods, 16, 100_000, "forcing periods")
+    max_period = validate.integer("--max-period", max_period, 1, 64, "forcing periods")
+    grid_info = None
+    if grid is not None:
+        try:
+            n1, n2 = (int(x) for x in grid)
+        except (TypeError, ValueError):
+            raise ParameterError(f"option '--grid' = {validate.shown(grid)} is not allowed: "
+                                 "allowed is NxM, two counts") from None
+        n1 = validate.integer("--grid", n1, 2, 4000)
+        n2 = validate.integer("--grid", n2, 2, 4000)
+        axes = tuple(axes) if axes is not None else tuple(system.state_names[:2])
+        if len(axes) != 2 or axes[0] == axes[1]:
+            raise ParameterError(f"option '--axes' = {','.join(map(str, axes))} is not "
+                                 "allowed: allowed is two different state names")
+        y0s, x1, x2 = grid_starts(system, (n1, n2), axes, box)
+        grid_info = (axes, x1, x2)
+    else:
+        n = validate.integer("--starts", starts, 1, 10_000_000)
+        y0s = sobol_starts(system, n, box, validate.integer("--seed", seed, 0, 2**32 - 1))
+    validate.work(len(y0s) * max_periods * system.steps_per_period,
+                  f"the attractor search ({len(y0s)} starts of up to {max_periods} forcing "
+                  "periods)")
+    res = find_attractors(system, y0s, max_periods=max_periods, max_period=max_period)
+    res.grid = grid_info
+    return res
+
+
 CONTINUATION_OPTIONS = ("switch", "ds", "ds_min", "ds_max", "max_points", "tol", "loc_tol",
                         "settle", "steps_per_mesh", "y0", "fast", "max_period", "grid_scale",
                         "grid_errors", "accuracy")

@@ -24,6 +24,7 @@ LAYERS = (
     ("cfdyn.response",),
     ("cfdyn.analysis",),
     ("cfdyn.orbits",),
+    ("cfdyn.basins",),
     ("cfdyn.campaign",),
     ("cfdyn.plotting",),
     ("cfdyn.api", "cfdyn.bench", "cfdyn.studies"),

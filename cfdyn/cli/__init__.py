@@ -17,6 +17,7 @@ if sys.argv and sys.argv[0].rsplit("/", 1)[-1] == "cfdyn":
 
 try:
     from . import (  # noqa: F401  (the modules register the commands)
+        attractors,
         campaigns,
         continuation,
         info,

@@ -1,0 +1,84 @@
+"""Initial conditions for an attractor search: a scrambled Sobol sample over a box of states
+(``scipy.stats.qmc``), or a grid over two chosen states with the others at the static state.
+
+A box is given per state name as ``(lo, hi)`` in the state's own unit (dimensionless: lengths
+over the half backlash b, velocities d/dtau, ``System.state_names``); states not named stay at
+the static solution.  The default box spans every state of the sdof-like models and the first
+two of the others: ``static -+ DEFAULT_HALF_WIDTH``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ParameterError
+
+DEFAULT_HALF_WIDTH = 2.0  # in b (positions) and b per unit tau (velocities)
+
+
+def default_box(system) -> dict[str, tuple[float, float]]:
+    """``static -+ DEFAULT_HALF_WIDTH`` in each of the first two states (all of a 2-state
+    model)."""
+    y0 = system.static_state
+    return {name: (float(y0[i] - DEFAULT_HALF_WIDTH), float(y0[i] + DEFAULT_HALF_WIDTH))
+            for i, name in enumerate(system.state_names[:2])}
+
+
+def checked_box(system, box) -> dict[str, tuple[float, float]]:
+    """The box with each name a state of the model and ``lo < hi``; one line naming the part
+    otherwise."""
+    box = default_box(system) if box is None else dict(box)
+    names = system.state_names
+    for name, span in box.items():
+        if name not in names:
+            raise ParameterError(f"option '--box' names '{name}': allowed are the states "
+                                 f"{', '.join(names)}")
+        try:
+            lo, hi = (float(x) for x in span)
+        except (TypeError, ValueError):
+            raise ParameterError(f"option '--box' = {name}={span!r} is not allowed: allowed "
+                                 "is name=lo:hi with lo < hi") from None
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise ParameterError(f"option '--box' = {name}={lo:g}:{hi:g} is not allowed: "
+                                 "allowed is lo < hi, both finite")
+        box[name] = (lo, hi)
+    return box
+
+
+def sobol_starts(system, n: int, box=None, seed: int = 0) -> np.ndarray:
+    """``(n, N)`` starts: a scrambled Sobol sample (seeded) over ``box``, the other states at
+    the static solution."""
+    from scipy.stats import qmc
+
+    box = checked_box(system, box)
+    names = list(box)
+    u = qmc.Sobol(d=len(names), scramble=True, seed=seed).random(n)
+    lo = np.array([box[k][0] for k in names])
+    hi = np.array([box[k][1] for k in names])
+    out = np.tile(system.static_state, (n, 1)).astype(float)
+    idx = [system.state_names.index(k) for k in names]
+    out[:, idx] = lo + u * (hi - lo)
+    return out
+
+
+def grid_starts(system, shape: tuple[int, int], axes: tuple[str, str], box=None):
+    """``(n1 * n2, N)`` starts on a grid over the states ``axes`` (cell centres of ``box``),
+    the others at the static solution, with the two axes' values: ``(starts, x1, x2)``, the
+    starts in row-major order of ``(x2, x1)``."""
+    box = checked_box(system, box)
+    for a in axes:
+        if a not in box:
+            raise ParameterError(f"option '--axes' names '{a}': give its range with --box "
+                                 f"{a}=lo:hi")
+    n1, n2 = shape
+    (lo1, hi1), (lo2, hi2) = box[axes[0]], box[axes[1]]
+    x1 = lo1 + (np.arange(n1) + 0.5) * (hi1 - lo1) / n1
+    x2 = lo2 + (np.arange(n2) + 0.5) * (hi2 - lo2) / n2
+    X1, X2 = np.meshgrid(x1, x2)
+    out = np.tile(system.static_state, (n1 * n2, 1)).astype(float)
+    i1, i2 = (system.state_names.index(a) for a in axes)
+    out[:, i1], out[:, i2] = X1.ravel(), X2.ravel()
+    return out, x1, x2
+
+
+__all__ = ["DEFAULT_HALF_WIDTH", "checked_box", "default_box", "grid_starts", "sobol_starts"]
