@@ -75,6 +75,12 @@ def test_above_the_folds_a_period_two_response_coexists_with_the_period_one():
     assert np.max(np.abs(once.state - a.state)) > 0.1
     branch = cfdyn.continuation(m, "omega_h", 0.3, 1.0, grid_errors=False)
     assert not any(sp.kind == "period-doubling" for sp in branch.special)
+    # Liouville: the sdof's damping is linear, so det M = exp(-2 zeta T) over the orbit's
+    # period T whatever the contact does: the product of the multipliers, for each attractor
+    for att in res.attractors:
+        T = att.period * 2 * np.pi / 0.85
+        assert np.prod(att.multipliers).real == pytest.approx(np.exp(-2 * 0.02 * T),
+                                                              rel=1e-6)
 
 
 def test_early_stop_changes_no_start_against_a_long_transient():
