@@ -27,17 +27,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis.classify import classify, repeat_period
+from ..analysis.classify import classify_record, repeat_period
 from ..analysis.contact import regime_of_min
 from ..errors import CfdynError
 from ..orbits.runs import run_orbit
-from ..orbits.shooting import periodic_orbit
-from ..response import simulate
+from ..orbits.shooting import least_period, periodic_orbit
+from ..response import simulate, stride_for
 
 MATCH_TOL = 1e-2  # a start is in a known attractor's basin once this close to its sections
 REPEAT_TOL = 1e-7  # section repeat (relative to the size), before the orbit is polished
 MIN_PERIODS = 8  # forcing periods before the recurrence test is tried
 CLOUD = 200  # section points kept of a non-periodic attractor (its matching set)
+SHOWN = 20  # forcing periods of it drawn in its phase diagram
+SAMPLES_PER_MESH = 32  # samples of its record, as cfdyn classify takes them
 DIVERGED, UNSETTLED = -1, -2
 
 
@@ -221,18 +223,12 @@ def _follow(system, y, known, max_periods, max_period, tol, early_stop):
 def _periodic(system, y, n) -> Attractor | None:
     """The period-n orbit through ``y`` polished by shooting, if it closes and is stable."""
     try:
-        o = periodic_orbit(system, period=n, y0=y, tol=1e-10, max_iter=12)
-        for d in range(1, n):  # its least period: an orbit spiralling in (complex
-            if n % d == 0:  # multipliers) can repeat sooner after n than after 1 period
-                end = run_orbit(system, o.state, d).end
-                if np.max(np.abs(end - o.state)) < 1e-7 * system.scale:
-                    o = periodic_orbit(system, period=d, y0=o.state, tol=1e-10, max_iter=12)
-                    n = d
-                    break
+        o = least_period(periodic_orbit(system, period=n, y0=y, tol=1e-10, max_iter=12))
     except CfdynError:
         return None
     if not o.stable:
         return None
+    n = o.period
     pts = [o.state]
     for _ in range(n - 1):
         pts.append(run_orbit(system, pts[-1], 1).end)
@@ -248,16 +244,18 @@ def _not_periodic(system, y, known, tol) -> int:
     hit = _matching(y, known, tol)
     if hit is not None:
         return hit
-    c = classify(system, transient=0, periods=CLOUD, lyapunov=True, y0=y)
+    rec = simulate(system, transient=0, periods=CLOUD, y0=y,
+                   stride=stride_for(system, SAMPLES_PER_MESH))
+    c = classify_record(rec)  # the one policy, on the one record
     if c.label not in ("quasi-periodic", "chaotic"):
         return UNSETTLED
-    rec = simulate(system, transient=0, periods=CLOUD, y0=y, stride=system.steps_per_period)
-    shown = simulate(system, transient=0, periods=20, y0=y)
+    per = rec.samples_per_period
+    shown = slice(rec.delta.size - SHOWN * per, None)
     lo = float(c.contact.get("min_delta", np.nan)) if c.contact else np.nan
     hi = float(c.contact.get("max_delta", np.nan)) if c.contact else np.nan
     known.append(Attractor(c.label, None, regime_of_min(lo) if np.isfinite(lo) else None,
-                           rec.final_state.copy(), np.asarray(rec.states), lo, hi,
-                           curve=np.vstack([shown.delta, shown.ddelta])))
+                           rec.final_state.copy(), np.asarray(rec.states)[::per], lo,
+                           hi, curve=np.vstack([rec.delta[shown], rec.ddelta[shown]])))
     return len(known) - 1
 
 

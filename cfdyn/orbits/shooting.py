@@ -172,3 +172,19 @@ def periodic_orbit(system: System, period: int = 1, y0=None, tol: float = DEFAUL
     return Orbit(system, period, sol.x, history[-1], sol.iterations,
                  floquet.multipliers(run.monodromy), lo, hi, regime, cost, history,
                  run.monodromy)
+
+
+def least_period(orbit: Orbit, tol: float = 1e-7) -> Orbit:
+    """``orbit`` with its least period: a period-d orbit (d dividing n) is also a fixed
+    point of P^n, and shooting for period n finds it (an orbit approached in a spiral, with
+    complex multipliers, repeats sooner after 3 or 5 periods than after 1); the orbit shot
+    again with the smallest d whose P^d closes it to ``tol`` times the scale."""
+    s = orbit.system
+    for d in range(1, orbit.period):
+        if orbit.period % d == 0:
+            end = run_orbit(s, orbit.state, d).end
+            if np.max(np.abs(end - orbit.state)) < tol * s.scale:
+                return periodic_orbit(s, period=d, y0=orbit.state, tol=DEFAULT_TOL,
+                                      max_iter=12)
+    return orbit
+

@@ -32,7 +32,7 @@ from ..errors import CfdynError
 from .floquet import KINDS, PERIOD_DOUBLING
 from .grazing import LEVELS
 from .runs import run_orbit
-from .shooting import periodic_orbit
+from .shooting import least_period, periodic_orbit
 
 JUMP_OFFSET = 1e-4  # omega_h beyond a bifurcation at which the jump's landing is sought
 LAND_SETTLE = 60  # forcing periods settled before each shooting try, twice at most
@@ -120,8 +120,6 @@ class Path:
     start_omega_h: float
     start_min_delta: float
     start_period: int = 1
-    changes: list[Change] = field(default_factory=list)
-    swept: list[Swept] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     cut: float | None = None  # where it stopped short of the range's end (why: in notes)
     legs: list[tuple[int, float]] = field(default_factory=list)  # (period, omega_h where it
@@ -136,7 +134,16 @@ class Path:
     def add(self, event) -> None:
         """A ``Change`` or a ``Swept`` stretch, in the order the sweep meets them."""
         self.events.append(event)
-        (self.swept if isinstance(event, Swept) else self.changes).append(event)
+
+    @property
+    def changes(self) -> list[Change]:
+        """The changes met on continued orbits, in order."""
+        return [e for e in self.events if isinstance(e, Change)]
+
+    @property
+    def swept(self) -> list[Swept]:
+        """The stretches swept by the sweep method, in order."""
+        return [e for e in self.events if isinstance(e, Swept)]
 
 
 @dataclass
@@ -166,24 +173,13 @@ def land(instance, tree, y, w, steps, period_hint=1, settle=LAND_SETTLE, sign=1.
             except CfdynError:
                 continue
             if o.stable and np.max(np.abs(o.state - y)) < 0.5 * s.scale:
-                orbit = _least_period(s, o)
+                orbit = least_period(o)
                 break
         if orbit is not None:
             break
     if orbit is None:
         return None, None, y
     return _on_tree(tree, orbit, s, w, sign), orbit, y
-
-
-def _least_period(s, orbit):
-    """``orbit`` with its least period: a period-1 orbit is also a fixed point of P^2 and
-    P^4, and shooting for period 2 finds it where it is the attractor."""
-    for d in (1, 2):
-        if d < orbit.period and orbit.period % d == 0:
-            end = run_orbit(s, orbit.state, d).end
-            if np.max(np.abs(end - orbit.state)) < 1e-7 * s.scale:
-                return periodic_orbit(s, period=d, y0=orbit.state, tol=1e-10, max_iter=12)
-    return orbit
 
 
 def _on_tree(tree, orbit, s, w, sign):
@@ -194,22 +190,29 @@ def _on_tree(tree, orbit, s, w, sign):
     for _ in range(orbit.period - 1):
         points.append(run_orbit(s, points[-1], 1).end)
     best, best_d = None, MATCH
+    for b, j, y in _stable_stretches_at(tree, w, orbit.period):
+        d = min(float(np.max(np.abs(y - q))) for q in points) / s.scale
+        if d < best_d:
+            p = b.parameter
+            ahead = j + 1 if sign * (p[j + 1] - p[j]) > 0 else j
+            best, best_d = _Landing(b, j + j + 1 - ahead, ahead, orbit), d
+    return best
+
+
+def _stable_stretches_at(tree, w, period=None):
+    """``(branch, j, state)`` for each pair of neighbouring stable points ``j, j + 1`` of a
+    branch of ``tree`` (of ``period``, any when None) that brackets ``w``, with the state
+    interpolated linearly there."""
     for _, b in tree:
-        if b.period != orbit.period or len(b) < 2:
+        if (period is not None and b.period != period) or len(b) < 2:
             continue
-        p = np.asarray(b.parameter)
+        p = b.parameter
         stable = b.stable
         for j in range(len(b) - 1):
             lo, hi = sorted((p[j], p[j + 1]))
-            if not (lo <= w <= hi and stable[j] and stable[j + 1]) or hi == lo:
-                continue
-            t = (w - p[j]) / (p[j + 1] - p[j])
-            y = (1 - t) * b.states[j] + t * b.states[j + 1]
-            d = min(float(np.max(np.abs(y - q))) for q in points) / s.scale
-            if d < best_d:
-                ahead = j + 1 if sign * (p[j + 1] - p[j]) > 0 else j
-                best, best_d = _Landing(b, j + j + 1 - ahead, ahead, orbit), d
-    return best
+            if lo <= w <= hi and hi > lo and stable[j] and stable[j + 1]:
+                t = (w - p[j]) / (p[j + 1] - p[j])
+                yield b, j, (1 - t) * b.states[j] + t * b.states[j + 1]
 
 
 def _parents(tree):
@@ -331,17 +334,8 @@ class _Context:
 def _near_tree(tree, s, y, w) -> bool:
     """Whether ``y`` (a state at tau = 0 at ``w``) lies within ``MATCH`` of the stored
     state of a stable stretch of the tree there (a cheap test before shooting)."""
-    for _, b in tree:
-        p = b.parameter
-        stable = b.stable
-        for j in range(len(b) - 1):
-            lo, hi = sorted((p[j], p[j + 1]))
-            if lo <= w <= hi and hi > lo and stable[j] and stable[j + 1]:
-                t = (w - p[j]) / (p[j + 1] - p[j])
-                ref = (1 - t) * b.states[j] + t * b.states[j + 1]
-                if np.max(np.abs(ref - y)) < MATCH * s.scale:
-                    return True
-    return False
+    return any(np.max(np.abs(ref - y)) < MATCH * s.scale
+               for _, _, ref in _stable_stretches_at(tree, w))
 
 
 def _walk(ctx, path, pos):
