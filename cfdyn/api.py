@@ -214,7 +214,7 @@ def poincare(target, omega_h: float | None = None, section: str = "forcing",
 def spectrum(target, omega_h: float | None = None, observable: str = "delta",
              window: str = "rect", transient: int = 100, periods: int = 20,
              steps_per_mesh: int | None = None,
-             rpm: float | None = None):
+             rpm: float | None = None, g: bool = False):
     """Amplitude spectrum over whole forcing periods (``cfdyn spectrum``); of a ``Record`` as
     it is.
 
@@ -225,7 +225,9 @@ def spectrum(target, omega_h: float | None = None, observable: str = "delta",
             their forcing frequency ``omega``); None: that of a bound ``System``, else the
             model's default (0.3 for the gears and ``sdof``); unused for a ``Record``.
         observable: ``"delta"`` (delta/b), ``"ddelta"`` (d(delta/b)/dtau), ``"force"`` (mesh
-            force over k_mm b) or a state name (dimensionless).
+            force over k_mm b) or a state name (dimensionless); or, of a gear model, a
+            physical observable (``cfdyn.quantities``: ``dte`` [um], ``mesh_force`` [N],
+            ``ax1`` [m/s^2], ``disp_x1`` [um], ``vel_x1`` [mm/s], ``Fx1`` [N], ...).
         window: ``"rect"`` or ``"hann"`` (amplitude-corrected).
         transient: forcing periods dropped.
         periods: forcing periods analysed (64 samples a mesh period).
@@ -233,12 +235,15 @@ def spectrum(target, omega_h: float | None = None, observable: str = "delta",
             period and a step of at most 0.06 in tau).
         rpm: the pinion speed in rpm (rev/min) instead of ``omega_h``, the gear models
             (``omega_h = rpm / rpm_per_omega_h`` of ``cfdyn info``, ``cfdyn.units``).
+        g: accelerations in g (9.80665 m/s^2) instead of m/s^2.
 
     Returns:
-        Spectrum: one-sided amplitudes, in the observable's unit, against the frequency in
-            mesh orders (multiples of the mesh frequency) and, for the gear models, in Hz.
+        Spectrum: one-sided amplitudes, in the observable's unit (``unit``), against the
+            frequency in mesh orders (multiples of the mesh frequency) and, for the gear
+            models, ``frequency("pinion")`` in pinion orders and ``frequency("hz")`` in Hz.
     """
-    from .analysis.spectrum import check_observable, check_window, record_spectrum
+    from .analysis.spectrum import check_window, record_spectrum
+    from .quantities import check_observable
 
     check_window(window)
     if not isinstance(target, Record):
@@ -246,7 +251,7 @@ def spectrum(target, omega_h: float | None = None, observable: str = "delta",
         check_observable(system, observable)
         target = simulate(system, transient=transient, periods=periods,
                           samples_per_mesh=64, steps_per_mesh=steps_per_mesh)
-    return record_spectrum(target, observable, window)
+    return record_spectrum(target, observable, window, g=g)
 
 
 def lyapunov(target, omega_h: float | None = None, n_exponents: int | None = 1,

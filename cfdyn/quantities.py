@@ -1,18 +1,24 @@
-"""Physical observables of a recorded response of the 5-DOF gear, in the units engineers use
+"""Physical observables of a recorded response of a gear model, in the units engineers use
 (issue 25, item 2; docs/model.md section 5 for the scales).
 
-From a ``Record`` of the ``bending-torsion`` model, without integrating again:
+From a ``Record`` of the ``torsional`` or ``bending-torsion`` model, without integrating again:
 
 * ``time`` [s]: ``t = tau / omega_n``;
 * ``dte`` [um]: the dynamic transmission error ``delta b`` (delta/b includes the static
   deflection and the relative displacement ``p - e``; ``dte_dynamic`` is it less its mean);
 * ``mesh_force`` [N]: ``F = (F/(k_mm b)) k_mm b``;
-* ``Fx1``, ``Fy1``, ``Fx2``, ``Fy2`` [N]: the bearing (support) forces ``k x b + c v b
-  omega_n`` of the spring and damper of each support, the force the housing takes;
-* ``ax1``, ``ay1``, ``ax2``, ``ay2`` [m/s^2]: the accelerations of the pinion and wheel
-  centres from the equations of motion at each recorded step (the model's right-hand side at
-  the recorded state, table row of that step, never a difference of the record):
-  ``a = (d^2 x / d tau^2) b omega_n^2``.
+
+and of the 5-DOF model, for each support direction ``x1, y1, x2, y2`` (pinion tangential and
+radial, wheel tangential and axial):
+
+* ``disp_x1`` [um]: the displacement of the centre, ``x1 b``;
+* ``vel_x1`` [mm/s]: its velocity, ``(dx1/dtau) b omega_n``;
+* ``ax1`` [m/s^2]: its acceleration from the equations of motion at each recorded step (the
+  model's right-hand side at the recorded state, coefficient row of that step at its start,
+  ``cfdyn.integrate.rates``; never a difference of the record):
+  ``a = (d^2 x1 / d tau^2) b omega_n^2``; in g (9.80665 m/s^2) on request;
+* ``Fx1`` [N]: the bearing (support) force ``k x b + c v b omega_n`` of the spring and damper
+  of the support, the force the housing takes.
 
 Each support's balance is exact in the algebra of the model: ``m1 a_x1 + F_x1 + cos(alpha_n)
 F = 0`` (and ``sin`` for y; the wheel with the opposite sign of the mesh term), since
@@ -28,23 +34,71 @@ import numpy as np
 
 from .errors import ParameterError
 
-UNITS = {"time": "s", "dte": "um", "dte_dynamic": "um", "mesh_force": "N",
-         "Fx1": "N", "Fy1": "N", "Fx2": "N", "Fy2": "N",
-         "ax1": "m s-2", "ay1": "m s-2", "ax2": "m s-2", "ay2": "m s-2"}
+STANDARD_GRAVITY = 9.80665  # m/s^2 per g
+DIRECTIONS = {"x1": "pinion, tangential", "y1": "pinion, radial",
+              "x2": "wheel, tangential", "y2": "wheel, axial"}
+# direction -> (index of its displacement state, of its velocity, stiffness, damping)
+SUPPORTS = {"x1": (0, 5, "k_x1", "c_x1"), "y1": (1, 6, "k_y1", "c_y1"),
+            "x2": (2, 7, "k_x2", "c_x2"), "y2": (3, 8, "k_y2", "c_y2")}
+
+MESH_UNITS = {"time": "s", "dte": "um", "dte_dynamic": "um", "mesh_force": "N"}
+SUPPORT_UNITS = {**{f"disp_{d}": "um" for d in SUPPORTS},
+                 **{f"vel_{d}": "mm s-1" for d in SUPPORTS},
+                 **{f"a{d}": "m s-2" for d in SUPPORTS},
+                 **{f"F{d}": "N" for d in SUPPORTS}}
+UNITS = {**MESH_UNITS, **SUPPORT_UNITS}
 LONG_NAMES = {
     "time": "time t = tau / omega_n",
     "dte": "dynamic transmission error delta b (static deflection included)",
     "dte_dynamic": "dynamic transmission error less its mean",
     "mesh_force": "dynamic mesh force",
-    "Fx1": "pinion bearing force, tangential (x1)", "Fy1": "pinion bearing force, radial (y1)",
-    "Fx2": "wheel bearing force, tangential (x2)", "Fy2": "wheel bearing force, axial (y2)",
-    "ax1": "pinion centre acceleration, tangential (x1)",
-    "ay1": "pinion centre acceleration, radial (y1)",
-    "ax2": "wheel centre acceleration, tangential (x2)",
-    "ay2": "wheel centre acceleration, axial (y2)",
+    **{f"disp_{d}": f"centre displacement ({w}, {d})" for d, w in DIRECTIONS.items()},
+    **{f"vel_{d}": f"centre velocity ({w}, {d})" for d, w in DIRECTIONS.items()},
+    **{f"a{d}": f"centre acceleration ({w}, {d})" for d, w in DIRECTIONS.items()},
+    **{f"F{d}": f"bearing force ({w}, {d})" for d, w in DIRECTIONS.items()},
 }
-SUPPORTS = (("x1", 0, 5, "k_x1", "c_x1"), ("y1", 1, 6, "k_y1", "c_y1"),
-            ("x2", 2, 7, "k_x2", "c_x2"), ("y2", 3, 8, "k_y2", "c_y2"))
+# the dimensionless observables every record has, with their axis names
+DIMENSIONLESS = {"delta": "delta/b", "ddelta": "d(delta/b)/dtau", "force": "F/(k_mm b)"}
+
+
+def physical_names(system) -> tuple[str, ...]:
+    """The physical observables a record of ``system`` has (none without gear scales)."""
+    if system.scales is None or system.model.rates_at_samples is None:
+        return ()
+    names = tuple(MESH_UNITS)
+    if all(d in system.state_names for d in SUPPORTS):
+        names += tuple(SUPPORT_UNITS)
+    return names
+
+
+def observable_names(system) -> tuple[str, ...]:
+    """Every observable a record of ``system`` can be asked for: the dimensionless ones, the
+    states, then the physical ones."""
+    return (*DIMENSIONLESS, *system.state_names, *physical_names(system))
+
+
+def check_observable(system, observable: str) -> str:
+    """``observable`` if a record of ``system`` has it (checked before any integration)."""
+    names = observable_names(system)
+    if observable not in names or observable == "time":
+        allowed = [n for n in names if n != "time"]
+        raise ParameterError(f"option '--observable' = {observable!r} is not allowed for model "
+                             f"'{system.name}': allowed are {', '.join(allowed)}")
+    return observable
+
+
+DISPLAY_UNITS = {"um": "µm", "m s-2": "m/s²", "mm s-1": "mm/s", "1": "-"}
+
+
+def display_unit(unit: str) -> str:
+    """A UDUNITS spelling as a figure or a line of text shows it (``m s-2`` -> ``m/s²``)."""
+    return DISPLAY_UNITS.get(unit, unit)
+
+
+def unit_of(observable: str, g: bool = False) -> str:
+    """The unit of an observable: UDUNITS spelling, "1" for dimensionless ones."""
+    unit = UNITS.get(observable, "1")
+    return "g" if g and unit == "m s-2" else unit
 
 
 @dataclass
@@ -65,17 +119,21 @@ class Quantities:
 
     def summary(self) -> dict:
         """Per-record figures: the dynamic factor, DTE peak to peak and rms of its dynamic
-        part [um], peak and rms of each acceleration [m/s^2] and bearing force [N]."""
+        part [um], and of the 5-DOF model peak and rms of each acceleration [m/s^2] and the
+        peak of each bearing force [N]."""
         out = {"dynamic_factor": self.dynamic_factor,
                "static_mesh_force_N": self.static_mesh_force,
                "dte_peak_to_peak_um": float(np.ptp(self.values["dte"])),
                "dte_rms_um": float(np.sqrt(np.mean(self.values["dte_dynamic"] ** 2)))}
-        for name in ("ax1", "ay1", "ax2", "ay2"):
-            a = self.values[name]
-            out[f"{name}_peak_m_s2"] = float(np.max(np.abs(a)))
-            out[f"{name}_rms_m_s2"] = float(np.sqrt(np.mean((a - a.mean()) ** 2)))
-        for name in ("Fx1", "Fy1", "Fx2", "Fy2"):
-            out[f"{name}_peak_N"] = float(np.max(np.abs(self.values[name])))
+        for d in SUPPORTS:
+            if f"a{d}" not in self.values:
+                continue
+            a = self.values[f"a{d}"]
+            out[f"a{d}_peak_m_s2"] = float(np.max(np.abs(a)))
+            out[f"a{d}_rms_m_s2"] = float(np.sqrt(np.mean((a - a.mean()) ** 2)))
+        for d in SUPPORTS:
+            if f"F{d}" in self.values:
+                out[f"F{d}_peak_N"] = float(np.max(np.abs(self.values[f"F{d}"])))
         return out
 
     def to_xarray(self):
@@ -92,43 +150,58 @@ class Quantities:
 
 
 def quantities(record) -> Quantities:
-    """The physical observables of ``record`` (a ``Record`` of the bending-torsion model)."""
+    """The physical observables of ``record`` (a ``Record`` of a gear model)."""
     system = record.system
-    if system.name != "bending-torsion":
-        raise ParameterError(f"option 'model' = {system.name} has no bearing forces or housing "
-                             "accelerations: allowed is bending-torsion")
+    if not physical_names(system):
+        raise ParameterError(f"option 'model' = {system.name} has no physical observables: "
+                             "allowed are torsional or bending-torsion")
     p = system.params
     sc = system.scales
     b, wn = p.b, sc.omega_n
-    states = np.asarray(record.states)
-    second = _second_derivatives(record)
     values = {"time": np.asarray(record.tau) / wn,
               "dte": np.asarray(record.delta) * b * 1e6}
     values["dte_dynamic"] = values["dte"] - values["dte"].mean()
     values["mesh_force"] = np.asarray(record.force) * p.k_mm * b
-    for name, i, iv, k, c in SUPPORTS:
-        values[f"F{name}"] = getattr(p, k) * states[:, i] * b + getattr(p, c) * \
-            states[:, iv] * b * wn
-        values[f"a{name}"] = second[:, iv] * b * wn * wn
+    if "disp_x1" in physical_names(system):
+        states = np.ascontiguousarray(record.states, dtype=float)
+        rates = rates_at_samples(record)
+        for d, (i, iv, k, c) in SUPPORTS.items():
+            values[f"disp_{d}"] = states[:, i] * b * 1e6
+            values[f"vel_{d}"] = states[:, iv] * b * wn * 1e3
+            values[f"a{d}"] = rates[:, iv] * b * wn * wn
+            values[f"F{d}"] = getattr(p, k) * states[:, i] * b + getattr(p, c) * \
+                states[:, iv] * b * wn
     Fs = sc.static_force
     return Quantities(values, float(values["mesh_force"].max() / Fs), float(Fs),
                       attrs={"model": system.name, "omega_h": float(system.omega_h),
                              "rpm": float(system.rpm)})
 
 
-def _second_derivatives(record) -> np.ndarray:
-    """``dy/dtau`` at every recorded state (the model's right-hand side, the coefficients of
-    the sample's step at its start)."""
+def series(record, observable: str, g: bool = False) -> tuple[np.ndarray, str]:
+    """(values, unit) of one observable of ``record`` over its samples: a dimensionless one
+    (``delta``, ``ddelta``, ``force``, a state) or a physical one (module docstring;
+    accelerations in g when ``g``)."""
+    system = record.system
+    check_observable(system, observable)
+    if observable in DIMENSIONLESS:
+        return np.asarray(getattr(record, observable), dtype=float), "1"
+    if observable in system.state_names:
+        return np.asarray(record.states[:, system.state_names.index(observable)]), "1"
+    x = quantities(record)[observable]
+    unit = unit_of(observable, g)
+    return (x / STANDARD_GRAVITY if unit == "g" else x), unit
+
+
+def rates_at_samples(record) -> np.ndarray:
+    """``dy/dtau`` at every recorded state (the model's right-hand side with the coefficients
+    of the sample's step at its start; ``cfdyn.integrate.rates``)."""
     system = record.system
     states = np.ascontiguousarray(record.states, dtype=float)
-    rows = system.table.shape[0]
     out = np.empty_like(states)
-    dydt = np.empty(states.shape[1])
-    for i, y in enumerate(states):
-        row = (record.j0 + i * record.stride) % rows
-        system.model.rhs(np.ascontiguousarray(y), system.table, row, 0, system.prm, dydt)
-        out[i] = dydt
+    system.model.rates_at_samples(states, system.table, int(record.j0), int(record.stride),
+                                  system.prm, out)
     return out
 
 
-__all__ = ["LONG_NAMES", "UNITS", "Quantities", "quantities"]
+__all__ = ["LONG_NAMES", "STANDARD_GRAVITY", "UNITS", "Quantities", "check_observable",
+           "display_unit", "observable_names", "physical_names", "quantities", "series", "unit_of"]

@@ -5,8 +5,12 @@ A record of ``P`` whole forcing periods sampled ``L`` times has bins at multiple
 one-sided amplitude spectrum ``A_0 = |X_0|/L``, ``A_k = 2|X_k|/L`` recovers amplitudes exactly.
 For records that are not periodic a Hann window (amplitude-corrected: coherent gain 1/2) limits
 leakage.  Frequencies are given in mesh orders (multiples of the mesh frequency) and, for the
-gear models, in Hz through the pinion speed: ``f_mesh = z1 n_rpm / 60``.  Lines are labelled as
-mesh harmonics ``h f_m`` and sidebands at the pinion's rotation frequency ``f_1 = f_m / z1``.
+gear models, in orders of the pinion's rotation (``z1`` times the mesh order: the mesh
+frequency is ``f_m = z1 f_1``) and in Hz through the pinion speed: ``f_m = z1 n_rpm / 60``
+(``Spectrum.frequency``).  Lines are labelled as mesh harmonics ``h f_m`` and sidebands at the
+pinion's rotation frequency ``f_1 = f_m / z1``.  The amplitude is in the unit of the
+observable (``cfdyn.quantities``: delta/b and the states dimensionless, ``dte`` in um,
+accelerations in m/s^2 or g, ...).
 """
 
 from __future__ import annotations
@@ -16,6 +20,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from ..quantities import check_observable, series
+
+FREQUENCY_AXES = ("mesh", "pinion", "hz")
+FREQUENCY_LABELS = {"mesh": "frequency [mesh orders]", "pinion": "frequency [pinion orders]",
+                    "hz": "frequency [Hz]"}
+
+
+def check_frequency_axis(axis: str, gear: bool = True) -> str:
+    """``axis`` if it is one of ``FREQUENCY_AXES`` (``pinion`` and ``hz`` need a gear)."""
+    allowed = FREQUENCY_AXES if gear else ("mesh",)
+    if axis not in allowed:
+        raise ParameterError(f"option '--orders' = {axis!r} is not allowed: allowed is "
+                             + " or ".join(allowed)
+                             + ("" if gear else " (a model without gear geometry has no "
+                                "pinion speed)"))
+    return axis
 
 
 @dataclass
@@ -25,6 +45,20 @@ class Spectrum:
     hz: np.ndarray | None  # frequency in Hz (gear models)
     window: str
     observable: str = "delta"  # what it is the spectrum of (``record_spectrum``)
+    unit: str = "1"  # the unit of the amplitude (that of the observable)
+    pinion_teeth: int | None = None  # z1 of a gear model (pinion orders)
+
+    def frequency(self, axis: str = "mesh") -> np.ndarray:
+        """The bins' frequencies in mesh orders, pinion orders (``z1`` times the mesh order)
+        or Hz."""
+        check_frequency_axis(axis, self.pinion_teeth is not None and self.hz is not None)
+        if axis == "mesh":
+            return self.orders
+        return self.orders * self.pinion_teeth if axis == "pinion" else self.hz
+
+    def nyquist(self, axis: str = "mesh") -> float:
+        """The highest frequency of the record, on ``axis``."""
+        return float(self.frequency(axis)[-1])
 
     def peaks(self, z1: int | None = None, n: int = 12, rel: float = 1e-3) -> list[dict]:
         """The ``n`` largest local maxima above ``rel`` times the largest non-DC line."""
@@ -44,6 +78,8 @@ class Spectrum:
             item = {"order": o, "amplitude": float(a[i]), "label": label_line(o, z1, step)}
             if self.hz is not None:
                 item["hz"] = float(self.hz[i])
+            if self.pinion_teeth is not None:
+                item["pinion_order"] = o * self.pinion_teeth
             out.append(item)
         return out
 
@@ -95,25 +131,21 @@ def amplitude_spectrum(x, samples_per_mesh: float, window: str = "rect",
     return Spectrum(orders, amp, hz, window)
 
 
-def check_observable(system, observable: str) -> str:
-    """``observable`` if the system records it (checked before any integration)."""
-    if observable not in ("delta", "ddelta", "force", *system.state_names):
-        raise ParameterError(f"option 'observable' = {observable!r} is not allowed: allowed is "
-                             "delta, ddelta, force or one of " + ", ".join(system.state_names))
-    return observable
-
-
-def record_spectrum(record, observable: str = "delta", window: str = "rect") -> Spectrum:
-    """Spectrum of a recorded observable (``delta``, ``ddelta``, ``force`` or a state name)."""
+def record_spectrum(record, observable: str = "delta", window: str = "rect",
+                    g: bool = False) -> Spectrum:
+    """Spectrum of a recorded observable: ``delta``, ``ddelta``, ``force``, a state name, or
+    a physical one of a gear model (``cfdyn.quantities``: ``dte``, ``mesh_force``, ``ax1``
+    ...; accelerations in g when ``g``)."""
     sysm = record.system
-    check_observable(sysm, observable)
-    if observable in ("delta", "ddelta", "force"):
-        x = getattr(record, observable)
-    else:
-        x = record.states[:, sysm.state_names.index(observable)]
+    x, unit = series(record, observable, g)
     mesh_hz = None
     if sysm.scales is not None:
         mesh_hz = sysm.params.z1 * sysm.rpm / 60.0
     spec = amplitude_spectrum(x, sysm.steps_per_mesh / record.stride, window, mesh_hz)
-    spec.observable = observable
+    spec.observable, spec.unit = observable, unit
+    spec.pinion_teeth = sysm.pinion_teeth
     return spec
+
+
+__all__ = ["FREQUENCY_AXES", "Spectrum", "amplitude_spectrum", "check_frequency_axis",
+           "check_observable", "check_window", "label_line", "record_spectrum"]

@@ -6,9 +6,10 @@ import dataclasses
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 
-from ..errors import IntegrationError
+from ..errors import IntegrationError, ParameterError
 from .common import (
     ConfigOpt,
     JsonOpt,
@@ -228,8 +229,18 @@ def spectrum(
     model: ModelOpt = "bending-torsion",
     set_: SetOpt = None,
     config: ConfigOpt = None,
-    observable: Annotated[str, typer.Option(help="delta, ddelta, force or a state name.")]
+    observable: Annotated[str, typer.Option(
+        help="delta, ddelta, force, a state name, or a physical observable of a gear model "
+             "(dte, mesh_force, ax1, disp_x1, vel_x1, Fx1, ...: cfdyn info lists them).")]
     = "delta",
+    orders: Annotated[str, typer.Option(
+        help="Frequency axis: mesh (mesh orders), pinion (orders of the pinion's rotation) "
+             "or hz.")] = "mesh",
+    range_: Annotated[tuple[float, float] | None, typer.Option(
+        "--range", help="Frequencies shown and searched for peaks, LO HI on the --orders "
+                        "axis (default 0 to 6 mesh orders).")] = None,
+    g: Annotated[bool, typer.Option(
+        "--g", help="Accelerations in g (9.80665 m/s^2) instead of m/s^2.")] = False,
     window: Annotated[str, typer.Option(help="rect (whole periods) or hann.")] = "rect",
     transient: TransientOpt = 100,
     periods: PeriodsOpt = 20,
@@ -239,10 +250,12 @@ def spectrum(
     as_json: JsonOpt = False,
     quiet: QuietLinesOpt = False,
 ):
-    """Amplitude spectrum over whole forcing periods, in mesh orders and Hz, peaks labelled."""
+    """Amplitude spectrum over whole forcing periods, in mesh or pinion orders or Hz, peaks
+    labelled, the amplitude in the observable's unit."""
     say = ResultLines(quiet)
     from .. import validate
-    from ..analysis.spectrum import check_observable, check_window, record_spectrum
+    from ..analysis.spectrum import check_frequency_axis, check_window, record_spectrum
+    from ..quantities import check_observable, display_unit
     from ..response import simulate as run
 
     plot = plot_path(plot)
@@ -250,30 +263,71 @@ def spectrum(
     peaks = validate.integer("--peaks", peaks, 0, 1000, "labelled peaks")
     system = bound_system(model, omega_h, set_, config, steps_per_mesh, rpm)
     check_observable(system, observable)
-    rec = run(system, transient=transient, periods=periods,
-              samples_per_mesh=min(64, system.steps_per_mesh))
-    spec = record_spectrum(rec, observable, window)
-    pk = spec.peaks(system.pinion_teeth, n=peaks)
+    check_frequency_axis(orders, system.pinion_teeth is not None)
+    samples = min(64, system.steps_per_mesh)
+    lo, hi = frequency_range(system, orders, range_, samples)
+    rec = run(system, transient=transient, periods=periods, samples_per_mesh=samples)
+    spec = record_spectrum(rec, observable, window, g=g)
+    f = spec.frequency(orders)
+    inside = np.zeros(spec.amplitude.size, bool)
+    inside[(f >= lo) & (f <= hi)] = True
+    shown = dataclasses.replace(spec, amplitude=np.where(inside, spec.amplitude, 0.0))
+    pk = shown.peaks(system.pinion_teeth, n=peaks)
     if plot is not None:
         from ..plotting.panel import plot_spectrum
         from ..plotting.response import axis_names, parameter_caption, plt
 
         fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
-        plot_spectrum(spec, ax=ax, peaks=pk, names=axis_names(system))
+        plot_spectrum(spec, ax=ax, peaks=pk, names=axis_names(system), axis=orders,
+                      limits=(lo, hi))
         fig.suptitle(parameter_caption(system), fontsize=8)
         fig.savefig(plot, dpi=150)
         plt.close(fig)
+    unit = display_unit(spec.unit)
     out = {"model": system.name, "omega_h": system.omega_h, "rpm": system.rpm,
-           "window": window, "resolution_orders": float(spec.orders[1]), "peaks": pk}
+           "observable": observable, "unit": spec.unit, "window": window,
+           "frequency_axis": orders, "range": [lo, hi],
+           "resolution_orders": float(spec.orders[1]),
+           "resolution": float(f[1]), "peaks": pk}
     if as_json:
         print_json(out)
         return
-    say(f"spectrum of {observable}: resolution {spec.orders[1]:.4g} mesh orders")
+    say(f"spectrum of {observable} [{unit}] at {speed_text(system)}: resolution "
+        f"{f[1]:.4g} {AXIS_WORDS[orders]}, {lo:g} to {hi:g}")
     for p in pk:
-        hz = f" ({p['hz']:.1f} Hz)" if "hz" in p else ""
-        say(f"  {p['order']:9.5f} orders{hz}: {p['amplitude']:.4g}  {p['label']}")
+        where = {"mesh": p["order"], "pinion": p.get("pinion_order"), "hz": p.get("hz")}
+        more = [f"{p['order']:.5g} mesh orders" if orders != "mesh" else None,
+                f"{p['hz']:.1f} Hz" if "hz" in p and orders != "hz" else None]
+        more = ", ".join(m for m in more if m)
+        say(f"  {where[orders]:10.5g} {AXIS_WORDS[orders]}" + (f" ({more})" if more else "")
+            + f": {p['amplitude']:.4g} {unit}  {p['label']}")
     if plot is not None:
         say(f"figure written to {plot}")
+
+
+AXIS_WORDS = {"mesh": "mesh orders", "pinion": "pinion orders", "hz": "Hz"}
+
+
+def frequency_range(system, axis: str, given, samples_per_mesh: int) -> tuple[float, float]:
+    """(lo, hi) on the frequency ``axis``: ``given`` checked against 0 and the record's
+    Nyquist frequency, or 0 to 6 mesh orders (clipped at the Nyquist frequency)."""
+    per_mesh = {"mesh": 1.0, "pinion": float(system.pinion_teeth or 1),
+                "hz": (system.pinion_teeth or 1) * (system.rpm or 0.0) / 60.0}[axis]
+    nyquist = samples_per_mesh / 2 * per_mesh
+    if given is None:
+        return 0.0, min(6.0 * per_mesh, nyquist)
+    lo, hi = (float(v) for v in given)
+    if not (0.0 <= lo < hi <= nyquist):
+        raise ParameterError(f"option '--range' = {lo:g} {hi:g} is not allowed: allowed is "
+                             f"0 <= LO < HI <= {nyquist:.6g} {AXIS_WORDS[axis]} (the record's "
+                             f"{samples_per_mesh} samples a mesh period)")
+    return lo, hi
+
+
+def speed_text(system) -> str:
+    """``omega_h = W (R rpm)``: the speed in both units (rpm for the gear models)."""
+    rpm = "" if system.rpm is None else f" ({system.rpm:,.0f} rpm)"
+    return f"omega_h = {system.omega_h:g}{rpm}"
 
 
 @app.command()

@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit
 
 from ..integrate.ensemble import ensemble_run
+from ..integrate.rates import rates_run
 from ..integrate.rk4 import rk4_run, rk4_step
 from ..integrate.tangent import tangent_rhs, tangent_run, variational_run
 from ..params import GearParams
@@ -258,6 +259,12 @@ def integrate_ensemble(Y, tab, n_periods, steps_per_period, prm, dt, bound, out_
 
 
 @njit(cache=True)
+def rates_at_samples(states, tab, j0, stride, prm, out):
+    """Cached driver: ``dy/dtau`` at every recorded state (``cfdyn.integrate.rates``)."""
+    rates_run(rhs_inline, states, tab, j0, stride, prm, out)
+
+
+@njit(cache=True)
 def integrate_direct(y, g, z1, steps_per_mesh, mesh_per_period, j0, n_steps, prm, dt):
     """Reference driver without tables: the coefficients are evaluated (``gear_point``) at the
     three stage points of every step, uniform mesh phase, no kink splitting.  It exists to check
@@ -319,7 +326,7 @@ MODEL = Model(
     name=NAME, state_names=STATE_NAMES, params_class=GearParams, frequency="omega_h",
     default_frequency=DEFAULT_OMEGA_H, backlash=True, gear_geometry=True, rhs=rhs, jvp=jvp,
     observe=observe, integrate=integrate, integrate_tangent=integrate_tangent,
-    integrate_ensemble=integrate_ensemble,
+    integrate_ensemble=integrate_ensemble, rates_at_samples=rates_at_samples,
     integrate_variational=integrate_variational, trace=trace,
     build=build, summary=gear_summary,
     description="5-DOF bending-torsion model of the curve-face gear pair (Cai & Lin)")

@@ -35,7 +35,10 @@ Kernels (numba; the drivers are ``cache=True`` and inline the generic loops)
     exponents, ``cfdyn.integrate.tangent.tangent_run``) and ``integrate_variational(...)`` the
     one without (monodromy matrices, ``variational_run``); a forced model also has
     ``integrate_ensemble(...)``, the stroboscopic map of many starts at once
-    (``cfdyn.integrate.ensemble.ensemble_run``, ``nogil``: attractor searches).
+    (``cfdyn.integrate.ensemble.ensemble_run``, ``nogil``: attractor searches); a gear model
+    with dimensional scales also has ``rates_at_samples(states, tab, j0, stride, prm, out)``,
+    ``dy/dtau`` at recorded states (``cfdyn.integrate.rates``: accelerations of
+    ``cfdyn.quantities``).
 ``trace``
     ``trace(system, y, tau) -> float``, the trace of the Jacobian in closed form (Liouville's
     formula: the sum of the Lyapunov exponents and ``log det`` of a monodromy matrix).
@@ -78,6 +81,7 @@ class Model:
     summary: Callable[[Any], dict]
     description: str = ""
     integrate_ensemble: Any = None
+    rates_at_samples: Any = None
 
     @property
     def forced(self) -> bool:

@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit
 
 from ..integrate.ensemble import ensemble_run
+from ..integrate.rates import rates_run
 from ..integrate.rk4 import rk4_run, rk4_step
 from ..integrate.tangent import tangent_rhs, tangent_run, variational_run
 from ..params import GearParams
@@ -112,6 +113,12 @@ def integrate_ensemble(Y, tab, n_periods, steps_per_period, prm, dt, bound, out_
                  done)
 
 
+@njit(cache=True)
+def rates_at_samples(states, tab, j0, stride, prm, out):
+    """Cached driver: ``dy/dtau`` at every recorded state (``cfdyn.integrate.rates``)."""
+    rates_run(rhs_inline, states, tab, j0, stride, prm, out)
+
+
 def rest_state(coef: np.ndarray, prm: np.ndarray) -> np.ndarray:
     """At rest with the mesh deflected by the nominal force at tau = 0."""
     force = coef[C_FA] + prm[P_NU2] * coef[C_FB]
@@ -132,7 +139,7 @@ MODEL = Model(
     name=NAME, state_names=STATE_NAMES, params_class=GearParams, frequency="omega_h",
     default_frequency=DEFAULT_OMEGA_H, backlash=True, gear_geometry=True, rhs=rhs, jvp=jvp,
     observe=observe, integrate=integrate, integrate_tangent=integrate_tangent,
-    integrate_ensemble=integrate_ensemble,
+    integrate_ensemble=integrate_ensemble, rates_at_samples=rates_at_samples,
     integrate_variational=integrate_variational, trace=trace,
     build=build, summary=gear_summary,
     description="torsional curve-face gear model (supports rigid)")

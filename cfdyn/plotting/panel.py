@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..analysis.spectrum import FREQUENCY_LABELS
 from .response import (
     GEAR_NAMES,
     AxisNames,
@@ -33,42 +34,54 @@ def plot_section(section, ax=None, color="C3", label=None, orbit=None,
     return ax
 
 
-def observable_label(observable: str, names: AxisNames) -> str:
+def observable_label(observable: str, names: AxisNames, unit: str = "1") -> str:
     """The axis name of a recorded observable: delta/b (or the model's first state), its
-    rate, the dimensionless mesh force, or a state by its name."""
+    rate, the dimensionless mesh force, a state by its name, or a physical one with its unit
+    (``cfdyn.quantities``)."""
+    from ..quantities import LONG_NAMES, display_unit
+
     named = {"delta": names.value, "ddelta": names.rate,
              "force": "dimensionless mesh force"}
+    if observable in LONG_NAMES:
+        return f"{observable} [{display_unit(unit)}]"
     return named.get(observable, f"state ${observable}$")
 
 
 def plot_spectrum(spec, ax=None, max_order: float = 6.0, peaks=None,
-                  names: AxisNames = GEAR_NAMES):
-    """Amplitude of the spectrum's observable (delta/b, its rate, the mesh force or a state)
-    against frequency in mesh orders (log scale), peaks labelled."""
+                  names: AxisNames = GEAR_NAMES, axis: str = "mesh",
+                  limits: tuple[float, float] | None = None):
+    """Amplitude of the spectrum's observable (delta/b, its rate, the mesh force, a state or
+    a physical observable in its unit) against frequency (log scale), peaks labelled.
+
+    ``axis``: mesh orders, pinion orders or Hz (``Spectrum.frequency``); ``limits`` the
+    range drawn on it (default 0 to ``max_order`` mesh orders)."""
     ax = ax or plt.gca()
-    sel = spec.orders <= max_order
+    f = spec.frequency(axis)
+    per_mesh = 1.0 if spec.orders.size < 2 else f[1] / spec.orders[1]  # axis units a mesh order
+    lo, hi = limits if limits is not None else (0.0, max_order * per_mesh)
+    sel = (f >= lo) & (f <= hi)
     amp = np.maximum(spec.amplitude[sel], 1e-12)
-    ax.semilogy(spec.orders[sel], amp, lw=0.8, color="C0")
-    ax.set_xlabel(names.frequency)
-    ax.set_ylabel(f"amplitude of {observable_label(spec.observable, names)}")
+    ax.semilogy(f[sel], amp, lw=0.8, color="C0")
+    ax.set_xlabel(names.frequency if axis == "mesh" else FREQUENCY_LABELS[axis])
+    ax.set_ylabel(f"amplitude of {observable_label(spec.observable, names, spec.unit)}")
     ax.set_title(f"spectrum ({spec.window} window, whole forcing periods)", fontsize=10)
-    ax.set_xlim(0, max_order)
-    top = amp.max()
+    ax.set_xlim(lo, hi)
+    top = amp.max() if amp.size else 1.0
     ax.set_ylim(max(top * 1e-6, 1e-12), top * 5)
     labelled = []
     for pk in sorted(peaks or [], key=lambda p: -p["amplitude"]):
-        o = pk["order"]
-        if not 0 < o <= max_order or any(abs(o - x) < 0.06 * max_order for x in labelled):
+        x = pk["order"] * per_mesh
+        if not (lo < x <= hi) or any(abs(x - v) < 0.06 * (hi - lo) for v in labelled):
             continue
-        labelled.append(o)
-        ax.annotate(pk["label"], (o, pk["amplitude"]), fontsize=7, xytext=(3, 3),
+        labelled.append(x)
+        ax.annotate(pk["label"], (x, pk["amplitude"]), fontsize=7, xytext=(3, 3),
                     textcoords="offset points")
         if len(labelled) == 4:
             break
-    if spec.hz is not None and spec.orders.size > 1:
-        mesh_hz = spec.hz[1] / spec.orders[1]
-        sec = ax.secondary_xaxis("top", functions=(lambda o: o * mesh_hz,
-                                                   lambda f: f / mesh_hz))
+    if spec.hz is not None and spec.orders.size > 1 and axis != "hz":
+        hz_per_unit = spec.hz[1] / f[1]
+        sec = ax.secondary_xaxis("top", functions=(lambda o: o * hz_per_unit,
+                                                   lambda v: v / hz_per_unit))
         sec.set_xlabel("frequency [Hz]", fontsize=8)
         sec.tick_params(labelsize=7)
     return ax
