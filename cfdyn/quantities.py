@@ -61,20 +61,54 @@ LONG_NAMES = {
 DIMENSIONLESS = {"delta": "delta/b", "ddelta": "d(delta/b)/dtau", "force": "F/(k_mm b)"}
 
 
-def physical_names(system) -> tuple[str, ...]:
-    """The physical observables a record of ``system`` has (none without gear scales)."""
-    if system.scales is None or system.model.rates_at_samples is None:
+# the per-record figures of ``Quantities.summary`` (stored per point of a sweep campaign):
+# name -> (long_name, units)
+SUMMARY_FIELDS = {
+    "dynamic_factor": ("dynamic factor K_v: peak dynamic mesh force over the static one "
+                       "T2 / rb2_0", "1"),
+    "dte_peak_to_peak_um": ("dynamic transmission error, peak to peak", "um"),
+    "dte_rms_um": ("dynamic transmission error, rms of its dynamic part", "um"),
+    **{f"a{d}_peak_m_s2": (f"centre acceleration ({w}, {d}), peak", "m s-2")
+       for d, w in DIRECTIONS.items()},
+    **{f"a{d}_rms_m_s2": (f"centre acceleration ({w}, {d}), rms", "m s-2")
+       for d, w in DIRECTIONS.items()},
+    **{f"F{d}_peak_N": (f"bearing force ({w}, {d}), peak", "N") for d, w in DIRECTIONS.items()},
+}
+
+
+def model_physical_names(model) -> tuple[str, ...]:
+    """The physical observables of the records of a ``Model`` (none without gear scales)."""
+    if not model.gear_geometry or model.rates_at_samples is None:
         return ()
     names = tuple(MESH_UNITS)
-    if all(d in system.state_names for d in SUPPORTS):
+    if all(d in model.state_names for d in SUPPORTS):
         names += tuple(SUPPORT_UNITS)
     return names
+
+
+def physical_names(system) -> tuple[str, ...]:
+    """The physical observables a record of ``system`` has (none without gear scales)."""
+    return () if system.scales is None else model_physical_names(system.model)
+
+
+def default_spectrum_observables(model) -> tuple[str, ...]:
+    """What a sweep campaign stores the spectra of by default: the DTE, the mesh force and
+    each support's acceleration (none for a model without physical observables)."""
+    return tuple(n for n in ("dte", "mesh_force", "ax1", "ay1", "ax2", "ay2")
+                 if n in model_physical_names(model))
 
 
 def observable_names(system) -> tuple[str, ...]:
     """Every observable a record of ``system`` can be asked for: the dimensionless ones, the
     states, then the physical ones."""
     return (*DIMENSIONLESS, *system.state_names, *physical_names(system))
+
+
+def observable_names_of_model(model) -> tuple[str, ...]:
+    """The observables of the records of a ``Model`` whose spectrum can be asked for (all of
+    ``observable_names`` but the time)."""
+    return tuple(n for n in (*DIMENSIONLESS, *model.state_names, *model_physical_names(model))
+                 if n != "time")
 
 
 def check_observable(system, observable: str) -> str:
@@ -177,17 +211,18 @@ def quantities(record) -> Quantities:
                              "rpm": float(system.rpm)})
 
 
-def series(record, observable: str, g: bool = False) -> tuple[np.ndarray, str]:
+def series(record, observable: str, g: bool = False,
+           known: Quantities | None = None) -> tuple[np.ndarray, str]:
     """(values, unit) of one observable of ``record`` over its samples: a dimensionless one
     (``delta``, ``ddelta``, ``force``, a state) or a physical one (module docstring;
-    accelerations in g when ``g``)."""
+    accelerations in g when ``g``); ``known`` the record's ``quantities`` if computed."""
     system = record.system
     check_observable(system, observable)
     if observable in DIMENSIONLESS:
         return np.asarray(getattr(record, observable), dtype=float), "1"
     if observable in system.state_names:
         return np.asarray(record.states[:, system.state_names.index(observable)]), "1"
-    x = quantities(record)[observable]
+    x = (known or quantities(record))[observable]
     unit = unit_of(observable, g)
     return (x / STANDARD_GRAVITY if unit == "g" else x), unit
 
@@ -203,5 +238,7 @@ def rates_at_samples(record) -> np.ndarray:
     return out
 
 
-__all__ = ["LONG_NAMES", "STANDARD_GRAVITY", "UNITS", "Quantities", "check_observable",
-           "display_unit", "observable_names", "physical_names", "quantities", "series", "unit_of"]
+__all__ = ["LONG_NAMES", "STANDARD_GRAVITY", "SUMMARY_FIELDS", "UNITS", "Quantities",
+           "check_observable", "default_spectrum_observables", "display_unit",
+           "model_physical_names", "observable_names", "observable_names_of_model",
+           "physical_names", "quantities", "series", "unit_of"]

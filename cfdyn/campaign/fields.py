@@ -11,6 +11,7 @@ forcing period.
 from __future__ import annotations
 
 from ..io.netcdf import flags
+from ..quantities import SUMMARY_FIELDS
 from .point import REGIME_CODES, STATUS_DONE, STATUS_FAILED, STATUS_PENDING
 
 STATUS_MEANINGS = {STATUS_PENDING: "pending", STATUS_DONE: "done", STATUS_FAILED: "failed"}
@@ -73,6 +74,24 @@ def sections_label(section: str) -> tuple[str, str, dict]:
             "NaN past n_sections", "1", {})
 
 
+POINT_FIELDS.update({k: (long_name + " over the recorded periods", units, {})
+                     for k, (long_name, units) in SUMMARY_FIELDS.items()})
+
+
+def spectrum_label(name: str, spec) -> tuple[str, str, dict]:
+    """The meaning of ``/points/spectrum_<observable>`` (``physical.py``)."""
+    from ..quantities import LONG_NAMES, unit_of
+    from .spec import spectrum_window
+
+    what = LONG_NAMES.get(name, {"delta": "delta/b", "ddelta": "d(delta/b)/dtau",
+                                 "force": "mesh force over k_mm b"}.get(name, f"state {name}"))
+    return (f"amplitude spectrum of {name} ({what}) over the last {spectrum_window(spec)} "
+            "recorded forcing periods, rectangular window, NaN above the record's Nyquist "
+            "order", unit_of(name), {})
+
+
 def point_label(name: str, spec) -> tuple[str, str | None, dict]:
     """(long_name, units, extra attributes) of the per-point dataset ``name``."""
+    if name.startswith("spectrum_"):
+        return spectrum_label(name.removeprefix("spectrum_"), spec)
     return sections_label(spec.section) if name == "sections" else POINT_FIELDS[name]

@@ -19,6 +19,7 @@ from ..integrate.rk4 import STATUS_TEXT
 from ..models import build_system
 from ..params import make_params
 from ..response import advance, stride_for
+from .physical import fine_stride, point_physics, wants_quantities
 
 REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}
 REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
@@ -150,6 +151,9 @@ def compute_point(spec, task: PointTask) -> dict:
     # extremes of delta/b come from every step (kernel); samples only serve the time fractions
     # of the contact regimes and the mesh-period section
     stride = stride_for(system, 8)
+    physics = wants_quantities(spec, system)
+    rec_stride = fine_stride(system, stride) if physics else stride
+    every = stride // rec_stride  # the classification reads every k-th sample of the record
     y = (system.static_state if y0 is None else np.asarray(y0, dtype=float)).copy()
     n_per = system.steps_per_period
     transient, record = periods_for(spec, system)
@@ -159,11 +163,12 @@ def compute_point(spec, task: PointTask) -> dict:
             raise IntegrationError(f"diverged during the transient: {STATUS_TEXT[seg.status]}")
         j0 = seg.steps
         section = ("ddelta", 0.0, -1) if spec.section == "max" else None
-        seg = advance(system, y, j0, record * n_per, stride, section=section,
+        seg = advance(system, y, j0, record * n_per, rec_stride, section=section,
                       max_sections=spec.max_sections if section else 0)
         if seg.status != 0:
             raise IntegrationError(f"diverged while recording: {STATUS_TEXT[seg.status]}")
-        states, delta = seg.states, seg.obs[:, 0]
+        states = np.ascontiguousarray(seg.states[::every])
+        delta = np.ascontiguousarray(seg.obs[::every, 0])
         per_period = n_per // stride
         if spec.section == "forcing":
             sec = delta[::per_period]
@@ -186,6 +191,7 @@ def compute_point(spec, task: PointTask) -> dict:
                              seed=spec.seed)
         label, n, K = ev.label, ev.period, ev.zero_one_K
         contact = contact_regime(delta, seg.delta_range)
+        extra = point_physics(spec, system, seg, j0, rec_stride, y.copy()) if physics else {}
     except CfdynError as exc:
         return {**out, "status": STATUS_FAILED, "reason": str(exc)[:200], "final_state": None}
     sec = np.asarray(sec, dtype=float)[: spec.max_sections]
@@ -205,4 +211,5 @@ def compute_point(spec, task: PointTask) -> dict:
         "rpm": np.nan if system.rpm is None else system.rpm,
         "sections": sec,
         "final_state": y.copy(),
+        **extra,
     }

@@ -94,6 +94,12 @@ class CampaignSpec:
     limit_range: tuple[float, float] = (0.05, 1.5)
     limit_tol: float = 1e-3
     limit_method: str = "sweep"  # of each point's limit: sweep (bisection) or grazing
+    # per-point physical quantities and spectra of a gear model (issue 25, cfdyn.quantities)
+    quantities: bool = True
+    spectrum_observables: tuple[str, ...] | None = None  # None: the model's default
+    spectrum_periods: int = 4  # the last forcing periods of the record in each spectrum (at
+    # most the record: ``spectrum_window``)
+    spectrum_max_order: float = 4.0  # mesh orders stored
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -127,6 +133,15 @@ class CampaignSpec:
                   f"limit_tol = {self.limit_tol!r}"]
         if self.task == "limit":  # the other tasks keep the text (and digest) they had
             lines.append(f'limit_method = "{self.limit_method}"')
+        # written where not the default, so the specs before them keep their text
+        if not self.quantities:
+            lines.append("quantities = false")
+        if self.spectrum_observables is not None:
+            lines.append(f"spectrum_observables = {_toml_value(list(self.spectrum_observables))}")
+        if self.spectrum_periods != 4:
+            lines.append(f"spectrum_periods = {self.spectrum_periods}")
+        if self.spectrum_max_order != 4.0:
+            lines.append(f"spectrum_max_order = {self.spectrum_max_order!r}")
         return "\n".join(lines) + "\n"
 
 
@@ -243,6 +258,10 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None,
         options["limit_tol"] = DEFAULT_TOL["grazing"]
     if "limit_range" in options:
         options["limit_range"] = tuple(float(x) for x in options["limit_range"])
+    if options.get("spectrum_observables") is not None:
+        options["spectrum_observables"] = tuple(options["spectrum_observables"])
+    if "spectrum_max_order" in options:
+        options["spectrum_max_order"] = float(options["spectrum_max_order"])
     for key in ("tol", "omega_h", "limit_tol"):
         if options.get(key) is not None:
             options[key] = float(options[key])
@@ -280,6 +299,8 @@ OPTION_TYPES = {
     "record": int, "steps_per_mesh": int, "min_mesh_periods": int, "section": str,
     "max_sections": int, "lyapunov": bool, "max_period": int, "tol": float, "omega_h": float,
     "task": str, "limit_range": "range", "limit_tol": float, "limit_method": str,
+    "quantities": bool, "spectrum_observables": "names", "spectrum_periods": int,
+    "spectrum_max_order": float,
 }
 
 
@@ -290,12 +311,14 @@ def _check_type(key: str, value) -> None:
     if key == "omega_h" and value is None:
         return
     names = {str: "a string", int: "an integer", bool: "true or false", float: "a number",
-             "range": "[A, B], two numbers"}
+             "range": "[A, B], two numbers", "names": "a list of observable names"}
     if kind is float:
         ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and \
             math.isfinite(value)
     elif kind is int:
         ok = isinstance(value, numbers.Integral) and not isinstance(value, bool)
+    elif kind == "names":
+        ok = isinstance(value, (list, tuple)) and all(isinstance(x, str) for x in value)
     elif kind == "range":
         ok = isinstance(value, (list, tuple)) and len(value) == 2 and all(
             isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
@@ -368,6 +391,7 @@ def _validate_options(spec: CampaignSpec, new: bool = True) -> None:
             '"grazing" (the location tolerance of each grazing point; 1e-8 is usual)')
     if not 0 < spec.limit_tol < hi - lo:
         bad("limit_tol", spec.limit_tol, "a number with 0 < limit_tol < B - A")
+    _validate_spectra(spec, bad)
     dirs = 2 if spec.direction == "both" else 1
     n2 = spec.axes[1].size if len(spec.axes) == 2 else 1
     total = (dirs + spec.initial_conditions - 1) * n2 * spec.axes[0].size
@@ -376,12 +400,87 @@ def _validate_options(spec: CampaignSpec, new: bool = True) -> None:
                              f"are at most {MAX_CAMPAIGN_POINTS:,}; split it into several")
 
 
+def _validate_spectra(spec: CampaignSpec, bad) -> None:
+    """The per-point spectra's options: observables the model records, a window within the
+    record, and, where spectra are stored, one forcing period at every point (the same
+    frequency bins along the sweep)."""
+    from ..models import get_model
+    from ..quantities import observable_names_of_model
+
+    if isinstance(spec.spectrum_periods, bool) or not 1 <= spec.spectrum_periods <= 10_000:
+        bad("spectrum_periods", spec.spectrum_periods, "an integer from 1 to 10,000 (the "
+            "record's length where it is shorter)")
+    if not 0 < spec.spectrum_max_order <= MAX_SPECTRUM_ORDER:
+        bad("spectrum_max_order", spec.spectrum_max_order,
+            f"a number of mesh orders with 0 < spectrum_max_order <= {MAX_SPECTRUM_ORDER:g}")
+    names = observable_names_of_model(get_model(spec.model))
+    for name in spec.spectrum_observables or ():
+        if name not in names:
+            bad("spectrum_observables", list(spec.spectrum_observables),
+                f"a list of names from {', '.join(names)}")
+    if spec.spectrum_observables and spectrum_bins(spec) is None:
+        bad("spectrum_observables", list(spec.spectrum_observables),
+            "[] when an axis changes the forcing period (z1, n1 or k: the points' spectra "
+            "would have different bins)")
+
+
+MAX_SPECTRUM_ORDER = 8.0
+PERIOD_PARAMS = ("z1", "n1", "k")  # the numeric parameters the forcing period depends on
+
+
+def spectrum_observables(spec: CampaignSpec) -> tuple[str, ...]:
+    """What the campaign stores the spectra of: the spec's list, else the model's default
+    (none where the forcing period changes along an axis, or for a limit task)."""
+    from ..models import get_model
+    from ..quantities import default_spectrum_observables
+
+    if spec.task != "orbit":
+        return ()
+    if spec.spectrum_observables is not None:
+        return spec.spectrum_observables
+    names = default_spectrum_observables(get_model(spec.model)) if spec.quantities else ()
+    return names if names and spectrum_bins(spec) is not None else ()
+
+
+def spectrum_bins(spec: CampaignSpec) -> tuple[int, float] | None:
+    """(bins, resolution in mesh orders) of the stored spectra: ``spectrum_periods`` forcing
+    periods of ``P`` mesh periods put bins at multiples of ``1 / (spectrum_periods P)`` mesh
+    orders, up to ``spectrum_max_order``; None when ``P`` differs between points."""
+    import itertools
+
+    from ..excitation import forcing_period_in_mesh_periods
+    from ..models import get_model
+
+    P = 1
+    if get_model(spec.model).gear_geometry:
+        base = make_params(spec.model, spec.params)
+        swept = [a for a in spec.axes if a.name in PERIOD_PARAMS]
+        periods = set()
+        for combo in itertools.product(*(a.values for a in swept)):
+            v = {n: getattr(base, n) for n in ("z1", "n1", "k", "eps_amp")}
+            v.update({a.name: x for a, x in zip(swept, combo, strict=True)})
+            periods.add(forcing_period_in_mesh_periods(int(v["z1"]), int(v["n1"]),
+                                                       float(v["k"]), v["eps_amp"]))
+        if len(periods) > 1:
+            return None
+        P = periods.pop()
+    window = spectrum_window(spec) * P
+    return math.floor(spec.spectrum_max_order * window + 1e-9) + 1, 1.0 / window
+
+
+def spectrum_window(spec: CampaignSpec) -> int:
+    """The forcing periods of each stored spectrum: ``spectrum_periods``, or the whole record
+    where it is shorter."""
+    return min(spec.spectrum_periods, spec.record)
+
+
 _SECTIONS_OF_TOML = {
     "campaign": ("name", "model", "omega_h"),
     "sweep": ("direction", "initial_conditions", "seed", "segments"),
     "integration": ("transient", "record", "steps_per_mesh", "min_mesh_periods"),
     "analysis": ("section", "max_sections", "lyapunov", "max_period", "tol", "task",
-                 "limit_range", "limit_tol", "limit_method"),
+                 "limit_range", "limit_tol", "limit_method", "quantities",
+                 "spectrum_observables", "spectrum_periods", "spectrum_max_order"),
 }
 
 

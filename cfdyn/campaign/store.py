@@ -62,6 +62,7 @@ from ..errors import ParameterError
 from ..io import netcdf
 from ..io.atomic import replace_atomically
 from ..provenance import provenance
+from ..quantities import SUMMARY_FIELDS
 from .journal import reset_journal
 from .point import LABEL_LEN, STATUS_DONE, STATUS_FAILED, STATUS_PENDING
 
@@ -87,10 +88,28 @@ SCALARS = {
     "separation_uncertainty_up": (np.float64, np.nan),
     "separation_uncertainty_down": (np.float64, np.nan),
 }
-# written since the limits' uncertainties (issue 23): files before them read as NaN, and a
-# resumed one gains them
+SCALARS.update({k: (np.float64, np.nan) for k in SUMMARY_FIELDS})
+# written since the limits' uncertainties (issue 23) and the physical quantities (issue 25):
+# files before them read as NaN, and a resumed one gains them
 LATER_FIELDS = ("limit_uncertainty_up", "limit_uncertainty_down",
-                "separation_uncertainty_up", "separation_uncertainty_down")
+                "separation_uncertainty_up", "separation_uncertainty_down", *SUMMARY_FIELDS)
+SPECTRUM_PREFIX = "spectrum_"  # the per-point spectra (``physical.py``), one dataset each
+
+
+def is_later(name: str) -> bool:
+    """Whether a per-point dataset may be missing from a file written before it existed."""
+    return name in LATER_FIELDS or name.startswith(SPECTRUM_PREFIX)
+
+
+def spectrum_fields(spec) -> dict:
+    """The per-point spectrum datasets of a campaign of ``spec``: name -> bins."""
+    from .spec import spectrum_bins, spectrum_observables
+
+    names = spectrum_observables(spec)
+    if not names:
+        return {}
+    bins, _ = spectrum_bins(spec)
+    return {f"{SPECTRUM_PREFIX}{n}": bins for n in names}
 
 
 # ------------------------------------------------------------------ per-point fields
@@ -111,25 +130,29 @@ def point_fields(spec, n_states: int) -> dict:
     fields["n_sections"] = (np.int32, 0, ())
     fields["sections"] = (np.float64, np.nan, (spec.max_sections,))
     fields["final_state"] = (np.float64, np.nan, (n_states,))
+    fields.update({k: (np.float32, np.nan, (bins,)) for k, bins in spectrum_fields(spec).items()})
     return fields
 
 
-def point_values(r: dict) -> dict:
+def point_values(r: dict, spectra=()) -> dict:
     """The values one finished, failed or reset (pending again: a segment recomputed) point
-    writes, by dataset.  A point that is not done gets the fill values everywhere, so nothing
-    of an earlier result of the same point survives; a finished point's keys that it does not
-    have (the limit fields of an orbit point) stay as they are."""
+    writes, by dataset (``spectra``: the campaign's spectrum datasets).  A point that is not
+    done gets the fill values everywhere, so nothing of an earlier result of the same point
+    survives; a finished point's keys that it does not have (the limit fields of an orbit
+    point) stay as they are."""
     out = {"status": r["status"], "reason": _text(r.get("reason", ""), REASON_LEN)}
     if r["status"] == STATUS_DONE:
         out["label"] = _text(r["label"], LABEL_LEN)
         out.update({k: r[k] for k in SCALARS if k in r})
         out["n_sections"] = r["sections"].size
         out["sections"] = r["sections"]
+        out.update({k: r[k] for k in spectra if k in r})
     else:
         out["label"] = b""
         out.update({k: fill for k, (_, fill) in SCALARS.items()})
         out["n_sections"] = 0
         out["sections"] = np.empty(0)
+        out.update({k: np.nan for k in spectra})
     fs = r.get("final_state")
     out["final_state"] = np.empty(0) if fs is None else fs
     return out
@@ -272,6 +295,15 @@ def _layout(f: h5py.File, state: CampaignState) -> None:
     section = netcdf.dimension(f, "section", np.arange(spec.max_sections), SECTION)
     states = netcdf.dimension(f, "state_variable", netcdf.state_labels(
         get_model(spec.model).state_names, state.n_states), netcdf.STATE_VARIABLE)
+    spectra = spectrum_fields(spec)
+    order = None
+    if spectra:
+        from .spec import spectrum_bins
+
+        bins, step = spectrum_bins(spec)
+        order = netcdf.dimension(f, "order", np.arange(bins) * step,
+                                 "frequency of the stored spectra in mesh orders (multiples of "
+                                 "the mesh frequency)", "1")
     netcdf.link(f.create_group("axes"), *scales.values(), bs)
     g = f.create_group("branches")
     table = {"direction": np.array([b["direction"] for b in state.branches],
@@ -286,7 +318,7 @@ def _layout(f: h5py.File, state: CampaignState) -> None:
     p = f.create_group("points")
     nb, n1 = state.status.shape
     x1 = scales[spec.axes[0].name]
-    trailing = {"sections": section, "final_state": states}
+    trailing = {"sections": section, "final_state": states, **{k: order for k in spectra}}
     for name, (dtype, fill, extra) in point_fields(spec, state.n_states).items():
         ds = p.create_dataset(name, shape=(nb, n1, *extra), dtype=dtype, fillvalue=fill,
                               chunks=(1, min(n1, CHUNK_POINTS), *extra), **COMPRESSION)
@@ -295,7 +327,8 @@ def _layout(f: h5py.File, state: CampaignState) -> None:
         netcdf.describe(ds, long_name, units, coordinates="direction ic index2", **more,
                         **(netcdf.TEXT if np.dtype(dtype).kind == "S" else {}))
     p["label"].attrs["max_length"] = LABEL_LEN
-    netcdf.link(p, bs, x1, section, states, *(g[k] for k in table))
+    netcdf.link(p, bs, x1, section, states, *(g[k] for k in table),
+                *((order,) if order is not None else ()))
 
 
 def create_campaign_file(path: Path, state: CampaignState) -> None:
@@ -317,9 +350,10 @@ def checkpoint(path: Path, state: CampaignState) -> None:
     width = min(n1, CHUNK_POINTS)
     # chunk (branch, first point) -> [(point, values by dataset)]
     touched: dict[tuple[int, int], list[tuple[int, dict]]] = {}
+    spectra = tuple(spectrum_fields(state.spec))
     for r in state.pending:
         touched.setdefault((r["branch"], r["index"] // width * width), []).append(
-            (r["index"], point_values(r)))
+            (r["index"], point_values(r, spectra)))
 
     def fill(dst):
         _layout(dst, state)
@@ -372,7 +406,9 @@ class CampaignData:
         if _took_seam(self, r):
             return
         b, i = r["branch"], r["index"]
-        for name, v in point_values(r).items():
+        for name, v in point_values(r, tuple(spectrum_fields(self.spec))).items():
+            if name not in self.arrays:  # a spectrum a file before them does not hold
+                continue
             if name in ("reason", "label"):
                 v = v.decode()
             _put(self.arrays[name], (b, i), v)
@@ -391,6 +427,7 @@ def read_point_arrays(f: h5py.File) -> dict:
     layout only: ``check_campaign_file`` has checked them; anything else is not read)."""
     p = f["points"]
     arrays = {k: p[k][()] for k in POINT_DATASETS if k in p}
+    arrays.update({k: p[k][()] for k in p if k.startswith(SPECTRUM_PREFIX)})
     for k in LATER_FIELDS:  # a file written before them
         if k not in arrays:
             arrays[k] = np.full(p["status"].shape, SCALARS[k][1])
@@ -483,6 +520,9 @@ def _expected_why(name: str, spec, n_states: int) -> str:
         why += f" x max_sections = {spec.max_sections}"
     elif name == "final_state":
         why += f" x the {n_states} states of model '{spec.model}'"
+    elif name.startswith(SPECTRUM_PREFIX):
+        why += " x the spectrum's bins (spectrum_max_order x spectrum_periods x the forcing "
+        why += "period in mesh periods, + 1)"
     return why
 
 
@@ -495,8 +535,8 @@ def _check_point_datasets(f: h5py.File, spec, fields: dict, nb: int, n1: int) ->
         part = f"points/{name}"
         if part not in f and legacy and spec.task == "orbit" and name in LIMIT_FIELDS:
             continue  # written before limit charts existed; orbit readers never use it
-        if part not in f and name in LATER_FIELDS:
-            continue  # written before the limits' uncertainties: read as NaN
+        if part not in f and is_later(name):
+            continue  # written before the limits' uncertainties or the quantities: read as NaN
         ds = _dataset(f, part, f": a campaign of task '{spec.task}' holds it")
         shape = (nb, n1, *extra)
         if ds.shape != shape:
@@ -562,7 +602,7 @@ def _check_writable(f: h5py.File, fields: dict, n1: int) -> None:
     """A campaign with work left is continued by checkpoints that copy its chunks as they are
     stored: every per-point dataset must have the type, chunks and filters cfdyn writes."""
     for name, (dtype, _, extra) in fields.items():
-        if f"points/{name}" not in f and name in LATER_FIELDS:
+        if f"points/{name}" not in f and is_later(name):
             continue  # not in a file before them: the next checkpoint creates it
         ds = f[f"points/{name}"]
         part = f"dataset 'points/{name}'"

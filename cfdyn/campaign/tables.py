@@ -15,7 +15,7 @@ from ..io.netcdf import CONVENTIONS, STATE_VARIABLE, state_labels
 from ..io.netcdf import cf_attrs as _attrs
 from ..params import parameter_label as axis_label
 from .fields import BRANCH, BRANCH_TABLE, REGIME_MEANINGS, SECTION, STATUS_MEANINGS, point_label
-from .store import LIMIT_FIELDS
+from .store import LIMIT_FIELDS, SPECTRUM_PREFIX
 
 # the per-point fields each task fills (the others hold fill values)
 _LIMIT_TASK = ("status", "reason", *LIMIT_FIELDS)
@@ -23,12 +23,21 @@ _ORBIT_SKIPS = LIMIT_FIELDS
 
 
 def _fields_of(camp) -> list[str]:
-    """The per-point fields of the campaign's task that its arrays hold."""
+    """The per-point fields of the campaign's task that its arrays hold (the physical
+    quantities only where the campaign computes them)."""
+    from ..models import get_model
+    from ..quantities import SUMMARY_FIELDS, model_physical_names
+
     if camp.spec.task == "limit":
         names = _LIMIT_TASK
     else:
-        names = [k for k in camp.arrays if k not in _ORBIT_SKIPS]
-    return [k for k in names if k in camp.arrays]
+        skip = set(_ORBIT_SKIPS)
+        if not (camp.spec.quantities and model_physical_names(get_model(camp.spec.model))):
+            skip.update(SUMMARY_FIELDS)
+        names = [k for k in camp.arrays if k not in skip]
+    # a per-point field named as an axis (rpm, over a sweep in rpm) is that axis' coordinate
+    axes = {a.name for a in camp.spec.axes}
+    return [k for k in names if k in camp.arrays and k not in axes]
 
 
 def campaign_dataset(camp):
@@ -60,10 +69,19 @@ def campaign_dataset(camp):
         if values.dtype == object:
             values = values.astype(str)
         long_name, units, extra = point_label(name, spec)
-        trailing = {"sections": ("section",), "final_state": ("state_variable",)}.get(name, ())
+        trailing = {"sections": ("section",), "final_state": ("state_variable",)}.get(
+            name, ("order",) if name.startswith(SPECTRUM_PREFIX) else ())
         data[name] = ((*dims, *trailing), values, _attrs(long_name, units, **extra))
     if "sections" in data:
         coords["section"] = ("section", np.arange(spec.max_sections), _attrs(SECTION))
+    spectra = [k for k in data if k.startswith(SPECTRUM_PREFIX)]
+    if spectra:
+        from .spec import spectrum_bins
+
+        bins, step = spectrum_bins(spec)
+        coords["order"] = ("order", np.arange(bins) * step, _attrs(
+            "frequency of the stored spectra in mesh orders (multiples of the mesh "
+            "frequency)", "1"))
     if "final_state" in data:
         coords["state_variable"] = ("state_variable", state_labels(
             get_model(spec.model).state_names, camp.arrays["final_state"].shape[-1]),
@@ -80,11 +98,13 @@ def campaign_dataframe(camp):
     and axis-2 value as columns, and each scalar field of the campaign's task (``status`` and
     ``regime`` as categorical names: pending/done/failed, no impact/single-sided
     impact/double-sided impact/not applicable).  Section points and final states are left
-    out (they are in ``to_xarray()``)."""
+    out, and the spectra (they are in ``to_xarray()``)."""
     import pandas as pd
 
-    ds = campaign_dataset(camp).drop_vars(["sections", "final_state", "section",
-                                           "state_variable"], errors="ignore")
+    ds = campaign_dataset(camp)
+    ds = ds.drop_vars(["sections", "final_state", "section", "state_variable", "order",
+                       *(k for k in ds.data_vars if k.startswith(SPECTRUM_PREFIX))],
+                      errors="ignore")
     df = ds.to_dataframe()
     for name, meanings in (("status", STATUS_MEANINGS), ("regime", REGIME_MEANINGS)):
         if name in df:

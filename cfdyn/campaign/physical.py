@@ -1,0 +1,72 @@
+"""The physical quantities and spectra of one sweep point (issue 25, items 3 and 5).
+
+A point of a gear model's orbit campaign records its steady response at about 8 samples a
+mesh period for the classification; with quantities (the default) it records the same run
+at a stride that divides that one and gives at least ``FINE_SAMPLES_PER_MESH`` samples a
+mesh period, and the classification reads every ``k``-th sample of it (the same samples, so
+the same results bit for bit).  From the fine record (``cfdyn.quantities``):
+
+* the per-record figures of ``Quantities.summary`` over all recorded periods (dynamic factor,
+  DTE peak to peak and rms, peak and rms acceleration and peak bearing force per support),
+  stored under the names of ``SUMMARY_FIELDS``;
+* the amplitude spectrum of each of ``spectrum_observables`` over the last
+  ``spectrum_periods`` forcing periods (the whole record where it is shorter; whole periods:
+  a periodic response's lines fall on bins; rectangular window), bins ``0 ..
+  spectrum_max_order`` mesh orders, float32, stored as ``spectrum_<name>`` (NaN above the
+  record's Nyquist order): what ``cfdyn waterfall`` draws without integrating again.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.spectrum import amplitude_spectrum
+from ..quantities import SUMMARY_FIELDS, model_physical_names, quantities, series
+from ..response import Record
+from .spec import spectrum_bins, spectrum_observables, spectrum_window
+
+FINE_SAMPLES_PER_MESH = 32
+
+
+def wants_quantities(spec, system) -> bool:
+    """Whether a point of ``spec`` computes physical quantities or spectra."""
+    if spec.task != "orbit":
+        return False
+    has = bool(model_physical_names(system.model)) and system.scales is not None
+    return (spec.quantities and has) or bool(spectrum_observables(spec))
+
+
+def fine_stride(system, stride: int) -> int:
+    """The largest divisor of ``stride`` that gives at least ``FINE_SAMPLES_PER_MESH``
+    samples a mesh period (1, every step, when none does)."""
+    for d in range(stride, 0, -1):
+        if stride % d == 0 and system.steps_per_mesh // d >= FINE_SAMPLES_PER_MESH:
+            return d
+    return 1
+
+
+def point_physics(spec, system, seg, j0: int, stride: int, final_state) -> dict:
+    """The stored per-point quantities and spectra of a point's fine record ``seg`` (a
+    ``response.Segment`` sampled every ``stride`` steps from step ``j0``)."""
+    n = seg.states.shape[0]
+    rec = Record(system=system, tau=(j0 + stride * np.arange(n, dtype=np.int64)) * system.dt,
+                 states=seg.states, delta=seg.obs[:, 0], ddelta=seg.obs[:, 1],
+                 force=seg.obs[:, 2], stride=stride, j0=j0, status=0,
+                 final_state=final_state, final_step=j0 + n * stride)
+    out = {}
+    known = None
+    if spec.quantities and system.scales is not None and model_physical_names(system.model):
+        known = quantities(rec)
+        summary = known.summary()
+        out.update({k: summary[k] for k in SUMMARY_FIELDS if k in summary})
+    names = spectrum_observables(spec)
+    if names:
+        bins, _ = spectrum_bins(spec)
+        window = spectrum_window(spec) * (system.steps_per_period // stride)
+        for name in names:
+            x, _ = series(rec, name, known=known)
+            amp = amplitude_spectrum(x[-window:], system.steps_per_mesh / stride).amplitude
+            row = np.full(bins, np.nan, np.float32)
+            row[: min(bins, amp.size)] = amp[:bins]
+            out[f"spectrum_{name}"] = row
+    return out
