@@ -25,6 +25,7 @@ try:
         single,
         sweeps,
         tools,
+        waterfall,
     )
     from .common import app
 except KeyboardInterrupt:  # Ctrl-C while the command line loads: no traceback here either

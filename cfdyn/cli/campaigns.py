@@ -26,12 +26,15 @@ from .common import (
 
 def report(camp, as_json: bool, plot: Path | None):
     """Print (or emit as JSON) a campaign's summary and draw its figure when asked."""
+    from ..campaign.speed_quantities import has_quantities, quantities_summary
     from ..campaign.summary import campaign_summary
     from ..plotting.campaign_figures import campaign_figures
 
     files = campaign_figures(camp, plot) if plot is not None else []
     summary = campaign_summary(camp)
     summary["figures"] = [str(f) for f in files]
+    if has_quantities(camp):
+        summary["quantities"] = quantities_summary(camp)
     if as_json:
         print_json(summary)
         return
@@ -43,6 +46,13 @@ def report(camp, as_json: bool, plot: Path | None):
         for r in br["intervals"]:
             typer.echo(f"    {camp.axis_name} {r['from']:.4g} .. {r['to']:.4g}: {r['motion']}, "
                        f"{r['contact']}")
+    for q in summary.get("quantities", []):
+        parts = [f"{name} {q[key]['max']:.4g}{unit} at {q[key]['at_rpm']:,.0f} rpm"
+                 for key, name, unit in (("dynamic_factor", "largest K_v", ""),
+                                         ("dte_peak_to_peak_um", "DTE", " um p-p"),
+                                         ("ax1_peak_m_s2", "ax1", " m/s^2"),
+                                         ("ay1_peak_m_s2", "ay1", " m/s^2")) if key in q]
+        typer.echo(f"  quantities, branch {q['direction']}: " + "; ".join(parts))
     seams = summary.get("seams")
     if seams:
         typer.echo(f"  {seams['segments']} segments a branch; {seams['checked']} seam checks, "

@@ -8,10 +8,24 @@ from pathlib import Path
 from .captions import campaign_caption
 
 
+def quantities_path(png: Path) -> Path:
+    """The figure of the per-speed quantities beside ``png``: ``PNG_quantities.png``."""
+    png = Path(png)
+    return png.with_name(f"{png.stem}_quantities{png.suffix}")
+
+
 def figure_paths(spec, png: Path) -> list[Path]:
     """The files ``campaign_figures`` writes for a campaign of ``spec``: ``png``, or one per
-    value of axis 2 for a two-axis orbit diagram (``PNG_<axis2>NNN.png``)."""
+    value of axis 2 for a two-axis orbit diagram (``PNG_<axis2>NNN.png``); and for a sweep
+    over the speed of a gear model with quantities their figure (``quantities_path``)."""
+    from ..models import get_model
+    from ..quantities import model_physical_names
+
     png = Path(png)
+    if (spec.task == "orbit" and len(spec.axes) == 1 and spec.quantities
+            and spec.axes[0].name in ("omega_h", "rpm")
+            and model_physical_names(get_model(spec.model))):
+        return [png, quantities_path(png)]
     if spec.task == "limit" or len(spec.axes) == 1 or spec.axes[0].name == "omega_h":
         return [png]
     name = spec.axes[1].name
@@ -36,7 +50,16 @@ def campaign_figures(camp, png: Path) -> list[Path]:
         d = "up" if spec.direction in ("up", "both") else "down"
         plot_regime_map(camp, png, title=campaign_caption(spec), direction=d)
         return [png]
-    return orbit_diagrams(camp, png)
+    files = orbit_diagrams(camp, png)
+    from ..campaign.speed_quantities import has_quantities, speed_quantities
+
+    if has_quantities(camp):
+        from .quantities import plot_quantities
+
+        plot_quantities(speed_quantities(camp), quantities_path(png),
+                        title=campaign_caption(spec))
+        files.append(quantities_path(png))
+    return files
 
 
 def orbit_diagrams(camp, png: Path) -> list[Path]:
