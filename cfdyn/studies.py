@@ -68,6 +68,17 @@ def run_study(spec_file: Path, results: Path, workers=None, force: bool = False,
         png.with_suffix(".json").write_text(json.dumps(finite_json(summary), indent=2,
                                                        default=float))
         return summary
+    if spec.task == "vibration":
+        from .campaign.vibration import compute_vibration, vibration_summary
+        from .plotting.vibration import draw_vibration
+
+        cases = compute_vibration(spec)
+        png.parent.mkdir(parents=True, exist_ok=True)
+        draw_vibration(cases, spec.axes[0].name, f"{spec.name}\n{campaign_caption(spec)}", png)
+        summary = {"figure": str(png), **vibration_summary(cases, spec.axes[0].name)}
+        png.with_suffix(".json").write_text(json.dumps(finite_json(summary), indent=2,
+                                                       default=float))
+        return summary
     out = results / "data" / f"{spec_file.stem}.h5"
     if out.exists():
         data = load_campaign(out)

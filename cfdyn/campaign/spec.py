@@ -90,7 +90,8 @@ class CampaignSpec:
     tol: float = 1e-5
     omega_h: float | None = None  # fixed omega_h when it is not an axis
     task: str = "orbit"  # orbit: sections and regimes per point; limit: limit search per
-    # point; panels: the paper's response panels, one column per point (no HDF5 campaign)
+    # point; panels: the paper's response panels, one column per point (no HDF5 campaign);
+    # vibration: housing vibration in X per pinion speed (Fig. 12, no HDF5 campaign)
     limit_range: tuple[float, float] = (0.05, 1.5)
     limit_tol: float = 1e-3
     limit_method: str = "sweep"  # of each point's limit: sweep (bisection) or grazing
@@ -366,8 +367,11 @@ def _validate_options(spec: CampaignSpec, new: bool = True) -> None:
         bad("tol", spec.tol, "a number with 0 < tol < 1")
     if spec.omega_h is not None and not spec.omega_h >= 1e-6:
         bad("omega_h", spec.omega_h, "a number >= 1e-6")
-    if spec.task not in ("orbit", "limit", "panels"):
-        bad("task", spec.task, "orbit, limit or panels")
+    if spec.task not in ("orbit", "limit", "panels", "vibration"):
+        bad("task", spec.task, "orbit, limit, panels or vibration")
+    if spec.task == "vibration" and [a.name for a in spec.axes] != ["rpm"]:
+        bad("task", spec.task, "orbit, limit or panels: a vibration study has one axis, "
+            "rpm (pinion speeds)")
     if spec.task == "limit" and any(a.name in ("omega_h", "rpm") for a in spec.axes):
         bad("task", spec.task,
             "orbit when omega_h is an axis (a limit search sweeps omega_h itself)")
