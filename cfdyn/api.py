@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import CfdynError, ParameterError
+from .errors import CfdynError, Interrupted, ParameterError
 from .models import System, get_model, require
 from .models.instance import ModelInstance
 from .params import make_params
@@ -248,7 +248,7 @@ def spectrum(target, omega_h: float | None = None, observable: str = "delta",
     check_window(window)
     if not isinstance(target, Record):
         system = _system(target, omega_h, steps_per_mesh, rpm)
-        check_observable(system, observable)
+        check_observable(system, observable, "observable")
         target = simulate(system, transient=transient, periods=periods,
                           samples_per_mesh=64, steps_per_mesh=steps_per_mesh)
     return record_spectrum(target, observable, window, g=g)
@@ -975,9 +975,10 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
 
     Args:
         target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name.
-        parameter: the continued parameter: ``"omega_h"`` (the dimensionless mesh frequency) or
-            a numeric model parameter, in its unit (SI for the gear
-            models, ``alpha_u`` in degrees).
+        parameter: the continued parameter: ``"omega_h"`` (the dimensionless mesh frequency),
+            ``"rpm"`` (the pinion speed of a gear model: the omega_h branch with every value
+            in rpm, ``cfdyn.units.branch_in_rpm``) or a numeric model parameter, in its unit
+            (SI for the gear models, ``alpha_u`` in degrees).
         start: the first value of ``parameter``, in its unit.
         stop: the value it is continued towards, in its unit.
         omega_h: the fixed dimensionless mesh frequency when ``parameter`` is not the
@@ -1006,10 +1007,26 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
     from .orbits.continuation import continuation as run
 
     inst = _instance(target)
+    per_rpm = None
+    if parameter == "rpm":  # the pinion speed: the omega_h branch, its values rescaled
+        from .units import rpm_axis
+
+        per_rpm, start, stop = rpm_axis(inst, start, stop, omega_h)
+        parameter = "omega_h"
     start, stop, options = _continuation_args(inst, parameter, start, stop, omega_h, period,
                                               options)
     options.setdefault("grid_errors", True)
-    return run(inst, parameter, start, stop, omega_h=omega_h, period=period, **options)
+    if per_rpm is None:
+        return run(inst, parameter, start, stop, omega_h=omega_h, period=period, **options)
+    from .units import branch_in_rpm
+
+    try:
+        branch = run(inst, parameter, start, stop, omega_h=omega_h, period=period, **options)
+    except Interrupted as exc:  # what was computed, in rpm like the finished branch
+        if exc.partial is not None:
+            exc.partial = branch_in_rpm(exc.partial, per_rpm)
+        raise
+    return branch_in_rpm(branch, per_rpm)
 
 
 def limit_curves(target, name: str, start: float, stop: float, points: int = 11,

@@ -11,6 +11,7 @@ Reports, for the default gear at omega_h = 0.3 (every ratio from timings of the 
   the start-up of the workers;
 * the ensemble kernel of attractor searches against the one-trajectory kernel
   (trajectory-steps per second), and the basin targets (``ensemble_speed``);
+* the cost of the per-point physical quantities and spectra of a sweep (``quantities_cost``);
 * the peak memory of serial campaigns of growing size (``memory_points``);
 * cold start-up (a new process with an empty numba cache: compile) and warm start-up (a new
   process reusing the on-disk cache), each for ``cfdyn simulate`` on the defaults.
@@ -347,6 +348,33 @@ except OSError:  # not Linux
 """
 
 
+def quantities_cost(points: int = 141, repeats: int = 2) -> dict:
+    """The cost of the per-point physical quantities and spectra (``campaign/physical.py``):
+    the README's sweep (the default gear, omega_h 0.1-1.5, up and down) on one worker without
+    and with them, alternated ``repeats`` times in the same run, best of each; the ratio and
+    the file sizes."""
+    import dataclasses
+
+    from .campaign import build_spec
+
+    spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.1, "stop": 1.5,
+                                           "points": points}], {}, direction="both",
+                      transient=40, record=30)
+    best = {False: np.inf, True: np.inf}
+    size = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for k in range(repeats):
+            for q in (False, True):
+                name = f"q{int(q)}_{k}.h5"
+                t = _timed_campaign(folder, name, dataclasses.replace(spec, quantities=q),
+                                    workers=1)
+                best[q] = min(best[q], t)
+                size[q] = os.path.getsize(os.path.join(folder, name))
+    return {"points": 2 * points, "seconds_without": best[False], "seconds_with": best[True],
+            "ratio": best[True] / best[False], "bytes_without": size[False],
+            "bytes_with": size[True]}
+
+
 def campaign_peak_memory(sizes=(1000, 10000)) -> dict:
     """Peak resident memory (MiB) of a serial campaign process for growing point counts (sdof,
     80 forcing periods a point, 30 section points each), with its time and file size."""
@@ -473,6 +501,7 @@ def run_all(startup: bool = True, sweeps: bool = True,
         res["limit"] = limit_speed()
     if sweeps:
         res["sweep"] = sweep_throughput()
+        res["quantities"] = quantities_cost()
         res["dask"] = dask_overhead()
         res["segmented_branch"] = segmented_branch()
         res["memory"] = campaign_peak_memory(memory_points)

@@ -111,12 +111,13 @@ def observable_names_of_model(model) -> tuple[str, ...]:
                  if n != "time")
 
 
-def check_observable(system, observable: str) -> str:
-    """``observable`` if a record of ``system`` has it (checked before any integration)."""
+def check_observable(system, observable: str, name: str = "--observable") -> str:
+    """``observable`` if a record of ``system`` has it (checked before any integration;
+    ``name`` the option or argument named in the message)."""
     names = observable_names(system)
     if observable not in names or observable == "time":
         allowed = [n for n in names if n != "time"]
-        raise ParameterError(f"option '--observable' = {observable!r} is not allowed for model "
+        raise ParameterError(f"option '{name}' = {observable!r} is not allowed for model "
                              f"'{system.name}': allowed are {', '.join(allowed)}")
     return observable
 

@@ -101,6 +101,10 @@ def run_study(spec_file: Path, results: Path, workers=None, force: bool = False,
     files = campaign_figures(camp, png)
     summary = campaign_summary(camp)
     summary["figures"] = [str(f) for f in files]
+    from .campaign.speed_quantities import has_quantities, quantities_summary
+
+    if has_quantities(camp):
+        summary["quantities"] = quantities_summary(camp)
     png.with_suffix(".json").write_text(json.dumps(finite_json(summary), indent=2,
                                                    default=float))
     return summary

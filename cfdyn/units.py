@@ -27,4 +27,53 @@ def omega_h_at_rpm(params, rpm) -> float:
     return rpm / GearScales(params).rpm_per_omega_h
 
 
-__all__ = ["omega_h_at_rpm", "wheel_torque"]
+def rpm_axis(instance, start, stop, omega_h=None) -> tuple[float, float, float]:
+    """``(rpm_per_omega_h, start, stop)``: a range of pinion speeds of a gear model as the
+    omega_h range it is (a continuation in rpm is the one in omega_h, its values rescaled)."""
+    from . import validate
+    from .derived import GearScales
+    from .errors import ParameterError
+    from .models import require
+
+    require(instance.model, "gear_geometry", "a continuation in the pinion speed (rpm)")
+    if omega_h is not None:
+        raise ParameterError(f"option '--omega-h' = {validate.shown(omega_h)} conflicts with "
+                             "--param rpm: the speed is the continued parameter; leave "
+                             "--omega-h out")
+    per = GearScales(instance.params).rpm_per_omega_h
+    lo, hi = validate.OMEGA_H_MIN * per, validate.OMEGA_H_MAX * per
+    for name, value in (("--start", start), ("--stop", stop)):
+        try:
+            validate.number(name, value, lo, hi)
+        except ParameterError as exc:
+            raise ParameterError(f"{exc} rpm (omega_h {validate.OMEGA_H_MIN:g} to "
+                                 f"{validate.OMEGA_H_MAX:g} for this gear: "
+                                 f"{validate.OMEGA_H_WHY})") from None
+    return per, float(start) / per, float(stop) / per
+
+
+def branch_in_rpm(branch, rpm_per_omega_h: float):
+    """A ``Branch`` continued in omega_h with its parameter in pinion rpm: every point's
+    value, each special point's location, grid error and uncertainty, the switched branches
+    and where one rejoined, times ``rpm_per_omega_h``."""
+    import dataclasses
+
+    k = float(rpm_per_omega_h)
+
+    def scaled(x):
+        return None if x is None else float(x) * k
+
+    def point(sp):
+        return dataclasses.replace(sp, parameter=sp.parameter * k,
+                                   grid_error=scaled(sp.grid_error),
+                                   uncertainty=scaled(sp.uncertainty))
+
+    return dataclasses.replace(
+        branch, parameter_name="rpm", parameter=[p * k for p in branch.parameter],
+        special=[point(sp) for sp in branch.special],
+        origin=None if branch.origin is None else point(branch.origin),
+        switched=[branch_in_rpm(b, k) for b in branch.switched],
+        rejoined_at=scaled(branch.rejoined_at))
+
+
+__all__ = ["branch_in_rpm", "omega_h_at_rpm", "rpm_axis", "wheel_torque"]

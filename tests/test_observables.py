@@ -91,8 +91,10 @@ def test_torsional_model_has_the_mesh_observables_but_no_supports():
     q = cfdyn.physical_quantities(rec)
     p = rec.system.params
     assert sorted(q.values) == ["dte", "dte_dynamic", "mesh_force", "time"]
-    assert q.dynamic_factor == pytest.approx(rec.force.max() * p.k_mm * p.b
-                                             / rec.system.scales.static_force, rel=1e-12)
+    R = rec.system.model.summary(p)["R_m"]  # the pitch radius `cfdyn info` gives
+    static = p.T2 / (R * np.cos(np.radians(p.alpha_u)))
+    assert q.dynamic_factor == pytest.approx(rec.force.max() * p.k_mm * p.b / static,
+                                             rel=1e-12)
     assert np.allclose(q["dte"], rec.delta * p.b * 1e6, rtol=1e-14)
     assert record_spectrum(rec, "dte").unit == "um"
     r = run_cli("spectrum", "--model", "torsional", "--observable", "ax1")

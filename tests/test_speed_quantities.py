@@ -57,9 +57,10 @@ def test_quantities_leave_the_classification_bit_identical(sweeps):
 def test_stored_quantities_and_spectra_equal_a_run_of_the_point_computed_here(tmp_path):
     """A one-point campaign from rest stores what the test computes from its own run of that
     point (same transient, record at the same stride): the dynamic factor as max F / (T2 /
-    rb2_0) from the mesh force in N, the DTE peak to peak, the peak acceleration, and each
-    stored spectrum as numpy's FFT of the last spectrum_periods forcing periods, |X_k| 2 / n,
-    to float32 rounding."""
+    rb2_0) from the mesh force in N, the DTE peak to peak, the peak acceleration from the
+    model's right-hand side evaluated here sample by sample (the Python-callable rhs, not the
+    driver the campaign uses), and each stored spectrum as numpy's FFT of the last
+    spectrum_window forcing periods, |X_k| 2 / n, to float32 rounding."""
     spec = build_spec("bending-torsion", [{"name": "rpm", "values": [9000.0]}], LIGHT,
                       direction="up", transient=10, record=6, min_mesh_periods=50)
     camp = _run(tmp_path, "one", spec)
@@ -76,11 +77,23 @@ def test_stored_quantities_and_spectra_equal_a_run_of_the_point_computed_here(tm
     assert camp["dynamic_factor"][0, 0] == pytest.approx(F.max() / Fs, rel=1e-12)
     assert camp["dte_peak_to_peak_um"][0, 0] == pytest.approx(np.ptp(rec.delta) * p.b * 1e6,
                                                               rel=1e-12)
-    q = cfdyn.physical_quantities(rec)
-    assert camp["ax1_peak_m_s2"][0, 0] == pytest.approx(np.abs(q["ax1"]).max(), rel=1e-12)
-    window = spec.spectrum_periods * system.steps_per_period // stride
-    for name in ("dte", "ax1", "ay2", "mesh_force"):
-        x = q[name][-window:]
+    rows = system.table.shape[0]
+    rate = np.empty(system.n_states)
+    accel = {"ax1": np.empty(rec.tau.size), "ay2": np.empty(rec.tau.size)}
+    for i, y in enumerate(rec.states):
+        system.model.rhs(np.ascontiguousarray(y), system.table, (rec.j0 + i * stride) % rows,
+                         0, system.prm, rate)
+        accel["ax1"][i], accel["ay2"][i] = rate[5], rate[8]  # d(vx1)/dtau, d(vy2)/dtau
+    wn = system.scales.omega_n
+    for k in accel:
+        accel[k] *= p.b * wn * wn
+    assert camp["ax1_peak_m_s2"][0, 0] == pytest.approx(np.abs(accel["ax1"]).max(), rel=1e-12)
+    series = {"dte": rec.delta * p.b * 1e6, "mesh_force": F, **accel}
+    from cfdyn.campaign.spec import spectrum_window
+
+    window = spectrum_window(spec) * system.steps_per_period // stride
+    for name, x in series.items():
+        x = x[-window:]
         amp = np.abs(np.fft.rfft(x)) / x.size
         amp[1:] *= 2
         stored = camp[f"spectrum_{name}"][0, 0]
@@ -141,6 +154,13 @@ def test_waterfall_and_campbell_from_the_stored_spectra(sweeps, tmp_path):
         assert h["amplitude"] == pytest.approx(np.nanmax(line), rel=1e-6)
     first = rpm[np.flatnonzero(camp["regime"][0] == 2)[0]]
     assert out["limits"] == [{"direction": "up", "speed": first}]
+    # coming down: the lowest speed of the run of reverse contact met from the top
+    down = camp["regime"][1] == 2
+    i = np.flatnonzero(down)[-1]
+    while i > 0 and down[i - 1]:
+        i -= 1
+    out_down = json.loads(run_cli("waterfall", camp.path, "--branch", "down", "--json").stdout)
+    assert out_down["limits"] == [{"direction": "down", "speed": rpm[i]}]
     r = run_cli("waterfall", camp.path, "--orders", "hz", "--branch", "down", "--plot",
                 tmp_path / "c.png")
     assert r.returncode == 0 and (tmp_path / "c.png").exists()

@@ -156,3 +156,30 @@ def test_dynamic_factor_and_dte_from_the_record_in_si(gear_record):
         quantities(cfdyn.simulate(cfdyn.model("sdof"), transient=1, periods=1))
     listed = json.loads(run_cli("info", "--json").stdout)["physical_observables"]
     assert sorted(x.split(" [")[0] for x in listed) == sorted(q.values)
+
+
+def test_continuation_in_rpm_is_the_omega_h_branch_with_its_values_in_rpm():
+    """``continuation(m, "rpm", A, B)`` (`cfdyn continue --param rpm`) is the omega_h branch
+    from ``A / rpm_per_omega_h`` to ``B / rpm_per_omega_h`` with every value times the factor
+    `cfdyn info` gives: the points, each special point with its uncertainty, on the torsional
+    gear through its mesh resonance (a fold pair); and its refusals are one line."""
+    m = cfdyn.model("torsional", c_m=625.0)
+    per = m.model.summary(m.params)["rpm_per_omega_h"]
+    lo, hi = 0.7, 1.2
+    by_w = cfdyn.continuation(m, "omega_h", lo, hi, max_points=400)
+    by_rpm = cfdyn.continuation(m, "rpm", lo * per, hi * per, max_points=400)
+    assert by_rpm.parameter_name == "rpm" and len(by_rpm) == len(by_w)
+    assert np.allclose(by_rpm.parameter, np.asarray(by_w.parameter) * per, rtol=1e-12)
+    assert [s.kind for s in by_rpm.special] == [s.kind for s in by_w.special]
+    assert by_w.special  # folds or grazings: something to compare
+    for a, b in zip(by_rpm.special, by_w.special, strict=True):
+        assert a.parameter == pytest.approx(b.parameter * per, rel=1e-12)
+        if b.uncertainty is not None:
+            assert a.uncertainty == pytest.approx(b.uncertainty * per, rel=1e-12)
+            assert a.grid_error == pytest.approx(b.grid_error * per, rel=1e-12)
+    r = run_cli("continue", "--model", "sdof", "--param", "rpm", "--start", "1000", "--stop",
+                "2000")
+    assert r.returncode == 2 and "no gear geometry" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    r = run_cli("continue", "--param", "rpm", "--start", "-5", "--stop", "2000")
+    assert r.returncode == 2 and "'--start'" in r.stderr

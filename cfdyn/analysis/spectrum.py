@@ -27,11 +27,12 @@ FREQUENCY_LABELS = {"mesh": "frequency [mesh orders]", "pinion": "frequency [pin
                     "hz": "frequency [Hz]"}
 
 
-def check_frequency_axis(axis: str, gear: bool = True) -> str:
-    """``axis`` if it is one of ``FREQUENCY_AXES`` (``pinion`` and ``hz`` need a gear)."""
+def check_frequency_axis(axis: str, gear: bool = True, name: str = "--orders") -> str:
+    """``axis`` if it is one of ``FREQUENCY_AXES`` (``pinion`` and ``hz`` need a gear);
+    ``name`` the option or argument named in the message."""
     allowed = FREQUENCY_AXES if gear else ("mesh",)
     if axis not in allowed:
-        raise ParameterError(f"option '--orders' = {axis!r} is not allowed: allowed is "
+        raise ParameterError(f"option '{name}' = {axis!r} is not allowed: allowed is "
                              + " or ".join(allowed)
                              + ("" if gear else " (a model without gear geometry has no "
                                 "pinion speed)"))
@@ -51,14 +52,11 @@ class Spectrum:
     def frequency(self, axis: str = "mesh") -> np.ndarray:
         """The bins' frequencies in mesh orders, pinion orders (``z1`` times the mesh order)
         or Hz."""
-        check_frequency_axis(axis, self.pinion_teeth is not None and self.hz is not None)
+        check_frequency_axis(axis, self.pinion_teeth is not None and self.hz is not None,
+                             "axis")
         if axis == "mesh":
             return self.orders
         return self.orders * self.pinion_teeth if axis == "pinion" else self.hz
-
-    def nyquist(self, axis: str = "mesh") -> float:
-        """The highest frequency of the record, on ``axis``."""
-        return float(self.frequency(axis)[-1])
 
     def peaks(self, z1: int | None = None, n: int = 12, rel: float = 1e-3) -> list[dict]:
         """The ``n`` largest local maxima above ``rel`` times the largest non-DC line."""

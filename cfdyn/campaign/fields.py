@@ -58,6 +58,7 @@ POINT_FIELDS: dict[str, tuple[str, str | None, dict]] = {
 # the dimensions and the branch table, in the file and in ``Campaign.to_xarray``
 BRANCH = "branch number (one continued sweep each)"
 SECTION = "index of the Poincare section point"
+ORDER = "frequency of the stored spectra in mesh orders (multiples of the mesh frequency)"
 BRANCH_TABLE = {"direction": "direction of continuation (up, down, or ic: random starts)",
                 "ic": "initial-condition number (0: continued from the previous point)",
                 "index2": "index of the branch's value on axis 2 (0 with one axis)"}
@@ -80,11 +81,10 @@ POINT_FIELDS.update({k: (long_name + " over the recorded periods", units, {})
 
 def spectrum_label(name: str, spec) -> tuple[str, str, dict]:
     """The meaning of ``/points/spectrum_<observable>`` (``physical.py``)."""
-    from ..quantities import LONG_NAMES, unit_of
+    from ..quantities import DIMENSIONLESS, LONG_NAMES, unit_of
     from .spec import spectrum_window
 
-    what = LONG_NAMES.get(name, {"delta": "delta/b", "ddelta": "d(delta/b)/dtau",
-                                 "force": "mesh force over k_mm b"}.get(name, f"state {name}"))
+    what = LONG_NAMES.get(name, DIMENSIONLESS.get(name, f"state {name}"))
     return (f"amplitude spectrum of {name} ({what}) over the last {spectrum_window(spec)} "
             "recorded forcing periods, rectangular window, NaN above the record's Nyquist "
             "order", unit_of(name), {})

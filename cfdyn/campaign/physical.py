@@ -1,7 +1,8 @@
 """The physical quantities and spectra of one sweep point (issue 25, items 3 and 5).
 
-A point of a gear model's orbit campaign records its steady response at about 8 samples a
-mesh period for the classification; with quantities (the default) it records the same run
+A point of a gear model's orbit sweep over the speed alone (one axis, omega_h or rpm)
+records its steady response at about 8 samples a mesh period for the classification; with
+quantities (the default there, ``spec.stores_quantities``) it records the same run
 at a stride that divides that one and gives at least ``FINE_SAMPLES_PER_MESH`` samples a
 mesh period, and the classification reads every ``k``-th sample of it (the same samples, so
 the same results bit for bit).  From the fine record (``cfdyn.quantities``):
@@ -23,17 +24,21 @@ import numpy as np
 from ..analysis.spectrum import amplitude_spectrum
 from ..quantities import SUMMARY_FIELDS, model_physical_names, quantities, series
 from ..response import Record
-from .spec import spectrum_bins, spectrum_observables, spectrum_window
+from .spec import for_points, spectrum_bins, spectrum_window
 
 FINE_SAMPLES_PER_MESH = 32
 
 
 def wants_quantities(spec, system) -> bool:
-    """Whether a point of ``spec`` computes physical quantities or spectra."""
-    if spec.task != "orbit":
-        return False
-    has = bool(model_physical_names(system.model)) and system.scales is not None
-    return (spec.quantities and has) or bool(spectrum_observables(spec))
+    """Whether a point of ``spec`` computes physical quantities or spectra (the choices
+    ``spec.for_points`` resolves)."""
+    spec = for_points(spec)
+    return (spec.quantities and _has_quantities(spec, system)) or bool(spec.spectrum_observables)
+
+
+def _has_quantities(spec, system) -> bool:
+    return spec.task == "orbit" and system.scales is not None and \
+        bool(model_physical_names(system.model))
 
 
 def fine_stride(system, stride: int) -> int:
@@ -53,13 +58,14 @@ def point_physics(spec, system, seg, j0: int, stride: int, final_state) -> dict:
                  states=seg.states, delta=seg.obs[:, 0], ddelta=seg.obs[:, 1],
                  force=seg.obs[:, 2], stride=stride, j0=j0, status=0,
                  final_state=final_state, final_step=j0 + n * stride)
+    spec = for_points(spec)
     out = {}
     known = None
-    if spec.quantities and system.scales is not None and model_physical_names(system.model):
+    if spec.quantities and _has_quantities(spec, system):
         known = quantities(rec)
         summary = known.summary()
         out.update({k: summary[k] for k in SUMMARY_FIELDS if k in summary})
-    names = spectrum_observables(spec)
+    names = spec.spectrum_observables or ()
     if names:
         bins, _ = spectrum_bins(spec)
         window = spectrum_window(spec) * (system.steps_per_period // stride)

@@ -455,7 +455,9 @@ def _submission(spec, data):
     """``(point spec, key tag)`` for ``_submit``: a point needs the spec's settings, not the
     axes (its values travel in its task: without them every submission pickles a few bytes
     instead of the whole axis); the tag is the campaign's digest."""
-    return dataclasses.replace(spec, axes=()), spec_digest(data.spec_text)[:16]
+    from .spec import for_points
+
+    return dataclasses.replace(for_points(spec), axes=()), spec_digest(data.spec_text)[:16]
 
 
 def _drive(spec, data, path, executor, lanes: list[_Lane], writer: _Writer):

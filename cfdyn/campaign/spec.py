@@ -370,8 +370,8 @@ def _validate_options(spec: CampaignSpec, new: bool = True) -> None:
     if spec.task not in ("orbit", "limit", "panels", "vibration"):
         bad("task", spec.task, "orbit, limit, panels or vibration")
     if spec.task == "vibration" and [a.name for a in spec.axes] != ["rpm"]:
-        bad("task", spec.task, "orbit, limit or panels: a vibration study has one axis, "
-            "rpm (pinion speeds)")
+        bad("axes", [a.name for a in spec.axes], "one axis, rpm (pinion speeds), with task = "
+            "\"vibration\"")
     if spec.task == "limit" and any(a.name in ("omega_h", "rpm") for a in spec.axes):
         bad("task", spec.task,
             "orbit when omega_h is an axis (a limit search sweeps omega_h itself)")
@@ -432,9 +432,37 @@ MAX_SPECTRUM_ORDER = 8.0
 PERIOD_PARAMS = ("z1", "n1", "k")  # the numeric parameters the forcing period depends on
 
 
+def speed_sweep(spec: CampaignSpec) -> bool:
+    """Whether ``spec`` sweeps the speed alone: one axis, over omega_h or rpm."""
+    return len(spec.axes) == 1 and spec.axes[0].name in ("omega_h", "rpm")
+
+
+def stores_quantities(spec: CampaignSpec) -> bool:
+    """Whether a campaign of ``spec`` stores per-point physical quantities: an orbit sweep of
+    the speed alone (``speed_sweep``) of a gear model that has them, ``quantities = true``."""
+    from ..models import get_model
+    from ..quantities import model_physical_names
+
+    return (spec.task == "orbit" and spec.quantities and speed_sweep(spec)
+            and bool(model_physical_names(get_model(spec.model))))
+
+
+def for_points(spec: CampaignSpec) -> CampaignSpec:
+    """``spec`` as a point is computed from it (``point.compute_point``): the choices that
+    depend on the axes (``stores_quantities``, the spectra's observables) resolved into
+    ``quantities`` and ``spectrum_observables``, so that the spec without its axes the runner
+    sends with each point decides the same.  A spec without axes is taken as resolved."""
+    import dataclasses
+
+    if not spec.axes:
+        return spec
+    return dataclasses.replace(spec, quantities=stores_quantities(spec),
+                               spectrum_observables=spectrum_observables(spec))
+
+
 def spectrum_observables(spec: CampaignSpec) -> tuple[str, ...]:
     """What the campaign stores the spectra of: the spec's list, else the model's default
-    (none where the forcing period changes along an axis, or for a limit task)."""
+    where it stores quantities (none for a limit task)."""
     from ..models import get_model
     from ..quantities import default_spectrum_observables
 
@@ -442,7 +470,8 @@ def spectrum_observables(spec: CampaignSpec) -> tuple[str, ...]:
         return ()
     if spec.spectrum_observables is not None:
         return spec.spectrum_observables
-    names = default_spectrum_observables(get_model(spec.model)) if spec.quantities else ()
+    names = default_spectrum_observables(get_model(spec.model)) if stores_quantities(spec) \
+        else ()
     return names if names and spectrum_bins(spec) is not None else ()
 
 

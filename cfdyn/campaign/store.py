@@ -274,7 +274,7 @@ def _layout(f: h5py.File, state: CampaignState) -> None:
     into ``/axes`` (where readers find the sweep values), ``/branches`` and ``/points``."""
     from ..models import get_model
     from ..params import parameter_label as axis_label
-    from .fields import BRANCH, BRANCH_TABLE, SECTION, point_label
+    from .fields import BRANCH, BRANCH_TABLE, ORDER, SECTION, point_label
 
     spec = state.spec
     a = f.attrs
@@ -301,9 +301,7 @@ def _layout(f: h5py.File, state: CampaignState) -> None:
         from .spec import spectrum_bins
 
         bins, step = spectrum_bins(spec)
-        order = netcdf.dimension(f, "order", np.arange(bins) * step,
-                                 "frequency of the stored spectra in mesh orders (multiples of "
-                                 "the mesh frequency)", "1")
+        order = netcdf.dimension(f, "order", np.arange(bins) * step, ORDER)
     netcdf.link(f.create_group("axes"), *scales.values(), bs)
     g = f.create_group("branches")
     table = {"direction": np.array([b["direction"] for b in state.branches],
@@ -401,12 +399,13 @@ class CampaignData:
         self.branches = branches
         self.arrays = arrays
         self.attrs = attrs
+        self._spectra = tuple(spectrum_fields(spec))
 
     def apply(self, r: dict) -> None:
         if _took_seam(self, r):
             return
         b, i = r["branch"], r["index"]
-        for name, v in point_values(r, tuple(spectrum_fields(self.spec))).items():
+        for name, v in point_values(r, self._spectra).items():
             if name not in self.arrays:  # a spectrum a file before them does not hold
                 continue
             if name in ("reason", "label"):

@@ -14,6 +14,8 @@ def campaign_summary(camp) -> dict:
         a.name: [min(a.values), max(a.values), a.size] for a in camp.spec.axes},
         **camp.counts(), "branches": []}
     status = camp["status"]
+    rpm = camp["rpm"]
+    with_rpm = camp.axis_name == "omega_h" and bool(np.isfinite(rpm).any())
     for b, br in enumerate(camp.branches):
         labels = camp["label"][b]
         regime = camp["regime"][b]
@@ -29,6 +31,8 @@ def campaign_summary(camp) -> dict:
                 motion = labels[start] or ("failed" if st == 2 else "pending")
                 rows.append({"from": float(camp.axis[start]), "to": float(camp.axis[i - 1]),
                              "motion": motion, "contact": camp.regime_name(regime[start])})
+                if with_rpm:  # the speed both ways
+                    rows[-1].update(from_rpm=float(rpm[b, start]), to_rpm=float(rpm[b, i - 1]))
                 if st == 2:
                     rows[-1]["reason"] = str(camp["reason"][b, start])
                 start = i
@@ -36,6 +40,9 @@ def campaign_summary(camp) -> dict:
         out["branches"].append({**br, "intervals": rows,
                                 "first_double_sided": float(camp.axis[back[0]])
                                 if back.size else None})
+        if with_rpm:
+            out["branches"][-1]["first_double_sided_rpm"] = (float(rpm[b, back[0]])
+                                                             if back.size else None)
     from .seams import seam_record
 
     record = seam_record(camp.attrs)

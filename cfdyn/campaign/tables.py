@@ -14,7 +14,15 @@ import numpy as np
 from ..io.netcdf import CONVENTIONS, STATE_VARIABLE, state_labels
 from ..io.netcdf import cf_attrs as _attrs
 from ..params import parameter_label as axis_label
-from .fields import BRANCH, BRANCH_TABLE, REGIME_MEANINGS, SECTION, STATUS_MEANINGS, point_label
+from .fields import (
+    BRANCH,
+    BRANCH_TABLE,
+    ORDER,
+    REGIME_MEANINGS,
+    SECTION,
+    STATUS_MEANINGS,
+    point_label,
+)
 from .store import LIMIT_FIELDS, SPECTRUM_PREFIX
 
 # the per-point fields each task fills (the others hold fill values)
@@ -25,14 +33,14 @@ _ORBIT_SKIPS = LIMIT_FIELDS
 def _fields_of(camp) -> list[str]:
     """The per-point fields of the campaign's task that its arrays hold (the physical
     quantities only where the campaign computes them)."""
-    from ..models import get_model
-    from ..quantities import SUMMARY_FIELDS, model_physical_names
+    from ..quantities import SUMMARY_FIELDS
+    from .spec import stores_quantities
 
     if camp.spec.task == "limit":
         names = _LIMIT_TASK
     else:
         skip = set(_ORBIT_SKIPS)
-        if not (camp.spec.quantities and model_physical_names(get_model(camp.spec.model))):
+        if not stores_quantities(camp.spec):
             skip.update(SUMMARY_FIELDS)
         names = [k for k in camp.arrays if k not in skip]
     # a per-point field named as an axis (rpm, over a sweep in rpm) is that axis' coordinate
@@ -79,9 +87,7 @@ def campaign_dataset(camp):
         from .spec import spectrum_bins
 
         bins, step = spectrum_bins(spec)
-        coords["order"] = ("order", np.arange(bins) * step, _attrs(
-            "frequency of the stored spectra in mesh orders (multiples of the mesh "
-            "frequency)", "1"))
+        coords["order"] = ("order", np.arange(bins) * step, _attrs(ORDER, "1"))
     if "final_state" in data:
         coords["state_variable"] = ("state_variable", state_labels(
             get_model(spec.model).state_names, camp.arrays["final_state"].shape[-1]),

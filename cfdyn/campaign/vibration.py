@@ -21,7 +21,7 @@ from ..analysis.spectrum import record_spectrum
 from ..errors import CfdynError
 from ..quantities import quantities
 from ..response import simulate
-from .point import point_system
+from .point import periods_for, point_system
 
 SIGNALS = ("disp_x1", "vel_x1", "ax1")
 
@@ -38,18 +38,20 @@ def _off_harmonic_share(record) -> float:
 
 def compute_vibration(spec) -> list[dict]:
     """Every speed of a vibration spec: the spec's gear and the face gear (k = 0), each with
-    its time [ms] over the last forcing period, the three X signals, the mesh period's
-    length in samples, and the summary figures (or the reason it was skipped)."""
+    its time [ms] and the three X signals over the whole record, the samples a mesh period,
+    and the summary figures (or the reason it was skipped)."""
     axis = spec.axes[0]
     cases = []
     for v in axis.values:
         case = {axis.name: v, "gears": []}
         for label, change in (("curve-face gear", {}), ("face gear (k = 0)", {"k": 0.0})):
             try:
-                system = point_system(dataclasses_replace(spec, change), {axis.name: v})
-                # two mesh periods at least (the face gear's forcing period is one)
-                rec = simulate(system, transient=spec.transient,
-                               periods=max(spec.record, -(-2 // system.mesh_per_period)),
+                system = point_system(_with_params(spec, change), {axis.name: v})
+                # the campaign's transient floor in mesh periods, two mesh periods recorded
+                # at least (the face gear's forcing period is one mesh period)
+                transient, record = periods_for(spec, system)
+                rec = simulate(system, transient=transient,
+                               periods=max(record, -(-2 // system.mesh_per_period)),
                                samples_per_mesh=64)
             except CfdynError as exc:
                 case["gears"].append({"gear": label, "skipped": str(exc)})
@@ -68,7 +70,7 @@ def compute_vibration(spec) -> list[dict]:
     return cases
 
 
-def dataclasses_replace(spec, change: dict):
+def _with_params(spec, change: dict):
     """``spec`` with fixed parameter values ``change`` added."""
     import dataclasses
 
@@ -76,8 +78,8 @@ def dataclasses_replace(spec, change: dict):
 
 
 def vibration_summary(cases: list[dict], axis_name: str) -> dict:
-    """The JSON summary: per speed and gear the peak-to-peak values over one forcing period
-    (um, mm/s, m/s^2) and the acceleration's variance share off the mesh harmonics."""
+    """The JSON summary: per speed and gear the peak-to-peak values over the record (um,
+    mm/s, m/s^2) and the acceleration's variance share off the mesh harmonics."""
     keep = ("gear", "k", "omega_h", "rpm", "mesh_period_ms", "peak_to_peak",
             "off_harmonic_share", "skipped")
     return {"axis": axis_name, "units": {"disp_x1": "um", "vel_x1": "mm/s", "ax1": "m/s^2"},

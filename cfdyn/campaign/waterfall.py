@@ -8,13 +8,13 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..quantities import LONG_NAMES, STANDARD_GRAVITY, unit_of
-from .point import REGIME_CODES, STATUS_DONE
+from .point import STATUS_DONE
+from .spec import speed_sweep
+from .speed_quantities import reverse_contact_speed, speeds_rpm
 from .store import SPECTRUM_PREFIX
 
-DOUBLE = REGIME_CODES["double-sided impact"]
 
-
-def _branch(camp, branch: str) -> int:
+def branch_number(camp, branch: str) -> int:
     """The branch number of ``branch``: a direction (up, down) or a number."""
     names = [b["direction"] for b in camp.branches]
     if branch in names:
@@ -23,20 +23,6 @@ def _branch(camp, branch: str) -> int:
         return int(branch)
     raise ParameterError(f"option '--branch' = {branch!r} is not allowed: allowed is "
                          + ", ".join([*sorted(set(names)), f"0 to {len(names) - 1}"]))
-
-
-def _reverse_contact_speed(regime: np.ndarray, speed: np.ndarray, direction: str):
-    """Where the branch enters double-sided impact in its own direction of sweep: the first
-    such point going up, the last of the first run met coming down; None if never."""
-    hits = np.flatnonzero(regime == DOUBLE)
-    if not hits.size:
-        return None
-    if direction != "down":
-        return float(speed[hits[0]])
-    i = hits[-1]
-    while i > 0 and regime[i - 1] == DOUBLE:
-        i -= 1
-    return float(speed[i])
 
 
 def waterfall_data(camp, observable: str = "ax1", axis: str = "mesh", branch: str = "up",
@@ -51,29 +37,22 @@ def waterfall_data(camp, observable: str = "ax1", axis: str = "mesh", branch: st
     stored = sorted(k.removeprefix(SPECTRUM_PREFIX) for k in camp.arrays
                     if k.startswith(SPECTRUM_PREFIX))
     if not stored:
-        raise ParameterError(f"campaign file '{camp.path}' stores no spectra: a sweep of a "
-                             "gear model stores them (spec option spectrum_observables); "
-                             "run the sweep again with cfdyn 0.3 or later")
+        raise ParameterError(f"campaign file '{camp.path}' stores no spectra: a sweep over the "
+                             "speed alone (omega_h or rpm) of a gear model with quantities = "
+                             "true stores them, or any orbit campaign that lists "
+                             "spectrum_observables (and whose axes keep the forcing period)")
     if observable not in stored:
         raise ParameterError(f"option '--observable' = {observable!r} is not allowed: the "
                              f"campaign stores the spectra of {', '.join(stored)}")
-    if len(camp.spec.axes) != 1 or camp.axis_name not in ("omega_h", "rpm"):
+    if not speed_sweep(camp.spec):
         raise ParameterError(f"campaign file '{camp.path}' sweeps "
                              f"{' x '.join(a.name for a in camp.spec.axes)}: a waterfall needs "
                              "one axis over the speed (omega_h or rpm)")
     model = get_model(camp.spec.model)
     check_frequency_axis(axis, model.gear_geometry)
-    b = _branch(camp, branch)
+    b = branch_number(camp, branch)
     gear = model.gear_geometry
-    params = None
-    speed = np.asarray(camp.axis, dtype=float)  # rpm, or omega_h
-    if gear:
-        from ..derived import GearScales
-        from ..params import make_params
-
-        params = make_params(camp.spec.model, camp.spec.params)
-        if camp.axis_name == "omega_h":
-            speed = speed * GearScales(params).rpm_per_omega_h
+    speed = speeds_rpm(camp)[0] if gear else np.asarray(camp.axis, dtype=float)
     done = camp["status"][b] == STATUS_DONE
     if not done.any():
         raise ParameterError(f"campaign file '{camp.path}': branch {branch} has no finished "
@@ -92,10 +71,14 @@ def waterfall_data(camp, observable: str = "ax1", axis: str = "mesh", branch: st
            "orders": orders, "amplitude": amp, "decades": float(decades),
            "pinion_teeth": None, "limits": []}
     if gear:
+        from ..derived import GearScales
+        from ..params import make_params
+
+        params = make_params(camp.spec.model, camp.spec.params)
         out["pinion_teeth"] = params.z1
         out["natural_frequency_hz"] = GearScales(params).omega_n / (2 * np.pi)
     if model.backlash:
-        at = _reverse_contact_speed(camp["regime"][b], speed, direction)
+        at = reverse_contact_speed(camp["regime"][b], speed, direction)
         if at is not None:
             out["limits"].append({"direction": direction, "speed": at})
     out["harmonics"] = _harmonic_peaks(amp, orders, speed, step)

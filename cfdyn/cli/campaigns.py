@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 
 from .common import (
@@ -44,8 +45,10 @@ def report(camp, as_json: bool, plot: Path | None):
     for br in summary["branches"]:
         typer.echo(f"  branch {br['direction']} (ic {br['ic']}, axis-2 index {br['index2']}):")
         for r in br["intervals"]:
-            typer.echo(f"    {camp.axis_name} {r['from']:.4g} .. {r['to']:.4g}: {r['motion']}, "
-                       f"{r['contact']}")
+            rpm = (f" ({r['from_rpm']:,.0f} .. {r['to_rpm']:,.0f} rpm)" if "from_rpm" in r
+                   and np.isfinite(r["from_rpm"]) and np.isfinite(r["to_rpm"]) else "")
+            typer.echo(f"    {camp.axis_name} {r['from']:.4g} .. {r['to']:.4g}{rpm}: "
+                       f"{r['motion']}, {r['contact']}")
     for q in summary.get("quantities", []):
         parts = [f"{name} {q[key]['max']:.4g}{unit} at {q[key]['at_rpm']:,.0f} rpm"
                  for key, name, unit in (("dynamic_factor", "largest K_v", ""),

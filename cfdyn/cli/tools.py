@@ -85,6 +85,12 @@ def bench(as_json: JsonOpt = False,
                        f" s ({en['basin_sdof_attractors']} attractors); 5-DOF gear 100 x 100 "
                        f"in {en['basin_gear_100x100_seconds']:.1f} s "
                        f"({en['basin_gear_attractors']} attractors)")
+    if "quantities" in res:
+        q = res["quantities"]
+        typer.echo(f"  per-point quantities and spectra, default sweep ({q['points']} points, 1 "
+                   f"worker): {q['seconds_without']:.2f} s without, {q['seconds_with']:.2f} s "
+                   f"with ({q['ratio']:.2f}x); file {q['bytes_without'] / 1e6:.2f} MB and "
+                   f"{q['bytes_with'] / 1e6:.2f} MB")
     if "continuation" in res:
         c = res["continuation"]
         typer.echo(f"  cfdyn continue, default gear over omega_h 0.1-1.5: "

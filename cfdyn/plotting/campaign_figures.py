@@ -18,13 +18,10 @@ def figure_paths(spec, png: Path) -> list[Path]:
     """The files ``campaign_figures`` writes for a campaign of ``spec``: ``png``, or one per
     value of axis 2 for a two-axis orbit diagram (``PNG_<axis2>NNN.png``); and for a sweep
     over the speed of a gear model with quantities their figure (``quantities_path``)."""
-    from ..models import get_model
-    from ..quantities import model_physical_names
+    from ..campaign.spec import stores_quantities
 
     png = Path(png)
-    if (spec.task == "orbit" and len(spec.axes) == 1 and spec.quantities
-            and spec.axes[0].name in ("omega_h", "rpm")
-            and model_physical_names(get_model(spec.model))):
+    if stores_quantities(spec):
         return [png, quantities_path(png)]
     if spec.task == "limit" or len(spec.axes) == 1 or spec.axes[0].name == "omega_h":
         return [png]

@@ -51,8 +51,10 @@ def plot_quantities(data: dict, path=None, title: str = ""):
     if per:
         top = axes[0].secondary_xaxis("top", functions=(lambda r: r / per, lambda w: w * per))
         top.set_xlabel("omega_h = Omega_h / omega_n [-]")
-    limits = "; ".join(f"reverse contact from {br['limit']:,.0f} rpm ({br['direction']}, "
-                       "dotted)" for br in data["branches"] if br["limit"] is not None)
+    limits = "; ".join(
+        (f"reverse contact down to {br['limit']:,.0f} rpm (down" if br["direction"] == "down"
+         else f"reverse contact from {br['limit']:,.0f} rpm ({br['direction']}") + ", dotted)"
+        for br in data["branches"] if br["limit"] is not None)
     fig.suptitle(wrap_title(f"per-speed quantities over the recorded periods; "
                             f"{limits or 'no reverse contact in the range'}\n{title}", 110),
                  fontsize=8)

@@ -70,8 +70,10 @@ def plot_waterfall(data: dict, path=None, title: str = ""):
         line = ax.axvline if data["axis"] == "hz" else ax.axhline
         line(where["speed"], color="r", lw=1.0, ls=":")
     if data.get("limits"):
-        ax.plot([], [], color="r", lw=1.0, ls=":", label="reverse contact from here ("
-                + ", ".join(w["direction"] for w in data["limits"]) + ")")
+        from ..campaign.speed_quantities import limit_words
+
+        for where in data["limits"]:
+            ax.plot([], [], color="r", lw=1.0, ls=":", label=limit_words(where["direction"]))
         ax.legend(loc="upper left", fontsize=8)
     bar = fig.colorbar(mesh, ax=ax)
     bar.set_label(f"amplitude of {data['observable']} [{display_unit(data['unit'])}]")
