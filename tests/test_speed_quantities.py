@@ -182,3 +182,19 @@ def test_campaign_show_reports_and_draws_the_quantities(sweeps, tmp_path):
     i = int(np.nanargmax(camp["dynamic_factor"][0]))
     assert up["dynamic_factor"] == {"max": pytest.approx(camp["dynamic_factor"][0, i]),
                                     "at_rpm": camp.axis[i]}
+
+
+def test_output_cut_by_the_reader_ends_quietly(sweeps):
+    """`cfdyn campaign show F | head -1`: the reader closing the pipe stops the command with
+    the status of SIGPIPE (141) and nothing on stderr, not a 'cfdyn defect' line (here the
+    reader closes before the first line, so every write meets the closed pipe)."""
+    import subprocess
+    import sys
+
+    p = subprocess.Popen([sys.executable, "-m", "cfdyn.cli", "campaign", "show",
+                          str(sweeps[0].path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()
+    with p.stderr:
+        err = p.stderr.read()
+    p.wait(timeout=120)
+    assert p.returncode == 141 and err == b"", err

@@ -186,6 +186,12 @@ def reports_errors(func):
                   "allowed are magnitudes whose products stay finite", 2)
         except MemoryError:
             fail(f"{command_name(func)}: out of memory; ask for a smaller run", 1)
+        except BrokenPipeError:  # the reader closed the pipe (`| head`): stop quietly, as a
+            import os  # Unix tool stopped by SIGPIPE does (status 128 + 13)
+            import sys
+
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            raise SystemExit(141) from None
         except Exception as exc:  # a defect: say where, in one line, and keep the exit status
             fail(f"{command_name(func)} failed unexpectedly: "
                   f"{type(exc).__name__}: {' '.join(str(exc).split())[:300]} (a cfdyn defect: "

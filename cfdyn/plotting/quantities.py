@@ -23,8 +23,9 @@ STYLES = ("-", "--", "-.", ":")
 
 def plot_quantities(data: dict, path=None, title: str = ""):
     """Draw ``data`` (``cfdyn.campaign.speed_quantities.speed_quantities``): one panel per
-    quantity group against the pinion speed; up and down branches in their colours, the
-    quantities of a group by line style; each branch's reverse-contact speed dotted."""
+    quantity group against the pinion speed; up and down branches in their colours (up wide
+    and faint beneath, down thin on top: where they agree both show), the quantities of a
+    group by line style; each branch's reverse-contact speed dotted."""
     fig, axes = plt.subplots(len(PANELS), 1, figsize=(9, 10), sharex=True,
                              constrained_layout=True)
     speed = data["speed"]
@@ -36,8 +37,10 @@ def plot_quantities(data: dict, path=None, title: str = ""):
                 if not np.isfinite(y).any():
                     continue
                 label = LABELS.get(name, name.split("_")[0])
-                ax.plot(speed, y, ls=ls, color=color, marker=".", ms=3, lw=1.0,
-                        label=f"{label} ({br['direction']})")
+                up = br["direction"] != "down"  # wide beneath, so that an equal down shows
+                ax.plot(speed, y, ls=ls, color=color, marker="." if up else "x",
+                        ms=3, lw=2.2 if up else 0.9, alpha=0.55 if up else 1.0,
+                        zorder=2 if up else 3, label=f"{label} ({br['direction']})")
             if br["limit"] is not None:
                 ax.axvline(br["limit"], color=color, ls=":", lw=1.0)
         if log:
