@@ -31,7 +31,8 @@ def info(model: ModelOpt = "bending-torsion", set_: SetOpt = None, config: Confi
     pinion_torque_T1_Nm (T1 = T2 z1 / z2, the mean ratio over a pinion turn: --set T1=...
     sets T2 = T1 z2 / z1), mean_ratio_z2_over_z1, forcing_period_mesh_periods,
     stiffness_harmonics_over_kmm, stiffness_phases_rad, assumptions, warnings, params, and
-    for the 5-DOF gear physical_observables (name [unit] of cfdyn.physical_quantities).
+    for the gear models physical_observables (name [unit] of cfdyn.physical_quantities, the
+    names --observable takes).
     """
     from ..errors import ParameterError
     from ..models import get_model
@@ -48,10 +49,10 @@ def info(model: ModelOpt = "bending-torsion", set_: SetOpt = None, config: Confi
     out = {"model": m.name, "description": m.description, **m.capabilities(), **out,
            "assumptions": assumed_names(params), "warnings": warnings,
            "params": as_dict(params)}
-    if m.name == "bending-torsion":  # cfdyn.physical_quantities of a record, with units
-        from ..quantities import UNITS
+    from ..quantities import UNITS, model_physical_names
 
-        out["physical_observables"] = [f"{k} [{u}]" for k, u in UNITS.items()]
+    if model_physical_names(m):  # cfdyn.physical_quantities of a record, with units
+        out["physical_observables"] = [f"{k} [{UNITS[k]}]" for k in model_physical_names(m)]
     if as_json:
         print_json(out)
         return
