@@ -40,6 +40,33 @@ def spec_files(spec_path: Path) -> list[Path]:
     raise ParameterError(f"campaign spec '{spec_path}': no such file or folder")
 
 
+def _figure_study(spec, stem: str, results: Path, png: Path) -> dict:
+    """A study computed whole each time into its figure and JSON: the paper's response panels
+    (``task = "panels"``, records kept in ``RESULTS/data``) or the housing vibration
+    (``task = "vibration"``)."""
+    from .plotting.captions import campaign_caption
+
+    axis = spec.axes[0].name
+    if spec.task == "panels":
+        from .campaign.panels import compute_panels, panels_summary
+        from .plotting.panels import draw_panels
+
+        cases = compute_panels(spec, data_dir=results / "data", stem=stem)
+        draw, summarise = draw_panels, panels_summary
+    else:
+        from .campaign.vibration import compute_vibration, vibration_summary
+        from .plotting.vibration import draw_vibration
+
+        cases = compute_vibration(spec)
+        draw, summarise = draw_vibration, vibration_summary
+    png.parent.mkdir(parents=True, exist_ok=True)
+    draw(cases, axis, f"{spec.name}\n{campaign_caption(spec)}", png)
+    summary = {"figure": str(png), **summarise(cases, axis)}
+    png.with_suffix(".json").write_text(json.dumps(finite_json(summary), indent=2,
+                                                   default=float))
+    return summary
+
+
 def run_study(spec_file: Path, results: Path, workers=None, force: bool = False,
               run: Callable | None = None) -> dict:
     """Run (or resume, or only redraw) one spec into ``results``; returns its summary.
@@ -51,34 +78,13 @@ def run_study(spec_file: Path, results: Path, workers=None, force: bool = False,
     from .campaign.runner import unfinished
     from .campaign.summary import campaign_summary
     from .plotting.campaign_figures import campaign_figures
-    from .plotting.captions import campaign_caption
 
     spec_file, results = Path(spec_file), Path(results)
     spec = load_spec(spec_file)
     text = spec_file.read_text()
     png = results / f"{spec_file.stem}.png"
-    if spec.task == "panels":
-        from .campaign.panels import compute_panels, panels_summary
-        from .plotting.panels import draw_panels
-
-        cases = compute_panels(spec, data_dir=results / "data", stem=spec_file.stem)
-        png.parent.mkdir(parents=True, exist_ok=True)
-        draw_panels(cases, spec.axes[0].name, f"{spec.name}\n{campaign_caption(spec)}", png)
-        summary = {"figure": str(png), **panels_summary(cases, spec.axes[0].name)}
-        png.with_suffix(".json").write_text(json.dumps(finite_json(summary), indent=2,
-                                                       default=float))
-        return summary
-    if spec.task == "vibration":
-        from .campaign.vibration import compute_vibration, vibration_summary
-        from .plotting.vibration import draw_vibration
-
-        cases = compute_vibration(spec)
-        png.parent.mkdir(parents=True, exist_ok=True)
-        draw_vibration(cases, spec.axes[0].name, f"{spec.name}\n{campaign_caption(spec)}", png)
-        summary = {"figure": str(png), **vibration_summary(cases, spec.axes[0].name)}
-        png.with_suffix(".json").write_text(json.dumps(finite_json(summary), indent=2,
-                                                       default=float))
-        return summary
+    if spec.task in ("panels", "vibration"):  # computed each time, no HDF5 campaign
+        return _figure_study(spec, spec_file.stem, results, png)
     out = results / "data" / f"{spec_file.stem}.h5"
     if out.exists():
         data = load_campaign(out)
