@@ -1011,6 +1011,7 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
     if parameter == "rpm":  # the pinion speed: the omega_h branch, its values rescaled
         from .units import rpm_axis
 
+        require(inst.model, "gear_geometry", "a continuation in the pinion speed (rpm)")
         per_rpm, start, stop = rpm_axis(inst, start, stop, omega_h)
         parameter = "omega_h"
     start, stop, options = _continuation_args(inst, parameter, start, stop, omega_h, period,

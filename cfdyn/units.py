@@ -28,14 +28,13 @@ def omega_h_at_rpm(params, rpm) -> float:
 
 
 def rpm_axis(instance, start, stop, omega_h=None) -> tuple[float, float, float]:
-    """``(rpm_per_omega_h, start, stop)``: a range of pinion speeds of a gear model as the
-    omega_h range it is (a continuation in rpm is the one in omega_h, its values rescaled)."""
+    """``(rpm_per_omega_h, start, stop)``: a range of pinion speeds of a gear model (the
+    caller has checked it is one) as the omega_h range it is (a continuation in rpm is the
+    one in omega_h, its values rescaled)."""
     from . import validate
     from .derived import GearScales
     from .errors import ParameterError
-    from .models import require
 
-    require(instance.model, "gear_geometry", "a continuation in the pinion speed (rpm)")
     if omega_h is not None:
         raise ParameterError(f"option '--omega-h' = {validate.shown(omega_h)} conflicts with "
                              "--param rpm: the speed is the continued parameter; leave "

@@ -177,6 +177,10 @@ def test_continuation_in_rpm_is_the_omega_h_branch_with_its_values_in_rpm():
         if b.uncertainty is not None:
             assert a.uncertainty == pytest.approx(b.uncertainty * per, rel=1e-12)
             assert a.grid_error == pytest.approx(b.grid_error * per, rel=1e-12)
+    out = run_cli("continue", "--model", "torsional", "--set", "c_m=625", "--param", "rpm",
+                  "--start", f"{lo * per}", "--stop", f"{hi * per}").stdout
+    sp = by_w.special[0]  # printed in rpm with its omega_h beside it
+    assert f"{sp.kind} at rpm = {sp.parameter * per:.10g} (omega_h {sp.parameter:.10g}" in out
     r = run_cli("continue", "--model", "sdof", "--param", "rpm", "--start", "1000", "--stop",
                 "2000")
     assert r.returncode == 2 and "no gear geometry" in r.stderr

@@ -153,6 +153,7 @@ def continue_branch(
             doc["fold_curves"] = [c.as_dict() for c in curves]
         print_json(doc)
     else:
+        other = _other_unit(inst, param)
         for b in tree:
             st = b.stable
             where = "" if b.origin is None else (f" (switched at the period doubling at "
@@ -165,7 +166,8 @@ def continue_branch(
                                              "unit circle here)")
                 err = ("" if sp.uncertainty is None else
                        f" +- {sp.uncertainty:.1e} (grid error {sp.grid_error:.1e})")
-                say(f"  {sp.kind} at {param} = {sp.parameter:.10g}{err}{note}")
+                say(f"  {sp.kind} at {param} = {sp.parameter:.10g}{other(sp.parameter)}{err}"
+                    f"{note}")
         for i, c in enumerate(curves):
             pts = ", ".join(f"{q:g}: {w:.6f}" for q, w in zip(c.values, c.omega_h,
                                                                strict=True))
@@ -182,6 +184,19 @@ def continue_branch(
         first = failed[0]
         what = f"the period-{first.period} branch stopped early: {first.stop_reason}"
         raise RunFailed(f"continue: {what} ({kept})")
+
+
+def _other_unit(inst, param: str):
+    """The speed in the other unit, for a gear model's branch over omega_h or rpm: a
+    function of the parameter value giving `` (N rpm)`` or `` (omega_h W)`` ("" otherwise)."""
+    if param not in ("omega_h", "rpm") or not inst.model.gear_geometry:
+        return lambda value: ""
+    from ..derived import GearScales
+
+    per = GearScales(inst.params).rpm_per_omega_h
+    if param == "omega_h":
+        return lambda value: f" ({value * per:,.1f} rpm)"
+    return lambda value: f" (omega_h {value / per:.10g})"
 
 
 def _check_follow(inst, follow, axis, param, start, stop, omega_h, period, max_points,
