@@ -1176,3 +1176,33 @@ def resume(path, workers: int | None = None, progress=None, executor=None):
     run_campaign(path, load_campaign(path), workers=workers, progress=progress,
                  executor=executor)
     return open_campaign(path)
+
+
+def compare(measured, target, rpm: float | None = None, observable: str = "ax1",
+            channel: str | None = None, tach: str | None = None, max_order: float = 4.0,
+            tolerance: float = 0.05):
+    """A measured signal against the model at the same speed (``cfdyn compare``;
+    ``cfdyn.rig.compare``, docs/validation.md).
+
+    Args:
+        measured: a ``MeasuredSignal`` (``cfdyn.read_signal``) or the path of a .csv / .wav.
+        target: a ``ModelInstance`` (``cfdyn.model``) or a model name.
+        rpm: the pinion speed [rpm]; None: the tachometer's mean speed.
+        observable: the model's physical observable compared (``ax1``, ``dte``, ...).
+        channel: the measured channel (default: named as the observable).
+        tach: the tachometer channel (one pulse a pinion turn), or None for a constant speed.
+        max_order: mesh orders compared.
+        tolerance: the largest spectral distance called agreement.
+
+    Returns:
+        Comparison: the averaged measured turn and the model's, aligned; the order spectra
+            (pinion orders) in the observable's unit; ``distance``, ``waveform_distance``,
+            ``noise_distance``, ``agrees``.
+    """
+    from .rig.compare import compare as run
+    from .rig.signals import MeasuredSignal, read_signal
+
+    if not isinstance(measured, MeasuredSignal):
+        measured = read_signal(measured)
+    return run(measured, _instance(target), rpm=rpm, observable=observable, channel=channel,
+               tach=tach, max_order=max_order, tolerance=tolerance)

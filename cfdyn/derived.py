@@ -52,7 +52,7 @@ class GearScales:
     @cached_property
     def zeta_m(self) -> float:
         """Mesh damping ratio ``c_m / (2 me0 omega_n)``."""
-        return self.params.c_m / (2.0 * self.me0 * self.omega_n)
+        return self.params.damping("c_m") / (2.0 * self.me0 * self.omega_n)
 
     @cached_property
     def static_force(self) -> float:

@@ -120,8 +120,16 @@ class GearParams:
     c_y1: float = _nonneg(2.11e3, "N s/m", "pinion support damping, radial (Table 1)")
     c_x2: float = _nonneg(1.6e4, "N s/m", "wheel support damping, tangential (Table 1)")
     c_y2: float = _nonneg(1.55e4, "N s/m", "wheel support damping, axial (Table 1)")
+    c_scale: float = _nonneg(1.0, "1", "damping scale factor: multiplies c_m and the support "
+                             "dampings c_x1 c_y1 c_x2 c_y2 together (damping known only to a "
+                             "factor)", hi=1e3)
     allow_invalid_geometry: bool = _p(False, bool, "-", "run a non-convex pitch curve or a "
                                       "pressure angle outside (0, 90) deg anyway (warned)")
+
+    def damping(self, name: str) -> float:
+        """The damping coefficient ``name`` (c_m, c_x1, c_y1, c_x2 or c_y2) [N s/m] as the
+        model uses it: the stated value times ``c_scale``."""
+        return getattr(self, name) * self.c_scale
 
     def check(self) -> list[str]:
         """Cross-parameter checks; raises ParameterError, returns the warnings that remain."""

@@ -204,7 +204,7 @@ def quantities(record) -> Quantities:
             values[f"disp_{d}"] = states[:, i] * b * 1e6
             values[f"vel_{d}"] = states[:, iv] * b * wn * 1e3
             values[f"a{d}"] = rates[:, iv] * b * wn * wn
-            values[f"F{d}"] = getattr(p, k) * states[:, i] * b + getattr(p, c) * \
+            values[f"F{d}"] = getattr(p, k) * states[:, i] * b + p.damping(c) * \
                 states[:, iv] * b * wn
     Fs = sc.static_force
     return Quantities(values, float(values["mesh_force"].max() / Fs), float(Fs),

@@ -25,6 +25,7 @@ LAYERS = (
     ("cfdyn.analysis",),
     ("cfdyn.orbits",),
     ("cfdyn.basins",),
+    ("cfdyn.rig",),
     ("cfdyn.campaign",),
     ("cfdyn.plotting",),
     ("cfdyn.api", "cfdyn.bench", "cfdyn.studies"),

@@ -22,6 +22,7 @@ try:
         continuation,
         info,
         orbits,
+        rig,
         single,
         sweeps,
         tools,

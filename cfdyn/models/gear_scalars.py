@@ -24,10 +24,10 @@ def kernel_scalars(scales, omega_h: float) -> np.ndarray:
     prm[P_NU] = nu
     prm[P_NU2] = nu * nu
     prm[P_ZM2] = 2.0 * scales.zeta_m
-    prm[P_ZX1] = p.c_x1 / (p.m1 * scales.omega_n)
-    prm[P_ZY1] = p.c_y1 / (p.m1 * scales.omega_n)
-    prm[P_ZX2] = p.c_x2 / (p.m2 * scales.omega_n)
-    prm[P_ZY2] = p.c_y2 / (p.m2 * scales.omega_n)
+    prm[P_ZX1] = p.damping("c_x1") / (p.m1 * scales.omega_n)
+    prm[P_ZY1] = p.damping("c_y1") / (p.m1 * scales.omega_n)
+    prm[P_ZX2] = p.damping("c_x2") / (p.m2 * scales.omega_n)
+    prm[P_ZY2] = p.damping("c_y2") / (p.m2 * scales.omega_n)
     prm[P_KX1] = p.k_x1 / (p.m1 * w2)
     prm[P_KY1] = p.k_y1 / (p.m1 * w2)
     prm[P_KX2] = p.k_x2 / (p.m2 * w2)
