@@ -31,6 +31,7 @@ nav:
   - Periodic orbits and continuation: orbits.md
   - Every attractor, at a speed and over it: attractors.md
   - Campaigns: campaigns.md
+  - Against the test rig: validation.md
   - Accuracy: accuracy.md
   - Performance: performance.md
   - The Python API: api.md

@@ -40,7 +40,7 @@ _PUBLIC = {
     "regime_map": "api", "limit": "api", "open_campaign": "api", "resume": "api",
     "periodic_orbit": "api", "continuation": "api", "limit_curves": "api",
     "fold_curves": "api", "attractors": "api", "resume_attractors": "api",
-    "physical_quantities": "api", "compare": "api", "read_signal": "rig.signals",
+    "physical_quantities": "api", "compare": "api", "fit": "api", "read_signal": "rig.signals",
     "REGISTRY": "models", "System": "models", "Record": "response",
     "CfdynError": "errors", "ParameterError": "errors", "IntegrationError": "errors",
 }

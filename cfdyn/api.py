@@ -1187,12 +1187,12 @@ def compare(measured, target, rpm: float | None = None, observable: str = "ax1",
     Args:
         measured: a ``MeasuredSignal`` (``cfdyn.read_signal``) or the path of a .csv / .wav.
         target: a ``ModelInstance`` (``cfdyn.model``) or a model name.
-        rpm: the pinion speed [rpm]; None: the tachometer's mean speed.
+        rpm: the pinion speed in rpm (rev/min); None: the tachometer's mean speed.
         observable: the model's physical observable compared (``ax1``, ``dte``, ...).
         channel: the measured channel (default: named as the observable).
         tach: the tachometer channel (one pulse a pinion turn), or None for a constant speed.
-        max_order: mesh orders compared.
-        tolerance: the largest spectral distance called agreement.
+        max_order: mesh orders compared (dimensionless).
+        tolerance: the largest spectral distance called agreement (dimensionless).
 
     Returns:
         Comparison: the averaged measured turn and the model's, aligned; the order spectra
@@ -1206,3 +1206,32 @@ def compare(measured, target, rpm: float | None = None, observable: str = "ax1",
         measured = read_signal(measured)
     return run(measured, _instance(target), rpm=rpm, observable=observable, channel=channel,
                tach=tach, max_order=max_order, tolerance=tolerance)
+
+
+def fit(measured, target, free, rpm=None, observable: str = "ax1", channel: str | None = None,
+        tach: str | None = None, max_order: float = 4.0):
+    """The parameters ``free`` fitted to measured signals (``cfdyn fit``; ``cfdyn.rig.fit``,
+    docs/validation.md): least squares of the model's complex order lines against the
+    measured ones at each signal's speed.
+
+    Args:
+        measured: ``MeasuredSignal`` objects or paths (.csv, .wav), one per speed.
+        target: a ``ModelInstance`` (its values are the fit's start) or a model name.
+        free: the parameter names fitted (``c_scale``, ``e_r``, ``b``, ...).
+        rpm: the speeds in rpm (rev/min), one a signal; None: each tachometer's mean speed.
+        observable: the model's physical observable fitted (``ax1``, ``dte``, ...).
+        channel: the measured channel (default: named as the observable).
+        tach: the tachometer channel (one pulse a pinion turn), or None for constant speeds.
+        max_order: mesh orders fitted (pinion orders 1 to ``max_order z1``), dimensionless.
+
+    Returns:
+        FitResult: ``values``, ``standard_errors`` (in the parameters' units),
+            ``correlation``, the chi-square before and after, distances per speed, time.
+    """
+    from .rig.fit import fit as run
+    from .rig.signals import MeasuredSignal, read_signal
+
+    signals = [m if isinstance(m, MeasuredSignal) else read_signal(m)
+               for m in (measured if isinstance(measured, (list, tuple)) else [measured])]
+    return run(signals, _instance(target), list(free), rpm=rpm, observable=observable,
+               channel=channel, tach=tach, max_order=max_order)

@@ -56,7 +56,9 @@ def _synthetic_rig(values, rpm=RPM, turns=12, noise=0.05, drift=0.005, seed=1):
     integrated by scipy's DOP853 (rtol 1e-9) at constant speed from rest, the pinion support's
     tangential acceleration from the right-hand side at its states, read at a clock whose
     speed drifts by +-drift (sinusoidally over the record), with white noise of ``noise``
-    times the signal's rms and a tachometer pulse every turn; the first turn dropped."""
+    times the signal's rms and a once-a-turn tachometer (a sine, as a proximity probe on a
+    keyway gives: its rising crossing is located to a small fraction of a sample; a square
+    pulse would put half a sample of jitter on every turn); the first turn dropped."""
     from cfdyn.integrate.reference import reference_rhs, solve_reference
 
     s = cfdyn.model("bending-torsion", **values).at(rpm=rpm)
@@ -72,7 +74,7 @@ def _synthetic_rig(values, rpm=RPM, turns=12, noise=0.05, drift=0.005, seed=1):
     ax1 = np.array([rhs(ti, yi)[5] for ti, yi in zip(sol.t, sol.y.T, strict=True)])
     ax1 *= b * wn * wn
     ax1 += noise * ax1.std() * np.random.default_rng(seed).normal(size=ax1.size)
-    tach = 5.0 * (np.mod(angle, 1.0) < 0.05)
+    tach = 2.5 * np.sin(2 * np.pi * (angle - 0.25))
     return MeasuredSignal(t, {"ax1": ax1, "tach": tach}, {"ax1": "m s-2", "tach": "V"},
                           "synthetic rig")
 
@@ -84,11 +86,11 @@ def rig():
 
 def test_compare_finds_the_true_gear_and_not_a_wrong_damping(rig):
     """The synthetic rig (paper's gear, 9,000 rpm, 5 % noise, +-0.5 % speed drift) compared
-    with the model: the true gear agrees (spectral distance measured 0.008, within twice the
-    noise's own 0.013), at the tachometer's mean speed to 1e-3; the same gear with half the
-    damping differs (measured 0.26), and with 0.8 of it too (0.10). Doubling the error
-    amplitude e_r moves the distance only to 0.03: ax1 at this speed is driven by the mesh
-    stiffness, and e_r is hard to see in it (docs/validation.md)."""
+    with the model: the true gear agrees (spectral distance measured 0.0066, the noise's own
+    0.0056), at the tachometer's mean speed to 1e-3; the same gear with half the damping
+    differs (measured 0.26), and with 0.8 of it too (0.093). Doubling the error amplitude
+    e_r moves the distance only to 0.032: ax1 at this speed is driven by the mesh stiffness,
+    and the distance hardly sees e_r (the fit does, below; docs/validation.md)."""
     true = cfdyn.compare(rig, cfdyn.model("bending-torsion"), tach="tach")
     assert true.agrees and true.distance < 2 * true.noise_distance + 0.005
     assert true.rpm == pytest.approx(RPM, rel=1e-3)
@@ -129,3 +131,42 @@ def test_compare_command_reads_csv_in_g_and_wav(rig, tmp_path):
         r = run_cli("compare", *args)
         assert r.returncode == 2 and text in r.stderr, (args, r.stderr)
         assert len(r.stderr.strip().splitlines()) == 1
+
+
+TRUTH = {"c_scale": 0.7, "e_r": 8e-6}
+
+
+@pytest.fixture(scope="module")
+def rig_truth():
+    return _synthetic_rig(TRUTH)
+
+
+def test_fit_recovers_damping_scale_and_error_amplitude(rig_truth):
+    """From the nominal gear (c_scale 1, e_r 5 um), the fit of the synthetic rig made at
+    c_scale 0.7, e_r 8 um (5 % noise, +-0.5 % drift) recovers both within 2.5 standard errors
+    (measured over noise seeds 1, 2, 3: c_scale 0.7029, 0.7013, 0.6991 +- 0.0015 to 0.0016, z
+    = 1.96, 0.80, -0.55; e_r z = 0.53, -0.29, -0.12), with a reduced chi-square near 1
+    (0.95 to 1.18: the noise estimate from the spread of the turns is right) and the
+    misfit falling from about 0.1 to the noise."""
+    res = cfdyn.fit([rig_truth], cfdyn.model("bending-torsion"), ["c_scale", "e_r"],
+                    tach="tach")
+    z = (res.values - np.array([TRUTH["c_scale"], TRUTH["e_r"]])) / res.standard_errors
+    assert np.all(np.abs(z) < 2.5), (res.values, res.standard_errors)
+    assert 0.7 < res.chi2 / res.dof < 1.5
+    assert res.distance[0] < 0.2 * res.distance_start[0]
+    assert np.all(res.standard_errors < np.array([0.01, 2e-7]))
+
+
+def test_fit_command_reads_the_rig_and_reports(rig_truth, tmp_path):
+    """`cfdyn fit --measured F.csv --free c_scale,e_r --tach tach --json` gives the API's
+    values; an unknown or non-numeric free parameter is one line, exit 2."""
+    csv = tmp_path / "truth.csv"
+    np.savetxt(csv, np.column_stack([rig_truth.time, rig_truth.channels["ax1"],
+                                     rig_truth.channels["tach"]]), delimiter=",",
+               header="time [s],ax1 [m/s^2],tach [V]", comments="", fmt="%.17g")
+    out = json.loads(run_cli("fit", "--measured", csv, "--free", "c_scale,e_r", "--tach",
+                             "tach", "--json").stdout)
+    assert out["parameters"]["c_scale"]["value"] == pytest.approx(0.7, abs=0.01)
+    for free, text in (("zeta", "'zeta'"), ("stiffness_wave", "stiffness_wave")):
+        r = run_cli("fit", "--measured", csv, "--free", free, "--tach", "tach")
+        assert r.returncode == 2 and text in r.stderr and len(r.stderr.splitlines()) == 1

@@ -117,14 +117,14 @@ def compare(measured, instance, rpm: float | None = None, observable: str = "ax1
     norm = np.sqrt(np.sum(a_meas[sel] ** 2))
     d = float(np.sqrt(np.sum((a_meas[sel] - a_model[sel]) ** 2)) / norm)
     d_noise = float(np.sqrt(np.sum(noise[sel] ** 2)) / norm)
-    shift, d_wave = _best_shift(avg.waveform, model)
+    shift, d_wave = best_shift(avg.waveform, model)
     return Comparison(observable, unit, speed, avg.turns,
                       np.arange(avg.per_turn) / avg.per_turn, avg.waveform,
                       np.roll(model, shift), o[sel], a_meas[sel], a_model[sel], d, d_wave,
                       d_noise, tolerance, z1)
 
 
-def _best_shift(measured: np.ndarray, model: np.ndarray) -> tuple[int, float]:
+def best_shift(measured: np.ndarray, model: np.ndarray) -> tuple[int, float]:
     """The circular shift of ``model`` that best matches ``measured`` (means removed) and the
     relative rms difference there."""
     m, s = measured - measured.mean(), model - model.mean()

@@ -52,29 +52,39 @@ def pinion_turns(time: np.ndarray, rpm: float | None = None, tach: np.ndarray | 
 @dataclass
 class TurnAverage:
     """A time-synchronous average: ``waveform`` over one pinion turn at ``per_turn`` equal
-    angle steps, the ``turns`` averaged, the standard error of each sample, the mean speed."""
+    angle steps, the ``turns`` averaged, the mean speed, and ``lines``, the averaged turn's
+    complex one-sided spectrum (line ``k`` = pinion order ``k``: amplitude ``|lines[k]|``)
+    with ``line_noise[k]``, the standard error of each of its real and imaginary parts from
+    the spread of that line over the turns."""
 
     waveform: np.ndarray
-    standard_error: np.ndarray
+    lines: np.ndarray
+    line_noise: np.ndarray
     turns: int
     per_turn: int
     mean_rpm: float
 
     def order_spectrum(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(pinion orders 0, 1, 2, ..., amplitudes, their noise standard errors): the one-sided
-        amplitude spectrum of the averaged turn; the error of each line from the spread of
-        the turns, as the rms of the averaged noise per line (white noise spread evenly)."""
-        amp = one_sided_amplitude(self.waveform)
-        noise = np.sqrt(np.mean(self.standard_error ** 2)) * np.sqrt(2.0 / self.per_turn)
-        return np.arange(amp.size, dtype=float), amp, np.full(amp.size, noise)
+        """(pinion orders 0, 1, 2, ..., amplitudes, the standard error of each line)."""
+        amp = np.abs(self.lines)
+        return np.arange(amp.size, dtype=float), amp, self.line_noise
+
+
+def one_sided_lines(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    """The complex one-sided spectrum of whole periods of ``x``: line ``k`` has the amplitude
+    and phase of ``k`` cycles over the record (``2 X_k / n``; ``X_0 / n`` and the Nyquist
+    line once), so that ``|lines|`` is ``analysis.spectrum``'s rectangular amplitude."""
+    n = x.shape[axis]
+    lines = np.fft.rfft(x, axis=axis) / n
+    idx = [slice(None)] * lines.ndim
+    idx[axis] = slice(1, None if n % 2 else -1)
+    lines[tuple(idx)] *= 2.0
+    return lines
 
 
 def one_sided_amplitude(x: np.ndarray) -> np.ndarray:
-    """The one-sided amplitude spectrum of whole periods of ``x`` (``analysis.spectrum``,
-    rectangular window): line ``k`` is the amplitude of ``k`` cycles over the record."""
-    from ..analysis.spectrum import amplitude_spectrum
-
-    return amplitude_spectrum(x, 1.0).amplitude
+    """The one-sided amplitude spectrum of whole periods of ``x`` (``one_sided_lines``)."""
+    return np.abs(one_sided_lines(x))
 
 
 def mean_rpm(time: np.ndarray, turns_at: np.ndarray) -> float:
@@ -101,6 +111,12 @@ def turn_average(time: np.ndarray, x: np.ndarray, turns_at: np.ndarray,
     grid = first + np.arange(n * per_turn) / per_turn
     t_grid = np.interp(grid, th, t)
     samples = CubicSpline(time, x)(t_grid).reshape(n, per_turn)
-    spread = samples.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.zeros(per_turn)
+    each = one_sided_lines(samples, axis=1)
+    if n > 1:  # per part (real, imaginary): the spread over the turns over sqrt(turns)
+        noise = np.sqrt(0.5 * (each.real.var(axis=0, ddof=1) + each.imag.var(axis=0, ddof=1))
+                        / n)
+    else:
+        noise = np.full(each.shape[1], np.nan)
     seconds = np.interp(last, th, t) - np.interp(first, th, t)
-    return TurnAverage(samples.mean(axis=0), spread, n, per_turn, 60.0 * n / seconds)
+    mean = samples.mean(axis=0)
+    return TurnAverage(mean, one_sided_lines(mean), noise, n, per_turn, 60.0 * n / seconds)

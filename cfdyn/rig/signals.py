@@ -64,8 +64,19 @@ def _in_si(values: np.ndarray, unit: str) -> tuple[np.ndarray, str]:
 
 
 def read_signal(path, units: dict | None = None, time_column: str = "time") -> MeasuredSignal:
-    """Read a measured signal from a ``.csv`` or ``.wav`` file (module docstring); ``units``
-    gives or overrides a channel's unit (``{"ax1": "g"}``)."""
+    """Read a measured signal from a ``.csv`` or ``.wav`` file (module docstring).
+
+    Args:
+        path: the file: a ``.csv`` (a time column in s, channels headed ``name [unit]``) or a
+            ``.wav``.
+        units: a channel's unit where the file does not say it or says it wrong
+            (``{"ax1": "g"}``: m/s^2, g, um, mm/s, N, V, rpm, s or 1).
+        time_column: the name of the CSV's time column (its values in s).
+
+    Returns:
+        MeasuredSignal: ``time`` in s, ``channels`` by name, ``units`` (accelerations in
+            m/s^2, a channel in g converted), ``sample_rate`` in samples per second.
+    """
     path = Path(path)
     if not path.is_file():
         raise ParameterError(f"option '--measured' = {str(path)!r}: no such file")
