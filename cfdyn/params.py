@@ -397,6 +397,8 @@ def parameter_label(model: str, name: str) -> tuple[str, str]:
         return ("dimensionless mesh frequency omega_h = omega_m / omega_n", "1")
     if name == "rpm":
         return ("pinion speed", "rpm")
+    if name == "sample":
+        return ("number of the tolerance sample (cfdyn.sampling)", "1")
     spec = specs(PARAM_CLASSES[model]).get(name) if model in PARAM_CLASSES else None
     if spec is None:
         return (name, "1")

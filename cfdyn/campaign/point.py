@@ -39,12 +39,25 @@ class PointTask:
     ic: int  # initial-condition number (random starts when > 0)
 
 
+def sampled(spec, values: dict) -> dict:
+    """A point's axis values with a tolerance sample's number (axis ``sample``) replaced by
+    the parameter values of that sample (``cfdyn.sampling``)."""
+    if "sample" not in values:
+        return values
+    from ..sampling import sample_values
+
+    out = {k: v for k, v in values.items() if k != "sample"}
+    out.update(sample_values(spec.sampling, int(values["sample"]), spec.seed))
+    return out
+
+
 def point_system(spec, values: dict):
     """The bound system of one point (parameters validated); an ``rpm`` axis gives the
-    pinion speed, converted at the point's own parameters (``cfdyn.units``)."""
+    pinion speed, converted at the point's own parameters (``cfdyn.units``); a tolerance
+    sample its parameter values."""
     vals = dict(spec.params)
     omega_h, rpm = spec.omega_h, None
-    for name, v in values.items():
+    for name, v in sampled(spec, values).items():
         if name == "omega_h":
             omega_h = v
         elif name == "rpm":
@@ -80,7 +93,7 @@ def compute_limit_point(spec, task: PointTask) -> dict:
     from ..analysis.sweep_limit import find_limits
 
     out = {"branch": task.branch, "index": task.index, "index2": task.index2}
-    vals = {**spec.params, **task.values}
+    vals = {**spec.params, **sampled(spec, task.values)}
     try:
         params = make_params(spec.model, vals)
         if spec.limit_method == "grazing":

@@ -101,6 +101,8 @@ class CampaignSpec:
     spectrum_periods: int = 4  # the last forcing periods of the record in each spectrum (at
     # most the record: ``spectrum_window``)
     spectrum_max_order: float = 4.0  # mesh orders stored
+    # tolerance samples (cfdyn.sampling): parameter -> "kind:a:b", over the axis "sample"
+    sampling: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -143,6 +145,9 @@ class CampaignSpec:
             lines.append(f"spectrum_periods = {self.spectrum_periods}")
         if self.spectrum_max_order != 4.0:
             lines.append(f"spectrum_max_order = {self.spectrum_max_order!r}")
+        if self.sampling:
+            lines.append("\n[sampling]")
+            lines += [f"{k} = {_toml_value(v)}" for k, v in self.sampling.items()]
         return "\n".join(lines) + "\n"
 
 
@@ -198,8 +203,13 @@ def axis_values(name: str, start=None, stop=None, points=None, values=None) -> t
     return tuple(float(x) for x in np.linspace(a, b, int(points)))
 
 
-def _check_axis_name(model: str, name: str) -> None:
+def _check_axis_name(model: str, name: str, sampling: dict | None = None) -> None:
     if name == "omega_h":
+        return
+    if name == "sample":  # the index of a tolerance sample (cfdyn.sampling)
+        if not sampling:
+            raise ParameterError("axis 'sample' needs a [sampling] table (parameter = "
+                                 "\"kind:a:b\"): the distributions the samples are drawn from")
         return
     if name == "rpm":  # the pinion speed: omega_h = rpm / rpm_per_omega_h at each point
         from ..models import get_model, require
@@ -246,13 +256,18 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None,
         if unknown:
             raise unknown_name_error(sorted(unknown)[0], ["name", "start", "stop", "points",
                                                           "values"], what="key of [[axes]]")
-        _check_axis_name(model, name)
+        _check_axis_name(model, name, options.get("sampling"))
         ax.append(Axis(name, axis_values(name, a.get("start"), a.get("stop"), a.get("points"),
                                          a.get("values"))))
+        if name == "sample" and any(v < 0 or v != int(v) for v in ax[-1].values):
+            raise ParameterError("axis 'sample' takes sample numbers 0, 1, 2, ...: integers "
+                                 ">= 0")
     if len(ax) == 2 and ax[0].name == ax[1].name:
         raise ParameterError(f"the two axes sweep the same parameter '{ax[0].name}'")
     for key, value in options.items():
         _check_type(key, value)
+    if options.get("sampling"):
+        _check_sampling(model, options["sampling"], [a.name for a in ax])
     if options.get("limit_method") == "grazing" and "limit_tol" not in options:
         from ..analysis.limits import DEFAULT_TOL
 
@@ -274,6 +289,8 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None,
     # every point's parameter set must be valid: check the corners and the fixed values
     make_params(model, params)  # the fixed values alone must be valid
     for a in spec.axes:
+        if a.name == "sample":
+            continue  # the sampled values are checked by _check_sampling and at each point
         if a.name == "omega_h":
             if min(a.values) < 1e-6:
                 raise ParameterError(f"axis 'omega_h' has the value {min(a.values):g}: allowed "
@@ -301,7 +318,7 @@ OPTION_TYPES = {
     "max_sections": int, "lyapunov": bool, "max_period": int, "tol": float, "omega_h": float,
     "task": str, "limit_range": "range", "limit_tol": float, "limit_method": str,
     "quantities": bool, "spectrum_observables": "names", "spectrum_periods": int,
-    "spectrum_max_order": float,
+    "spectrum_max_order": float, "sampling": "table",
 }
 
 
@@ -312,12 +329,15 @@ def _check_type(key: str, value) -> None:
     if key == "omega_h" and value is None:
         return
     names = {str: "a string", int: "an integer", bool: "true or false", float: "a number",
-             "range": "[A, B], two numbers", "names": "a list of observable names"}
+             "range": "[A, B], two numbers", "names": "a list of observable names",
+             "table": "a table of parameter = \"kind:a:b\""}
     if kind is float:
         ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and \
             math.isfinite(value)
     elif kind is int:
         ok = isinstance(value, numbers.Integral) and not isinstance(value, bool)
+    elif kind == "table":
+        ok = isinstance(value, dict) and all(isinstance(v, str) for v in value.values())
     elif kind == "names":
         ok = isinstance(value, (list, tuple)) and all(isinstance(x, str) for x in value)
     elif kind == "range":
@@ -329,6 +349,23 @@ def _check_type(key: str, value) -> None:
     if not ok:
         raise ParameterError(f"campaign option '{key}' = {value!r} is not allowed: allowed is "
                              f"{names[kind]}")
+
+
+def _check_sampling(model: str, sampling: dict, axes: list[str]) -> None:
+    """A ``[sampling]`` table: numeric parameters of the model (not an axis), distributions
+    that parse, and the axis ``sample`` to draw them over."""
+    from ..params import numeric_parameter
+    from ..sampling import parse_sampling
+
+    for name in sampling:
+        numeric_parameter(PARAM_CLASSES[model], name)
+        if name in axes:
+            raise ParameterError(f"parameter '{name}' is both sampled and an axis: allowed is "
+                                 "one of the two")
+    parse_sampling(sampling)
+    if "sample" not in axes:
+        raise ParameterError("a [sampling] table needs the axis 'sample' (sample numbers "
+                             "0 .. N-1) to draw its samples over")
 
 
 def _swept_frequency(spec: CampaignSpec) -> bool:
@@ -525,7 +562,7 @@ def spec_from_toml_text(text: str, source: str = "spec", stored: bool = False) -
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"campaign spec '{source}' is not valid TOML: "
                              f"{' '.join(str(exc).split())}") from None
-    known = {"params", "axes", *_SECTIONS_OF_TOML}
+    known = {"params", "axes", "sampling", *_SECTIONS_OF_TOML}
     for key in data:
         if key not in known:
             raise unknown_name_error(key, known, what=f"table in '{source}'")
@@ -547,6 +584,8 @@ def spec_from_toml_text(text: str, source: str = "spec", stored: bool = False) -
     if not isinstance(params, dict):
         raise ParameterError(f"campaign spec '{source}': 'params' = {params!r} is not a table: "
                              "write it as [params]")
+    if "sampling" in data:
+        opts["sampling"] = data["sampling"]
     return build_spec(model, axes, params, stored=stored, **opts)
 
 

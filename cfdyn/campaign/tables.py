@@ -67,6 +67,11 @@ def campaign_dataset(camp):
                             _attrs(BRANCH_TABLE["direction"])),
               "ic": ("branch", np.array([b["ic"] for b in camp.branches], np.int64),
                      _attrs(BRANCH_TABLE["ic"]))}
+    if x1 == "sample" and spec.sampling:  # each sample's parameter values
+        from .tolerance import sampled_inputs
+
+        for name, v in sampled_inputs(camp).items():
+            coords[name] = ("sample", v, _attrs(*axis_label(spec.model, name)))
     if camp.axis2 is not None:
         x2 = spec.axes[1].name
         index2 = np.array([b["index2"] for b in camp.branches], np.int64)

@@ -219,11 +219,21 @@ def limit(
              "the first as a curve, one per value of the second; with sweep, or with --out or "
              "a cluster, a limit chart stored as a campaign (each point its own search).")]
     = None,
+    sample: Annotated[list[str] | None, typer.Option(
+        help="NAME=KIND:A:B (repeatable): a tolerance study, the limits over quasi-random "
+             "samples of these distributions (normal:mean:sd, uniform:lo:hi, "
+             "lognormal:median:sigma, triangular:lo:mode:hi), stored as a campaign.")] = None,
+    samples: Annotated[int, typer.Option(help="Number of tolerance samples.")] = 64,
+    below_rpm: Annotated[float | None, typer.Option(
+        help="With --sample: the fraction of samples whose limit lies below this speed.")]
+    = None,
+    seed: Annotated[int, typer.Option(help="With --sample: seed of the Sobol sequence.")] = 0,
     transient: Annotated[int, typer.Option(help="Forcing periods of transient per trial.")]
     = 40,
     record: Annotated[int, typer.Option(help="Forcing periods examined per trial.")] = 20,
     out: Annotated[Path | None, typer.Option(help="HDF5 of a limit chart (default "
-                                                  "results/limit_chart.h5).")] = None,
+                                                  "results/limit_chart.h5) or of a tolerance "
+                                                  "study (results/limit_samples.h5).")] = None,
     plot: PlotOpt = None,
     workers: WorkersOpt = None,
     scheduler: SchedulerOpt = None,
@@ -246,11 +256,20 @@ def limit(
     from ..analysis.limits import limit_tolerance
 
     tol = limit_tolerance(method, tol, range_, "--tol")  # as the method (each chart point) will
-    if out is not None and not over:
-        raise ParameterError("option '--out' stores a limit chart: it needs --over")
+    if out is not None and not over and not sample:
+        raise ParameterError("option '--out' stores a limit chart or a tolerance study: it "
+                             "needs --over or --sample")
     if range_rpm is not None and over:
         raise ParameterError("option '--range-rpm' is for one gear: a chart over --over "
                              "changes rpm per omega_h from point to point; give --range")
+    if sample:
+        if over or range_rpm is not None:
+            raise ParameterError("option '--sample' is a study of one gear's tolerances over "
+                                 "--range: it takes neither --over nor --range-rpm")
+        _tolerance_study(model, gather_values(config, set_), sample, samples, seed, below_rpm,
+                         tuple(range_), tol, method, transient, record, out, plot, workers,
+                         scheduler, cluster, quiet, as_json)
+        return
     over_axes = [parse_over(o) for o in over or []]
     names = [a["name"] for a in over_axes]
     if len(set(names)) < len(names):
@@ -259,7 +278,7 @@ def limit(
     validate.integer("--transient", transient, 0, validate.MAX_FORCING_PERIODS, "forcing periods")
     validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS, "forcing periods")
     values = gather_values(config, set_)
-    if not over and (scheduler is not None or cluster is not None):
+    if not over and not sample and (scheduler is not None or cluster is not None):
         raise ParameterError("options '--scheduler' and '--cluster' run the points of a limit "
                              "chart: they need --over")
     stored = method == "sweep" or out is not None or scheduler is not None or \
@@ -369,6 +388,60 @@ def limit(
         typer.echo(m)
     if plot is not None:
         typer.echo(f"figure written to {plot}")
+
+
+def _tolerance_study(model, values, sample, samples, seed, below_rpm, omega_range, tol,
+                     method, transient, record, out, plot, workers, scheduler, cluster,
+                     quiet, as_json):
+    """``cfdyn limit --sample NAME=KIND:A:B ... --samples N``: the limits of N quasi-random
+    samples of the stated distributions (``cfdyn.sampling``), a campaign over the axis
+    ``sample``; their quantiles, the fraction below ``--below-rpm``, sensitivity indices."""
+    from ..campaign import build_spec, new_campaign, open_campaign
+    from ..campaign.tolerance import tolerance_summary
+    from ..errors import ParameterError
+    from ..plotting.tolerance import plot_tolerance
+
+    validate.integer("--samples", samples, 1, validate.MAX_CAMPAIGN_POINTS, "samples")
+    validate.integer("--seed", seed, 0, 2**63 - 1, "a seed")
+    if below_rpm is not None:
+        validate.number("--below-rpm", below_rpm, lo=0.0, lo_open=True)
+    sampling = {}
+    for item in sample:
+        if "=" not in item:
+            raise ParameterError(f"option '--sample' = {item!r} is not of the form "
+                                 "NAME=KIND:A:B")
+        name, text = (t.strip() for t in item.split("=", 1))
+        sampling[name] = text
+    spec = build_spec(model, [{"name": "sample", "values": list(range(samples))}], values,
+                      task="limit", direction="up", transient=transient, record=record,
+                      limit_range=omega_range, limit_tol=tol, limit_method=method, seed=seed,
+                      sampling=sampling, name="tolerance study of the limit speed")
+    out, plot = default_or_new(out, plot, Path("results") / "limit_samples.h5", as_json)
+    open_cluster(scheduler, cluster, workers)
+    run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
+    camp = open_campaign(out)
+    summary = tolerance_summary(camp, below_rpm)
+    plot.parent.mkdir(parents=True, exist_ok=True)
+    limits = {k: np.where(camp["status"][0] == 1, camp[k][0], np.nan)
+              for k in summary["limits"]}
+    plot_tolerance(summary, limits, plot, title=campaign_caption(spec))
+    if as_json:
+        print_json(summary | {"figure": str(plot)})
+        return
+    drawn = ", ".join(f"{k} ~ {v}" for k, v in sampling.items())
+    typer.echo(f"{out}: {summary['done']} of {summary['samples']} samples done, "
+               f"{summary['failed']} failed ({drawn})")
+    for row in summary["limits"].values():
+        if not row["found"]:
+            typer.echo(f"  {row['what']}: none in the range")
+            continue
+        below = ("" if "fraction_below" not in row else
+                 f"; {100 * row['fraction_below']:.1f} % below {below_rpm:,.0f} rpm")
+        sens = ", ".join(f"{k} {v:.2f}" for k, v in row["sensitivity"].items())
+        typer.echo(f"  {row['what']}: median {row['q50']:,.0f} rpm, 5-95 % {row['q05']:,.0f} .. "
+                   f"{row['q95']:,.0f} rpm ({row['found']} found, {row['none_in_range']} "
+                   f"none in the range){below}; sensitivity {sens}")
+    typer.echo(f"figure written to {plot}; data in {out}")
 
 
 def _limit_curves(model, values, axes, omega_range, plot, as_json):
