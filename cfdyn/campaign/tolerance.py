@@ -12,7 +12,8 @@ from ..sampling import first_order_indices, parse_sampling, quantiles, sample_ta
 from .point import STATUS_DONE
 
 LIMITS = {"limit_rpm_up": "reverse contact, sweep up", "limit_rpm_down":
-          "reverse contact, sweep down", "separation_rpm_up": "separation, sweep up"}
+          "reverse contact, sweep down", "separation_rpm_up": "separation, sweep up",
+          "separation_rpm_down": "separation, sweep down"}
 
 
 def sampled_inputs(camp) -> dict[str, np.ndarray]:
@@ -26,17 +27,34 @@ def sampled_inputs(camp) -> dict[str, np.ndarray]:
     return {k: v[idx] for k, v in table.items()}
 
 
+def limit_speeds(camp) -> dict[str, np.ndarray]:
+    """Each sample's limits in rpm (NaN where not done or none in the range): the stored ones,
+    and the separation coming down from its omega_h at that sample's rpm per omega_h."""
+    from ..derived import GearScales
+    from ..params import make_params
+
+    done = camp["status"][0] == STATUS_DONE
+    out = {k: np.where(done, camp[k][0], np.nan) for k in LIMITS if k in camp.arrays}
+    inputs = sampled_inputs(camp)
+    per = np.array([GearScales(make_params(camp.spec.model, {
+        **camp.spec.params, **{k: float(v[i]) for k, v in inputs.items()}})).rpm_per_omega_h
+        for i in range(camp.axis.size)])
+    out["separation_rpm_down"] = np.where(done, camp["separation_down"][0] * per, np.nan)
+    return out
+
+
 def tolerance_summary(camp, below_rpm: float | None = None) -> dict:
     """The summary of a tolerance campaign (module docstring) as data."""
     inputs = sampled_inputs(camp)
     done = camp["status"][0] == STATUS_DONE
+    speeds = limit_speeds(camp)
     out = {"file": str(camp.path), "samples": int(camp.axis.size), "done": int(done.sum()),
            "failed": int(np.sum(camp["status"][0] == 2)),
            "sampling": dict(camp.spec.sampling), "seed": camp.spec.seed,
            "inputs": {k: {"mean": float(v.mean()), "sd": float(v.std())}
                       for k, v in inputs.items()}, "limits": {}}
     for key, what in LIMITS.items():
-        y = np.where(done, camp[key][0], np.nan)
+        y = speeds[key]
         finite = np.isfinite(y)
         row = {"what": what, "found": int(finite.sum()),
                "none_in_range": int(np.sum(done & ~finite)), **quantiles(y)}

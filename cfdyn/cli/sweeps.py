@@ -397,7 +397,7 @@ def _tolerance_study(model, values, sample, samples, seed, below_rpm, omega_rang
     samples of the stated distributions (``cfdyn.sampling``), a campaign over the axis
     ``sample``; their quantiles, the fraction below ``--below-rpm``, sensitivity indices."""
     from ..campaign import build_spec, new_campaign, open_campaign
-    from ..campaign.tolerance import tolerance_summary
+    from ..campaign.tolerance import limit_speeds, tolerance_summary
     from ..errors import ParameterError
     from ..plotting.tolerance import plot_tolerance
 
@@ -422,9 +422,7 @@ def _tolerance_study(model, values, sample, samples, seed, below_rpm, omega_rang
     camp = open_campaign(out)
     summary = tolerance_summary(camp, below_rpm)
     plot.parent.mkdir(parents=True, exist_ok=True)
-    limits = {k: np.where(camp["status"][0] == 1, camp[k][0], np.nan)
-              for k in summary["limits"]}
-    plot_tolerance(summary, limits, plot, title=campaign_caption(spec))
+    plot_tolerance(summary, limit_speeds(camp), plot, title=campaign_caption(spec))
     if as_json:
         print_json(summary | {"figure": str(plot)})
         return
