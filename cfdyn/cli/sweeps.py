@@ -412,10 +412,13 @@ def _tolerance_study(model, values, sample, samples, seed, below_rpm, omega_rang
                                  "NAME=KIND:A:B")
         name, text = (t.strip() for t in item.split("=", 1))
         sampling[name] = text
+    # one branch of independent searches: cut into lanes so that the pool or cluster runs
+    # them at once (a limit search carries no state: no seams to check)
     spec = build_spec(model, [{"name": "sample", "values": list(range(samples))}], values,
                       task="limit", direction="up", transient=transient, record=record,
                       limit_range=omega_range, limit_tol=tol, limit_method=method, seed=seed,
-                      sampling=sampling, name="tolerance study of the limit speed")
+                      sampling=sampling, segments=min(samples, 64),
+                      name="tolerance study of the limit speed")
     out, plot = default_or_new(out, plot, Path("results") / "limit_samples.h5", as_json)
     open_cluster(scheduler, cluster, workers)
     run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
