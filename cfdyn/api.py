@@ -69,7 +69,8 @@ def _system(target, omega_h=None, steps_per_mesh=None, rpm=None) -> System:
 
 def simulate(target, omega_h: float | None = None, transient: int = DEFAULT_TRANSIENT_PERIODS,
              periods: int = DEFAULT_RECORD_PERIODS, samples_per_mesh: int | None = None,
-             y0=None, steps_per_mesh: int | None = None, rpm: float | None = None) -> Record:
+             y0=None, steps_per_mesh: int | None = None, rpm: float | None = None,
+             settle: bool = False) -> Record:
     """Integrate from rest (or ``y0``), drop ``transient`` forcing periods, record ``periods``
     (``cfdyn simulate``).  Raises IntegrationError, with the partial record, on divergence.
 
@@ -89,10 +90,13 @@ def simulate(target, omega_h: float | None = None, transient: int = DEFAULT_TRAN
             period and a step of at most 0.06 in tau).
         rpm: the pinion speed in rpm (rev/min) instead of ``omega_h``, the gear models
             (``omega_h = rpm / rpm_per_omega_h`` of ``cfdyn info``, ``cfdyn.units``).
+        settle: end the transient when the response has settled onto a periodic orbit
+            (``cfdyn.analysis.settling``; ``transient`` is then the maximum).
 
     Returns:
         Record: ``tau`` (dimensionless time omega_n t), the dimensionless states, ``delta``
-            (delta/b), ``ddelta`` (d(delta/b)/dtau) and ``force`` (mesh force over k_mm b).
+            (delta/b), ``ddelta`` (d(delta/b)/dtau), ``force`` (mesh force over k_mm b) and
+            ``transient`` (how the transient ended: its forcing periods, settled or not).
 
     Raises:
         IntegrationError: the response diverged (``.partial`` holds the record up to there).
@@ -104,7 +108,15 @@ def simulate(target, omega_h: float | None = None, transient: int = DEFAULT_TRAN
     if y0 is not None:
         y0 = validate.state("y0", y0, system.n_states, system.state_names)
     return run(system, transient=transient, periods=periods,
-               samples_per_mesh=samples_per_mesh, y0=y0)
+               samples_per_mesh=samples_per_mesh, y0=y0, settle=_settle_rule(settle))
+
+
+def _settle_rule(settle, max_period: int = 32):
+    """The settling rule of ``settle=True`` (``cfdyn.analysis.settling``), None for False."""
+    from . import validate
+    from .analysis.settling import SettleRule
+
+    return SettleRule(max_period=max_period) if validate.flag("settle", settle) else None
 
 
 def physical_quantities(response):
@@ -129,7 +141,7 @@ def physical_quantities(response):
 def classify(target, omega_h: float | None = None, transient: int = 200, periods: int = 300,
              max_period: int = 32, tol: float = 1e-5, lyapunov: bool = True,
              steps_per_mesh: int | None = None,
-             rpm: float | None = None):
+             rpm: float | None = None, settle: bool = False):
     """Motion type with its evidence, and the contact regime (``cfdyn classify``).  Given a
     ``Record``, classifies that record as it is (transient and periods do not apply).
 
@@ -149,6 +161,9 @@ def classify(target, omega_h: float | None = None, transient: int = 200, periods
             period and a step of at most 0.06 in tau).
         rpm: the pinion speed in rpm (rev/min) instead of ``omega_h``, the gear models
             (``omega_h = rpm / rpm_per_omega_h`` of ``cfdyn info``, ``cfdyn.units``).
+        settle: end the transient when the response has settled onto a periodic orbit
+            (``cfdyn.analysis.settling``; ``transient`` is then the maximum; the periods
+            run are ``transient_periods`` of the result).
 
     Returns:
         Classification: the label (period-n counted in forcing periods, quasi-periodic,
@@ -166,7 +181,8 @@ def classify(target, omega_h: float | None = None, transient: int = 200, periods
         return classify_record(target, Policy(max_period=max_period, tol=tol),
                                lyapunov=lyapunov)
     return run(_system(target, omega_h, steps_per_mesh, rpm), transient=transient, periods=periods,
-               max_period=max_period, tol=tol, lyapunov=lyapunov)
+               max_period=max_period, tol=tol, lyapunov=lyapunov,
+               settle=_settle_rule(settle, max_period))
 
 
 def poincare(target, omega_h: float | None = None, section: str = "forcing",
@@ -404,8 +420,11 @@ def sweep(target, param: str, values, out, direction: str = "both", omega_h=None
             the model's default).
         initial_conditions: above 1, that many random starts per point (spread 1 in delta/b),
             without continuation.
-        transient: forcing periods dropped at each point (at least ``min_mesh_periods`` = 400
-            mesh periods).
+        transient: the most forcing periods dropped at each point (at least
+            ``min_mesh_periods`` = 400 mesh periods): each point's transient ends when its
+            response has settled (``cfdyn.analysis.settling``; ``settle=False`` in
+            ``options``: always all of them); the periods run are stored per point
+            (``transient_periods``).
         record: forcing periods analysed at each point (at least a quarter of
             ``min_mesh_periods`` mesh periods).
         section: the section stored per point, in delta/b: ``"forcing"`` or ``"mesh"``
@@ -453,7 +472,8 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
             its unit (SI for the gear models, ``alpha_u`` in degrees).
         out: the new HDF5 file the campaign is written to (``.h5``).
         direction: ``"up"``, ``"down"`` or ``"both"`` along axis 1.
-        transient: forcing periods dropped at each point.
+        transient: the most forcing periods dropped at each point (it ends when the response
+            has settled, ``cfdyn.analysis.settling``).
         record: forcing periods analysed at each point.
         workers: worker processes (None: min(2, CPU count)).
         progress: None or a function ``progress(done, total)``, counted in points.
@@ -478,7 +498,7 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
 def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | None = None,
           transient: int = 40, record: int = 20, steps_per_mesh: int | None = None,
           method: str = "grazing", accuracy: float | None = None,
-          rpm_range: tuple[float, float] | None = None):
+          rpm_range: tuple[float, float] | None = None, settle: bool = True):
     """The reverse-contact limit and the separation onset, up and down, and every band of
     both regimes each sweep sees (``cfdyn limit``, docs/orbits.md "Bands"):
     ``method="grazing"`` (the default) follows each sweep's path through the continued branch
@@ -505,6 +525,8 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
             on the default grid, its grid error estimated on one twice as fine.
         rpm_range: ``(A, B)``: the range searched as pinion speeds in rpm (rev/min) instead
             of ``omega_range`` (the gear models, each end at ``rpm / rpm_per_omega_h``).
+        settle: with ``"sweep"``, end each trial's transient when the response has settled
+            (``cfdyn.analysis.settling``; ``transient`` is then the maximum).
 
     Returns:
         LimitResult: ``bands`` (``Band``: kind, direction, ``enter`` and ``leave`` ends, each
@@ -547,7 +569,8 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
                               record=record, steps_per_mesh=steps_per_mesh,
                               accuracy=accuracy)
     return find_limits(inst.name, params=inst.params, omega_range=omega_range, tol=tol,
-                       transient=transient, record=record, steps_per_mesh=steps_per_mesh)
+                       transient=transient, record=record, steps_per_mesh=steps_per_mesh,
+                       settle=validate.flag("settle", settle))
 
 
 def periodic_orbit(target, omega_h: float | None = None, period: int = 1, y0=None,

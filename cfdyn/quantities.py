@@ -31,6 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from .errors import ParameterError
 
@@ -145,6 +146,7 @@ class Quantities:
     dynamic_factor: float
     static_mesh_force: float
     attrs: dict = field(default_factory=dict)
+    blocks: dict = field(default_factory=dict)  # prefix -> (samples, supports), when built so
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in self.values:
@@ -155,21 +157,33 @@ class Quantities:
     def summary(self) -> dict:
         """Per-record figures: the dynamic factor, DTE peak to peak and rms of its dynamic
         part [um], and of the 5-DOF model peak and rms of each acceleration [m/s^2] and the
-        peak of each bearing force [N]."""
+        peak of each bearing force [N] (over the supports at once: a sweep asks this at every
+        point)."""
+        dte = self.values["dte"]
         out = {"dynamic_factor": self.dynamic_factor,
                "static_mesh_force_N": self.static_mesh_force,
-               "dte_peak_to_peak_um": float(np.ptp(self.values["dte"])),
+               "dte_peak_to_peak_um": float(np.ptp(dte)),
                "dte_rms_um": float(np.sqrt(np.mean(self.values["dte_dynamic"] ** 2)))}
-        for d in SUPPORTS:
-            if f"a{d}" not in self.values:
-                continue
-            a = self.values[f"a{d}"]
-            out[f"a{d}_peak_m_s2"] = float(np.max(np.abs(a)))
-            out[f"a{d}_rms_m_s2"] = float(np.sqrt(np.mean((a - a.mean()) ** 2)))
-        for d in SUPPORTS:
-            if f"F{d}" in self.values:
-                out[f"F{d}_peak_N"] = float(np.max(np.abs(self.values[f"F{d}"])))
+        names = [d for d in SUPPORTS if f"a{d}" in self.values]
+        if names:
+            acc = self.support_matrix("a", names)
+            peak = np.max(np.abs(acc), axis=0)
+            rms = np.sqrt(np.mean((acc - acc.mean(axis=0)) ** 2, axis=0))
+            force = np.max(np.abs(self.support_matrix("F", names)), axis=0)
+            for j, d in enumerate(names):
+                out[f"a{d}_peak_m_s2"] = float(peak[j])
+                out[f"a{d}_rms_m_s2"] = float(rms[j])
+            for j, d in enumerate(names):
+                out[f"F{d}_peak_N"] = float(force[j])
         return out
+
+    def support_matrix(self, prefix: str, names) -> np.ndarray:
+        """``(samples, supports)``: the observables ``prefix + support`` side by side (the
+        block they were computed in where there is one, else stacked)."""
+        block = self.blocks.get(prefix)
+        if block is not None and list(names) == list(SUPPORTS)[: block.shape[1]]:
+            return block
+        return np.stack([self.values[f"{prefix}{d}"] for d in names], axis=1)
 
     def to_xarray(self):
         """The observables over ``time`` [s], with CF ``units`` and ``long_name``."""
@@ -197,19 +211,95 @@ def quantities(record) -> Quantities:
               "dte": np.asarray(record.delta) * b * 1e6}
     values["dte_dynamic"] = values["dte"] - values["dte"].mean()
     values["mesh_force"] = np.asarray(record.force) * p.k_mm * b
+    blocks = {}
     if "disp_x1" in physical_names(system):
-        states = np.ascontiguousarray(record.states, dtype=float)
-        rates = rates_at_samples(record)
-        for d, (i, iv, k, c) in SUPPORTS.items():
-            values[f"disp_{d}"] = states[:, i] * b * 1e6
-            values[f"vel_{d}"] = states[:, iv] * b * wn * 1e3
-            values[f"a{d}"] = rates[:, iv] * b * wn * wn
-            values[f"F{d}"] = getattr(p, k) * states[:, i] * b + p.damping(c) * \
-                states[:, iv] * b * wn
+        # the four supports at once, as (samples, 4) blocks: one pass over the record each
+        pos = [i for i, _, _, _ in SUPPORTS.values()]
+        vel = [iv for _, iv, _, _ in SUPPORTS.values()]
+        stiff = np.array([getattr(p, k) for _, _, k, _ in SUPPORTS.values()]) * b
+        damp = np.array([p.damping(c) for _, _, _, c in SUPPORTS.values()]) * b * wn
+        states = np.asarray(record.states, dtype=float)
+        x, v = states[:, pos], states[:, vel]
+        blocks = {"disp_": x * (b * 1e6), "vel_": v * (b * wn * 1e3),
+                  "a": rates_at_samples(record)[:, vel] * (b * wn * wn),
+                  "F": x * stiff + v * damp}
+        for j, d in enumerate(SUPPORTS):
+            for prefix, block in blocks.items():
+                values[f"{prefix}{d}"] = block[:, j]
     Fs = sc.static_force
     return Quantities(values, float(values["mesh_force"].max() / Fs), float(Fs),
                       attrs={"model": system.name, "omega_h": float(system.omega_h),
-                             "rpm": float(system.rpm)})
+                             "rpm": float(system.rpm)}, blocks=blocks)
+
+
+def record_summary(record) -> dict:
+    """``quantities(record).summary()`` without the series: the figures a sweep stores at
+    every point, the supports' in one pass over the record (``_support_figures``) instead of
+    a dozen arrays of the record's length each."""
+    system = record.system
+    if not physical_names(system):
+        raise ParameterError(f"option 'model' = {system.name} has no physical observables: "
+                             "allowed are torsional or bending-torsion")
+    p, sc = system.params, system.scales
+    b, wn = p.b, sc.omega_n
+    dte = np.asarray(record.delta) * (b * 1e6)
+    Fs = sc.static_force
+    out = {"dynamic_factor": float(np.max(record.force) * p.k_mm * b / Fs),
+           "static_mesh_force_N": float(Fs),
+           "dte_peak_to_peak_um": float(np.ptp(dte)),
+           "dte_rms_um": float(np.sqrt(np.mean((dte - dte.mean()) ** 2)))}
+    if "disp_x1" in physical_names(system):
+        rows = list(SUPPORTS.values())
+        fig = np.empty((len(rows), 3))
+        _support_figures(np.ascontiguousarray(record.states, dtype=float),
+                         rates_at_samples(record),
+                         np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+                         np.array([getattr(p, r[2]) for r in rows]) * b,
+                         np.array([p.damping(r[3]) for r in rows]) * b * wn, fig)
+        for j, d in enumerate(SUPPORTS):
+            out[f"a{d}_peak_m_s2"] = float(fig[j, 0] * b * wn * wn)
+            out[f"a{d}_rms_m_s2"] = float(fig[j, 1] * b * wn * wn)
+        for j, d in enumerate(SUPPORTS):
+            out[f"F{d}_peak_N"] = float(fig[j, 2])
+    return out
+
+
+@njit(cache=True)
+def _support_figures(states, rates, pos, vel, stiff, damp, out):
+    """``out[j] = (max |a|, rms of a about its mean, max |F|)`` of support ``j``: ``a`` the
+    rate of its velocity state (``rates[:, vel[j]]``, dimensionless), ``F = stiff x + damp v``
+    with ``x, v`` its displacement and velocity states (two passes: the mean, then the
+    spread, as numpy's two-pass variance)."""
+    n = states.shape[0]
+    for j in range(pos.size):
+        peak = 0.0
+        total = 0.0
+        force = 0.0
+        for i in range(n):
+            a = rates[i, vel[j]]
+            peak = max(peak, abs(a))
+            total += a
+            force = max(force, abs(stiff[j] * states[i, pos[j]] + damp[j] * states[i, vel[j]]))
+        mean = total / n
+        spread = 0.0
+        for i in range(n):
+            d = rates[i, vel[j]] - mean
+            spread += d * d
+        out[j, 0] = peak
+        out[j, 1] = np.sqrt(spread / n)
+        out[j, 2] = force
+
+
+def record_tail(record, samples: int):
+    """The last ``samples`` samples of ``record`` as a record of their own (its ``j0`` moved
+    on, so the coefficient rows of ``rates_at_samples`` stay those of each sample)."""
+    import dataclasses
+
+    n = record.tau.size
+    k = max(0, n - int(samples))
+    return dataclasses.replace(record, tau=record.tau[k:], states=record.states[k:],
+                               delta=record.delta[k:], ddelta=record.ddelta[k:],
+                               force=record.force[k:], j0=record.j0 + k * record.stride)
 
 
 def series(record, observable: str, g: bool = False,
@@ -242,4 +332,5 @@ def rates_at_samples(record) -> np.ndarray:
 __all__ = ["LONG_NAMES", "STANDARD_GRAVITY", "SUMMARY_FIELDS", "UNITS", "Quantities",
            "check_observable", "default_spectrum_observables", "display_unit",
            "model_physical_names", "observable_names", "observable_names_of_model",
-           "physical_names", "quantities", "series", "unit_of"]
+           "physical_names", "quantities", "record_summary", "record_tail", "series",
+           "unit_of"]

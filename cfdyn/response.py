@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -40,6 +41,8 @@ class Record:
             (``cfdyn.integrate.rk4.STATUS_TEXT``).
         final_state: ``(n_states,)`` the dimensionless state after the last step.
         final_step: the step counter after the last step.
+        transient: how the transient ended (``Transient``: its forcing periods, settled or
+            not; ``simulate(settle=...)``).
         ok: True when the run did not diverge.
         samples_per_period: samples per forcing period.
         samples_per_mesh: samples per mesh period.
@@ -56,6 +59,7 @@ class Record:
     status: int
     final_state: np.ndarray
     final_step: int
+    transient: Transient | None = None
 
     @property
     def ok(self) -> bool:
@@ -146,6 +150,8 @@ class Segment(NamedTuple):
 
 
 SECTION_OBSERVABLES = {"delta": 0, "ddelta": 1, "force": 2}
+BLOCK_STEPS = 8192  # RK4 steps of a settling block without a prediction (a few ms; a check
+# of the section costs ~30 us)
 
 
 def advance(system: System, y: np.ndarray, j0: int, n_steps: int, stride: int = 1,
@@ -185,11 +191,87 @@ def advance(system: System, y: np.ndarray, j0: int, n_steps: int, stride: int = 
                    (float(out_range[0]), float(out_range[1])))
 
 
+@dataclass(frozen=True)
+class Transient:
+    """How a transient ended.
+
+    Attributes:
+        periods: forcing periods run.
+        settled: True when the section passed the test (at rest or onto a periodic orbit),
+            at ``periods`` (the maximum or fewer).
+        period: n of the orbit it settled on (None: at rest, or not settled).
+        contraction: q, the largest n-period contraction ratio seen (NaN when not settled).
+        distance: the bound D_0 / (1 - q) of the distance left to the orbit, relative to its
+            extent (NaN when not settled; 0 at rest or at a repeat to rounding).
+        status: the integrator's status (0 ok, else how it diverged).
+        steps: RK4 steps done.
+    """
+
+    periods: int
+    settled: bool
+    period: int | None
+    contraction: float
+    distance: float
+    status: int
+    steps: int
+
+
+
+def run_transient(system, y: np.ndarray, j0: int, max_periods: int,
+                  rule=None) -> Transient:
+    """Run at most ``max_periods`` forcing periods from step ``j0``, ``y`` updated in place.
+
+    With a ``rule`` (``cfdyn.analysis.settling.SettleRule``: ``rest``, ``checks``,
+    ``max_period`` and ``check(points, extent)``), in blocks that end when the stroboscopic
+    section has settled, the rule's test asked after each block on the section points so
+    far and each state's range over the block; without, in one driver call (the fixed
+    transient).  Either way the blocks continue one step counter, so a transient that never
+    settles is, bit for bit, the fixed one."""
+    n_per = system.steps_per_period
+    if rule is None or max_periods == 0:
+        seg = advance(system, y, j0, max_periods * n_per, record=False)
+        return Transient(max_periods, False, None, math.nan, math.nan, seg.status, seg.steps)
+    stride = math.gcd(stride_for(system, 4), n_per)
+    per_period = n_per // stride
+    default_block = max(1, -(-BLOCK_STEPS // n_per))
+    keep = (rule.checks + 2) * rule.max_period + 1
+    points = np.empty((0, system.n_states))
+    done = steps = 0
+    block = min(max_periods, max(rule.checks + 2, default_block))
+    while True:
+        seg = advance(system, y, j0 + steps, block * n_per, stride)
+        steps += seg.steps
+        if seg.status != STATUS_OK:
+            return Transient(done + -(-seg.steps // n_per), False, None, math.nan, math.nan,
+                             seg.status, steps)
+        done += block
+        points = np.concatenate([points, seg.states[::per_period], y[None, :]])[-keep:]
+        extent = np.ptp(seg.states, axis=0)
+        if np.max(extent) <= rule.rest * system.scale:
+            return Transient(done, True, None, 0.0, 0.0, STATUS_OK, steps)
+        chk = rule.check(points, extent)
+        if chk.settled:
+            return Transient(done, True, chk.period, chk.contraction, chk.distance, STATUS_OK,
+                             steps)
+        if done >= max_periods:
+            return Transient(done, False, None, math.nan, math.nan, STATUS_OK, steps)
+        # the last point was appended after the block's samples: drop it before the next
+        # block, whose first sample is that same state
+        points = points[:-1]
+        want = chk.periods_needed or default_block
+        block = int(min(max_periods - done, max(1, min(want, 4 * default_block))))
+
+
 def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
              periods: int = DEFAULT_RECORD_PERIODS, samples_per_mesh: int | None = None,
-             y0=None, raise_on_divergence: bool = True, stride: int | None = None) -> Record:
+             y0=None, raise_on_divergence: bool = True, stride: int | None = None,
+             settle=None) -> Record:
     """Integrate from ``y0`` (default: rest at the static deflection), drop ``transient``
     forcing periods, and record ``periods`` forcing periods.
+
+    ``settle``: a rule (``cfdyn.analysis.settling.SettleRule``) that ends the transient when
+    the response has settled, ``transient`` its maximum (``run_transient``); the record's
+    ``transient`` says how it ended.
 
     ``stride`` (steps between samples) overrides ``samples_per_mesh``; ``stride =
     steps_per_period`` gives the stroboscopic Poincare section at the forcing period.
@@ -207,7 +289,8 @@ def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
                                                        // stride), "the record")
     n_per = system.steps_per_period
     j = 0
-    status, done, *_ = advance(system, y, 0, int(transient) * n_per, record=False)
+    ended = run_transient(system, y, 0, int(transient), settle)
+    status, done = ended.status, ended.steps
     j += done
     states = np.empty((0, system.n_states))
     obs = np.empty((0, 3))
@@ -230,6 +313,7 @@ def simulate(system: System, transient: int = DEFAULT_TRANSIENT_PERIODS,
         status=status,
         final_state=y,
         final_step=j,
+        transient=ended,
     )
     if status != STATUS_OK and raise_on_divergence:
         where = "during the transient" if states.shape[0] == 0 else "while recording"

@@ -8,6 +8,7 @@ store (``cfdyn.campaign``) and the figures (``cfdyn.plotting``); neither knows t
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Callable
@@ -88,7 +89,9 @@ def run_study(spec_file: Path, results: Path, workers=None, force: bool = False,
     out = results / "data" / f"{spec_file.stem}.h5"
     if out.exists():
         data = load_campaign(out)
-        if data.spec != spec:
+        # the transient rule changes no result (cfdyn.analysis.settling): a file of the
+        # same study computed with fixed transients is the study's
+        if dataclasses.replace(data.spec, settle=spec.settle) != spec:
             if not force:
                 raise ParameterError(
                     f"campaign file '{out}' holds another spec than '{spec_file}': remove it "

@@ -127,6 +127,7 @@ class Classification:
     disagreements: list[str] = field(default_factory=list)
     omega_h: float | None = None
     rpm: float | None = None
+    transient_periods: int | None = None  # forcing periods of the transient run
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -149,6 +150,14 @@ def repeat_period(points: np.ndarray, max_period: int, tol: float,
         if np.max(diff) <= tol:
             return n
     return None
+
+
+def section_period(states: np.ndarray, per_period: int, max_period: int,
+                   tol: float) -> int | None:
+    """The repeat period of a record sampled ``per_period`` times a forcing period
+    (``repeat_period`` on its stroboscopic points, each state over its range in the record):
+    for callers that need no label, only the period (``settling.record_agrees``)."""
+    return repeat_period(states[::per_period], max_period, tol, size=np.ptp(states, axis=0))
 
 
 def off_grid_lines(delta: np.ndarray, samples_per_period: int, periods: int, n: int | None,
@@ -241,13 +250,27 @@ def classify_record(record, policy: Policy = Policy(), lyapunov: bool = True,
 def classify(system: System, transient: int = 200, periods: int = 300,
              max_period: int = DEFAULT_MAX_PERIOD, tol: float = DEFAULT_TOL,
              lyapunov: bool = True, samples_per_mesh: int = 32, seed: int = 0,
-             y0=None) -> Classification:
-    """Classify the steady response of ``system`` after ``transient`` forcing periods."""
+             y0=None, settle=None) -> Classification:
+    """Classify the steady response of ``system`` after ``transient`` forcing periods
+    (``settle``: a ``settling.SettleRule`` that ends the transient when the response has
+    settled, ``transient`` its maximum; a record that disagrees with it is classified after
+    the full transient instead, as the campaign points do)."""
+    from .settling import record_agrees
+
     policy = Policy(max_period=max_period, tol=tol)
     stride = stride_for(system, samples_per_mesh)
     try:
-        rec = simulate(system, transient=transient, periods=periods, y0=y0, stride=stride)
+        rec = simulate(system, transient=transient, periods=periods, y0=y0, stride=stride,
+                       settle=settle)
+        c = classify_record(rec, policy, lyapunov=lyapunov, seed=seed)
+        tr = rec.transient
+        if settle is not None and tr.settled and tr.periods < transient and \
+                not record_agrees(tr, c.period):
+            rec = simulate(system, transient=transient, periods=periods, y0=y0, stride=stride)
+            c = classify_record(rec, policy, lyapunov=lyapunov, seed=seed)
+            tr = rec.transient
     except IntegrationError as exc:
         return Classification("diverged", "high", None, None, None, None, 0,
                               {"error": str(exc)}, omega_h=system.omega_h, rpm=system.rpm)
-    return classify_record(rec, policy, lyapunov=lyapunov, seed=seed)
+    c.transient_periods = tr.periods
+    return c

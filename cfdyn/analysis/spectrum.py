@@ -129,6 +129,21 @@ def amplitude_spectrum(x, samples_per_mesh: float, window: str = "rect",
     return Spectrum(orders, amp, hz, window)
 
 
+def amplitude_lines(columns: np.ndarray) -> np.ndarray:
+    """The one-sided amplitude spectra (rectangular window) of each column of ``columns``
+    (samples, k), as ``amplitude_spectrum`` gives them one at a time: one transform for a
+    sweep point's stored spectra."""
+    x = np.asarray(columns, dtype=float)
+    n = x.shape[0]
+    if n < 4:
+        raise ParameterError(f"spectrum needs at least 4 samples, got {n}")
+    amp = np.abs(np.fft.rfft(x, axis=0)) / n
+    amp[1:] *= 2.0
+    if n % 2 == 0:
+        amp[-1] /= 2.0  # the Nyquist bin appears once
+    return amp
+
+
 def record_spectrum(record, observable: str = "delta", window: str = "rect",
                     g: bool = False) -> Spectrum:
     """Spectrum of a recorded observable: ``delta``, ``ddelta``, ``force``, a state name, or
@@ -145,5 +160,6 @@ def record_spectrum(record, observable: str = "delta", window: str = "rect",
     return spec
 
 
-__all__ = ["FREQUENCY_AXES", "Spectrum", "amplitude_spectrum", "check_frequency_axis",
-           "check_observable", "check_window", "label_line", "record_spectrum"]
+__all__ = ["FREQUENCY_AXES", "Spectrum", "amplitude_lines", "amplitude_spectrum",
+           "check_frequency_axis", "check_observable", "check_window", "label_line",
+           "record_spectrum"]

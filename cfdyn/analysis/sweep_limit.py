@@ -24,6 +24,7 @@ The motion on either side of each band end is classified as the sweep meets it
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,33 +33,57 @@ from .. import validate
 from ..errors import ParameterError
 from ..integrate.rk4 import STATUS_OK
 from ..models import build_system
-from ..response import advance
+from ..response import advance, run_transient, stride_for
 from .bands import GRAZING, JUMP, NOT_FOLLOWED, RANGE_END, BandEnd, band_list, edge_messages
+from .classify import DEFAULT_TOL, section_period
 from .limits import DOUBLE, LEVEL, SEPARATION, LimitResult
+from .settling import SettleRule, record_agrees
 
 
 class SweepEvaluator:
-    """Steady minimum of delta/b at one omega_h, from a given state (continuation)."""
+    """Steady minimum of delta/b at one omega_h, from a given state (continuation); the
+    transient ends when the response has settled (``cfdyn.analysis.settling``, with
+    ``settle``), ``transient`` its maximum."""
 
-    def __init__(self, model, params, transient, record, steps_per_mesh=None):
+    def __init__(self, model, params, transient, record, steps_per_mesh=None, settle=True):
         self.model, self.params = model, params
         self.transient, self.record = transient, record
         self.steps = steps_per_mesh
+        self.rule = SettleRule() if settle else None
+        self.settled_periods = []  # each trial's transient, in forcing periods
 
     def system(self, w):
         return build_system(self.model, w, params=self.params, steps_per_mesh=self.steps)
 
     def __call__(self, w, y0):
         s = self.system(w)
-        y = (s.static_state if y0 is None else y0).copy()
+        start = (s.static_state if y0 is None else y0).copy()
+        out = self._trial(s, start.copy(), self.rule)
+        if out is not None and out[2] is not None:  # the record disagrees with the settling
+            out = self._trial(s, start.copy(), None)
+        if out is None:
+            return np.nan, None
+        self.settled_periods.append(out[3])
+        return out[0], out[1]
+
+    def _trial(self, s, y, rule):
+        """(min delta/b over the record, final state, the record's period where it disagrees
+        with the settled transient (else None), transient periods), None when it diverged."""
+        tr = run_transient(s, y, 0, self.transient, rule)
+        if tr.status != STATUS_OK:
+            return None
         n = s.steps_per_period
-        seg = advance(s, y, 0, self.transient * n, record=False)
+        check = rule is not None and tr.settled and tr.periods < self.transient
+        stride = math.gcd(stride_for(s, 4), n) if check else n
+        seg = advance(s, y, tr.steps, self.record * n, stride, record=check)
         if seg.status != STATUS_OK:
-            return np.nan, None
-        seg = advance(s, y, seg.steps, self.record * n, record=False)
-        if seg.status != STATUS_OK:
-            return np.nan, None
-        return seg.delta_range[0], y
+            return None
+        disagrees = None
+        if check:
+            period = section_period(seg.states, n // stride, rule.max_period, DEFAULT_TOL)
+            if not record_agrees(tr, period):
+                disagrees = -1 if period is None else period
+        return seg.delta_range[0], y, disagrees, tr.periods
 
 
 JUMP_RATIO = 0.6  # a change of regime is a jump where min delta/b is not continuous across
@@ -223,9 +248,11 @@ def range_end(w: float, rpm_per) -> BandEnd:
 def find_limits(model: str = "bending-torsion", params=None, values=None,
                 omega_range=(0.05, 1.5), tol: float = 1e-3, coarse_step: float = 0.02,
                 transient: int = 40, record: int = 20, steps_per_mesh=None,
-                classify_sides: bool = True) -> LimitResult:
+                classify_sides: bool = True, settle: bool = True) -> LimitResult:
     """Every band of both regimes seen by the up and the down sweep, and the headline
-    reverse-contact limit and separation onset from them (see the module docstring)."""
+    reverse-contact limit and separation onset from them (see the module docstring); each
+    trial's transient ends when the response has settled (``settle``, ``transient`` its
+    maximum: ``cfdyn.analysis.settling``)."""
     from ..params import make_params
 
     a, b = (float(x) for x in omega_range)
@@ -237,7 +264,7 @@ def find_limits(model: str = "bending-torsion", params=None, values=None,
     record = validate.integer("--record", record, 1, validate.MAX_FORCING_PERIODS)
     if params is None:
         params = make_params(model, values)
-    ev = SweepEvaluator(model, params, transient, record, steps_per_mesh)
+    ev = SweepEvaluator(model, params, transient, record, steps_per_mesh, settle)
     n = max(3, int(np.ceil((b - a) / coarse_step)) + 1)
     grid = np.linspace(a, b, n)
     first = ev.system(grid[0])

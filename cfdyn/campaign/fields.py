@@ -15,6 +15,8 @@ from ..quantities import SUMMARY_FIELDS
 from .point import REGIME_CODES, STATUS_DONE, STATUS_FAILED, STATUS_PENDING
 
 STATUS_MEANINGS = {STATUS_PENDING: "pending", STATUS_DONE: "done", STATUS_FAILED: "failed"}
+SETTLED_MEANINGS = {-1: "not recorded", 0: "ran to the maximum",
+                    1: "settled"}
 REGIME_MEANINGS = {-1: "not applicable", **{code: name for name, code in REGIME_CODES.items()}}
 
 _LIMIT = "reverse-contact limit (first omega_h of back-flank contact) sweeping"
@@ -52,6 +54,9 @@ POINT_FIELDS: dict[str, tuple[str, str | None, dict]] = {
     "separation_uncertainty_down": (f"bound of the error of the {_SEPARATION} down, in "
                                     "omega_h", "1", {}),
     "n_sections": ("number of Poincare section points stored", "1", {}),
+    "transient_periods": ("forcing periods of the point's transient (its settled length, or "
+                          "the maximum; -1: not recorded)", "1", {}),
+    "settled": ("how the point's transient ended", None, flags(SETTLED_MEANINGS)),
     "final_state": ("state the point's run ended in (dimensionless, docs/model.md)", "1", {}),
 }
 

@@ -21,8 +21,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.spectrum import amplitude_spectrum
-from ..quantities import SUMMARY_FIELDS, model_physical_names, quantities, series
+from ..analysis.spectrum import amplitude_lines
+from ..quantities import (
+    SUMMARY_FIELDS,
+    model_physical_names,
+    physical_names,
+    quantities,
+    record_summary,
+    record_tail,
+    series,
+)
 from ..response import Record
 from .spec import for_points, spectrum_bins, spectrum_window
 
@@ -60,19 +68,19 @@ def point_physics(spec, system, seg, j0: int, stride: int, final_state) -> dict:
                  final_state=final_state, final_step=j0 + n * stride)
     spec = for_points(spec)
     out = {}
-    known = None
     if spec.quantities and _has_quantities(spec, system):
-        known = quantities(rec)
-        summary = known.summary()
+        summary = record_summary(rec)
         out.update({k: summary[k] for k in SUMMARY_FIELDS if k in summary})
     names = spec.spectrum_observables or ()
     if names:
         bins, _ = spectrum_bins(spec)
-        window = spectrum_window(spec) * (system.steps_per_period // stride)
-        for name in names:
-            x, _ = series(rec, name, known=known)
-            amp = amplitude_spectrum(x[-window:], system.steps_per_mesh / stride).amplitude
+        # the series of the spectra over their window alone (not the whole record)
+        tail = record_tail(rec, spectrum_window(spec) * (system.steps_per_period // stride))
+        known = quantities(tail) if any(n in physical_names(system) for n in names) else None
+        amp = amplitude_lines(np.stack([series(tail, name, known=known)[0]
+                                        for name in names], axis=1))
+        for k, name in enumerate(names):
             row = np.full(bins, np.nan, np.float32)
-            row[: min(bins, amp.size)] = amp[:bins]
+            row[: min(bins, amp.shape[0])] = amp[:bins, k]
             out[f"spectrum_{name}"] = row
     return out

@@ -14,11 +14,12 @@ import numpy as np
 from ..analysis.classify import Policy, motion_evidence
 from ..analysis.contact import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED, contact_regime
 from ..analysis.poincare import observables_at
+from ..analysis.settling import SettleRule, record_agrees
 from ..errors import CfdynError, IntegrationError
 from ..integrate.rk4 import STATUS_TEXT
 from ..models import build_system
 from ..params import make_params
-from ..response import advance, stride_for
+from ..response import advance, run_transient, stride_for
 from .physical import fine_stride, point_physics, wants_quantities
 
 REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}
@@ -110,7 +111,7 @@ def compute_limit_point(spec, task: PointTask) -> dict:
             res = find_limits(spec.model, params=params, omega_range=spec.limit_range,
                               tol=spec.limit_tol, transient=spec.transient,
                               record=spec.record, steps_per_mesh=spec.steps_per_mesh or None,
-                              classify_sides=False)
+                              classify_sides=False, settle=spec.settle)
     except CfdynError as exc:
         return {**out, "status": STATUS_FAILED, "reason": str(exc)[:200], "final_state": None}
 
@@ -161,57 +162,73 @@ def compute_point(spec, task: PointTask) -> dict:
         y0 = task.y0
     else:
         y0 = None
+    transient, record = periods_for(spec, system)
+    start = (system.static_state if y0 is None else np.asarray(y0, dtype=float)).copy()
+    rule = SettleRule(max_period=spec.max_period) if spec.settle else None
+    try:
+        run = _integrate_and_classify(spec, system, start.copy(), transient, record, rule)
+        tr, note = run["transient"], ""
+        if tr.settled and tr.periods < transient and not record_agrees(tr, run["period"]):
+            # the section looked settled, the record says otherwise (a saddle passed by, a
+            # slow drift the contraction estimate missed): the full transient decides
+            note = (f"the transient settled onto period {tr.period or 'rest'} after "
+                    f"{tr.periods} periods but the record is {run['label']}: ran the full "
+                    f"{transient}")
+            run = _integrate_and_classify(spec, system, start.copy(), transient, record, None)
+    except CfdynError as exc:
+        return {**out, "status": STATUS_FAILED, "reason": str(exc)[:200], "final_state": None}
+    tr = run.pop("transient")
+    return {**out, "status": STATUS_DONE, "reason": note[:200],
+            "transient_periods": tr.periods, "settled": int(tr.settled and not note), **run}
+
+
+def _integrate_and_classify(spec, system, y, transient, record, rule) -> dict:
+    """The transient (settled by ``rule``, or fixed when None), the record, its section and
+    classification, and the physical quantities: the fields of a finished point."""
     # extremes of delta/b come from every step (kernel); samples only serve the time fractions
     # of the contact regimes and the mesh-period section
     stride = stride_for(system, 8)
     physics = wants_quantities(spec, system)
     rec_stride = fine_stride(system, stride) if physics else stride
     every = stride // rec_stride  # the classification reads every k-th sample of the record
-    y = (system.static_state if y0 is None else np.asarray(y0, dtype=float)).copy()
     n_per = system.steps_per_period
-    transient, record = periods_for(spec, system)
-    try:
-        seg = advance(system, y, 0, transient * n_per, record=False)
-        if seg.status != 0:
-            raise IntegrationError(f"diverged during the transient: {STATUS_TEXT[seg.status]}")
-        j0 = seg.steps
-        section = ("ddelta", 0.0, -1) if spec.section == "max" else None
-        seg = advance(system, y, j0, record * n_per, rec_stride, section=section,
-                      max_sections=spec.max_sections if section else 0)
-        if seg.status != 0:
-            raise IntegrationError(f"diverged while recording: {STATUS_TEXT[seg.status]}")
-        states = np.ascontiguousarray(seg.states[::every])
-        delta = np.ascontiguousarray(seg.obs[::every, 0])
-        per_period = n_per // stride
-        if spec.section == "forcing":
-            sec = delta[::per_period]
-        elif spec.section == "mesh":
-            sec = delta[:: system.steps_per_mesh // stride]
-        else:
-            tau = seg.sections[:, 0] * system.dt
-            sec = observables_at(system, tau, seg.sections[:, 1:])[:, 0]
-        policy = Policy(max_period=spec.max_period, tol=spec.tol)
-        lam = unc = None
-        if spec.lyapunov:
-            from ..analysis.lyapunov import lyapunov_spectrum
+    tr = run_transient(system, y, 0, transient, rule)
+    if tr.status != 0:
+        raise IntegrationError(f"diverged during the transient: {STATUS_TEXT[tr.status]}")
+    j0 = tr.steps
+    section = ("ddelta", 0.0, -1) if spec.section == "max" else None
+    seg = advance(system, y, j0, record * n_per, rec_stride, section=section,
+                  max_sections=spec.max_sections if section else 0)
+    if seg.status != 0:
+        raise IntegrationError(f"diverged while recording: {STATUS_TEXT[seg.status]}")
+    states = np.ascontiguousarray(seg.states[::every])
+    delta = np.ascontiguousarray(seg.obs[::every, 0])
+    per_period = n_per // stride
+    if spec.section == "forcing":
+        sec = delta[::per_period]
+    elif spec.section == "mesh":
+        sec = delta[:: system.steps_per_mesh // stride]
+    else:
+        tau = seg.sections[:, 0] * system.dt
+        sec = observables_at(system, tau, seg.sections[:, 1:])[:, 0]
+    policy = Policy(max_period=spec.max_period, tol=spec.tol)
+    lam = unc = None
+    if spec.lyapunov:
+        from ..analysis.lyapunov import lyapunov_spectrum
 
-            res = lyapunov_spectrum(system, n_exponents=1, transient=0,
-                                    periods=min(record, policy.lyapunov_periods), y0=y,
-                                    seed=spec.seed)
-            lam = float(res.per_forcing_period[0])
-            unc = float(res.uncertainty[0] * system.forcing_period)
-        ev = motion_evidence(states, delta, per_period, system.scale, policy, lam, unc,
-                             seed=spec.seed)
-        label, n, K = ev.label, ev.period, ev.zero_one_K
-        contact = contact_regime(delta, seg.delta_range)
-        extra = point_physics(spec, system, seg, j0, rec_stride, y.copy()) if physics else {}
-    except CfdynError as exc:
-        return {**out, "status": STATUS_FAILED, "reason": str(exc)[:200], "final_state": None}
+        res = lyapunov_spectrum(system, n_exponents=1, transient=0,
+                                periods=min(record, policy.lyapunov_periods), y0=y,
+                                seed=spec.seed)
+        lam = float(res.per_forcing_period[0])
+        unc = float(res.uncertainty[0] * system.forcing_period)
+    ev = motion_evidence(states, delta, per_period, system.scale, policy, lam, unc,
+                         seed=spec.seed)
+    label, n, K = ev.label, ev.period, ev.zero_one_K
+    contact = contact_regime(delta, seg.delta_range)
+    extra = point_physics(spec, system, seg, j0, rec_stride, y.copy()) if physics else {}
     sec = np.asarray(sec, dtype=float)[: spec.max_sections]
     return {
-        **out,
-        "status": STATUS_DONE,
-        "reason": "",
+        "transient": tr,
         "label": label[:LABEL_LEN],
         "period": -1 if n is None else int(n),
         "regime": REGIME_CODES[contact.regime] if system.has_backlash else -1,

@@ -226,8 +226,13 @@ def new_campaign(path: Path, spec: CampaignSpec, spec_text: str | None = None,
                  command_line: list[str] | None = None) -> CampaignState:
     """A campaign not yet started (its file is created by ``run_campaign``)."""
     text = spec_text if spec_text is not None else spec.to_toml()
-    return CampaignState(text, spec, plan_branches(spec), _n_states(spec),
-                         provenance(command_line))
+    # the transient rule travels as an attribute as well as in the spec: a spec file's own
+    # text (a study's TOML) need not name it, and a file written before it has neither
+    attrs = {**provenance(command_line), SETTLE_ATTR: int(spec.settle)}
+    return CampaignState(text, spec, plan_branches(spec), _n_states(spec), attrs)
+
+
+SETTLE_ATTR = "settle"  # 1: the points' transients end when settled, 0: fixed
 
 
 class DamagedCampaign(ParameterError):
@@ -283,6 +288,8 @@ def _read(path: Path, read):
                     f"campaign file '{path}' was edited or damaged: its spec does not match "
                     "the checksum written with it; refused (the file is left as it is)")
             spec = spec_from_toml_text(text, f"{path} (stored spec)", stored=True)
+            if SETTLE_ATTR in attrs:  # else a file before the settled transient: fixed
+                spec = dataclasses.replace(spec, settle=bool(attrs[SETTLE_ATTR]))
             check_campaign_file(f, spec, branches)
             _check_layout(f, path, spec, branches)
             extra = read(f)

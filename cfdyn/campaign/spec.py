@@ -25,6 +25,8 @@ Format (every field but ``[[axes]]`` has a default; see docs/campaigns.md)::
     record = 40                         # forcing periods analysed at each point
     steps_per_mesh = 0                  # 0: the default of docs/accuracy.md
     min_mesh_periods = 400              # the transient lasts at least this many mesh periods
+    settle = true                       # end each transient when the response has settled
+                                        # (transient is then the maximum; false: fixed)
 
     [analysis]
     section = "forcing"                 # forcing | mesh | max (maxima of delta/b)
@@ -83,6 +85,10 @@ class CampaignSpec:
     record: int = 40
     steps_per_mesh: int = 0
     min_mesh_periods: int = 400  # floor of the transient in mesh periods (record: a quarter)
+    # end each point's transient when its section has settled (cfdyn.analysis.settling), the
+    # transient its maximum; a new spec has it on (build_spec), a file stored before it (no
+    # settle in its text) off
+    settle: bool = False
     section: str = "forcing"
     max_sections: int = 200
     lyapunov: bool = False
@@ -127,6 +133,7 @@ class CampaignSpec:
                   "\n[integration]", f"transient = {self.transient}", f"record = {self.record}",
                   f"steps_per_mesh = {self.steps_per_mesh}",
                   f"min_mesh_periods = {self.min_mesh_periods}",
+                  f"settle = {'true' if self.settle else 'false'}",
                   "\n[analysis]", f'section = "{self.section}"',
                   f"max_sections = {self.max_sections}",
                   f"lyapunov = {'true' if self.lyapunov else 'false'}",
@@ -266,6 +273,8 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None,
         raise ParameterError(f"the two axes sweep the same parameter '{ax[0].name}'")
     for key, value in options.items():
         _check_type(key, value)
+    if not stored:
+        options.setdefault("settle", True)
     if options.get("sampling"):
         _check_sampling(model, options["sampling"], [a.name for a in ax])
     if options.get("limit_method") == "grazing" and "limit_tol" not in options:
@@ -314,7 +323,8 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None,
 OPTION_TYPES = {
     "name": str, "direction": str, "initial_conditions": int, "seed": int, "segments": int,
     "transient": int,
-    "record": int, "steps_per_mesh": int, "min_mesh_periods": int, "section": str,
+    "record": int, "steps_per_mesh": int, "min_mesh_periods": int, "settle": bool,
+    "section": str,
     "max_sections": int, "lyapunov": bool, "max_period": int, "tol": float, "omega_h": float,
     "task": str, "limit_range": "range", "limit_tol": float, "limit_method": str,
     "quantities": bool, "spectrum_observables": "names", "spectrum_periods": int,
@@ -547,7 +557,7 @@ def spectrum_window(spec: CampaignSpec) -> int:
 _SECTIONS_OF_TOML = {
     "campaign": ("name", "model", "omega_h"),
     "sweep": ("direction", "initial_conditions", "seed", "segments"),
-    "integration": ("transient", "record", "steps_per_mesh", "min_mesh_periods"),
+    "integration": ("transient", "record", "steps_per_mesh", "min_mesh_periods", "settle"),
     "analysis": ("section", "max_sections", "lyapunov", "max_period", "tol", "task",
                  "limit_range", "limit_tol", "limit_method", "quantities",
                  "spectrum_observables", "spectrum_periods", "spectrum_max_order"),

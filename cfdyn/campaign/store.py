@@ -87,12 +87,16 @@ SCALARS = {
     "limit_uncertainty_down": (np.float64, np.nan),
     "separation_uncertainty_up": (np.float64, np.nan),
     "separation_uncertainty_down": (np.float64, np.nan),
+    "transient_periods": (np.int32, -1),
+    "settled": (np.int8, -1),
 }
 SCALARS.update({k: (np.float64, np.nan) for k in SUMMARY_FIELDS})
-# written since the limits' uncertainties (issue 23) and the physical quantities (issue 25):
-# files before them read as NaN, and a resumed one gains them
+# written since the limits' uncertainties (issue 23), the physical quantities (issue 25) and
+# the settled transient (issue 27): files before them read as the fill value, and a resumed
+# one gains them
 LATER_FIELDS = ("limit_uncertainty_up", "limit_uncertainty_down",
-                "separation_uncertainty_up", "separation_uncertainty_down", *SUMMARY_FIELDS)
+                "separation_uncertainty_up", "separation_uncertainty_down", *SUMMARY_FIELDS,
+                "transient_periods", "settled")
 SPECTRUM_PREFIX = "spectrum_"  # the per-point spectra (``physical.py``), one dataset each
 
 
@@ -441,7 +445,7 @@ STATUS_NAMES = {STATUS_PENDING: "pending", STATUS_DONE: "done", STATUS_FAILED: "
 LIMIT_FIELDS = tuple(k for k in SCALARS if k.startswith(("limit_", "separation_")))
 POINT_DATASETS = ("status", "reason", "label", *SCALARS, "n_sections", "sections",
                   "final_state")
-_INT_FIELDS = ("status", "period", "regime", "n_sections")
+_INT_FIELDS = ("status", "period", "regime", "n_sections", "transient_periods", "settled")
 _TEXT_FIELDS = ("reason", "label")
 
 

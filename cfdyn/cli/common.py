@@ -107,7 +107,17 @@ OmegaOpt = Annotated[
     typer.Option("--omega-h", "-w", help="Dimensionless mesh frequency omega_h (default 0.3; "
                  "the forcing frequency omega for duffing and mathieu)."),
 ]
-TransientOpt = Annotated[int, typer.Option(help="Forcing periods dropped as transient.")]
+TransientOpt = Annotated[int, typer.Option(help="Forcing periods dropped as transient (with "
+                                                "--settle: the most).")]
+SettleFlagOpt = Annotated[bool, typer.Option(
+    "--settle", help="End the transient when the response has settled onto a periodic orbit "
+                     "(--transient is then the most; docs/campaigns.md, \"Settled "
+                     "transients\").")]
+SettleOpt = Annotated[bool, typer.Option(
+    "--settle/--fixed-transient",
+    help="End each point's transient when its response has settled onto a periodic orbit "
+         "(--transient is then the most; stored per point as transient_periods), or always "
+         "run it whole.")]
 PeriodsOpt = Annotated[int, typer.Option(help="Forcing periods recorded.")]
 StepsOpt = Annotated[int | None, typer.Option(
     help="RK4 steps per mesh period (default: max(64, 2 pi/(0.06 omega_h)), see "

@@ -21,6 +21,7 @@ from .common import (
     ResultLines,
     RpmOpt,
     SetOpt,
+    SettleFlagOpt,
     StepsOpt,
     TransientOpt,
     app,
@@ -56,6 +57,7 @@ def simulate(
     config: ConfigOpt = None,
     transient: TransientOpt = 30,
     periods: PeriodsOpt = 2,
+    settle: SettleFlagOpt = False,
     steps_per_mesh: StepsOpt = None,
     samples_per_mesh: Annotated[int | None, typer.Option(
         help="Recorded samples per mesh period (default: every step).")] = None,
@@ -79,10 +81,12 @@ def simulate(
     system = build_system(model, omega_h, gather_values(config, set_),
                           steps_per_mesh=steps_per_mesh, rpm=rpm)
     try:
+        from ..analysis.settling import SettleRule
         from ..response import simulate as run
 
         record = run(system, transient=transient, periods=periods,
-                     samples_per_mesh=samples_per_mesh, y0=parse_init(init))
+                     samples_per_mesh=samples_per_mesh, y0=parse_init(init),
+                     settle=SettleRule() if settle else None)
     except IntegrationError as exc:
         if out is not None and exc.partial is not None:
             from ..io.records import write_record
@@ -106,6 +110,8 @@ def simulate(
         "fraction_separated": contact.fraction_separated,
         "fraction_back_contact": contact.fraction_back,
         "status": STATUS_TEXT[record.status],
+        "transient_periods": record.transient.periods,
+        "transient_settled": record.transient.settled,
         "steps_per_mesh": system.steps_per_mesh,
         "forcing_period_mesh_periods": system.mesh_per_period,
         "warnings": system.warnings,
@@ -126,7 +132,9 @@ def simulate(
     rpm = f" ({system.rpm:,.0f} rpm)" if system.rpm is not None else ""
     say(f"{system.name}: {system.model.frequency or 'omega_h'} = {system.omega_h:g}{rpm}, "
         f"delta/b in [{contact.min_delta:.4f}, {contact.max_delta:.4f}], "
-        f"{contact.regime}, status {result['status']}")
+        f"{contact.regime}, status {result['status']}"
+        + (f"; transient {record.transient.periods} of at most {transient} forcing periods"
+           if settle else ""))
     for w in system.warnings:
         say.warning(w)
     if out is not None:
@@ -340,6 +348,7 @@ def classify(
     config: ConfigOpt = None,
     transient: TransientOpt = 200,
     periods: Annotated[int, typer.Option(help="Forcing periods analysed.")] = 300,
+    settle: SettleFlagOpt = False,
     max_period: Annotated[int, typer.Option(help="Largest n of period-n.")] = 32,
     tol: Annotated[float, typer.Option(
         help="Repeat tolerance of the section, relative to the attractor size.")] = 1e-5,
@@ -353,12 +362,14 @@ def classify(
     say = ResultLines(quiet)
     from ..analysis.classify import Policy
     from ..analysis.classify import classify as run_classify
+    from ..analysis.settling import SettleRule
 
     plot = plot_path(plot)
     Policy(max_period=max_period, tol=tol)  # checked before any work
     system = bound_system(model, omega_h, set_, config, steps_per_mesh, rpm)
     c = run_classify(system, transient=transient, periods=periods, max_period=max_period,
-                     tol=tol, lyapunov=lyapunov)
+                     tol=tol, lyapunov=lyapunov,
+                     settle=SettleRule(max_period=max_period) if settle else None)
     if plot is not None:
         from ..response import simulate as run
 
@@ -375,8 +386,10 @@ def classify(
     lam = ("" if c.lyapunov_per_period is None
            else f"; largest exponent {c.lyapunov_per_period:.4g} per forcing period")
     K = "" if c.zero_one_K is None else f"; 0-1 test K = {c.zero_one_K:.3f}"
+    settled = (f"; transient {c.transient_periods} of at most {transient} forcing periods"
+               if settle else "")
     say(f"{system.name} at omega_h = {system.omega_h:g}{rpm}: {c.label} "
         f"({c.confidence} confidence){lam}{K}; {c.off_grid_lines} off-grid spectral "
-        f"lines; {c.contact.get('regime', 'no backlash')}")
+        f"lines; {c.contact.get('regime', 'no backlash')}{settled}")
     for d in c.disagreements:
         say(f"  disagreement: {d}")

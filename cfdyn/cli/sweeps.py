@@ -22,6 +22,7 @@ from .common import (
     SchedulerOpt,
     SegmentsOpt,
     SetOpt,
+    SettleOpt,
     WorkersOpt,
     app,
     check_workers,
@@ -60,9 +61,12 @@ def bifurcation(
     section: Annotated[str, typer.Option(help="forcing | mesh (stroboscopic) | max "
                                               "(maxima of delta/b).")] = "forcing",
     observable: Annotated[str, typer.Option(help="Section observable (delta).")] = "delta",
-    transient: Annotated[int, typer.Option(help="Forcing periods of transient per point.")]
+    transient: Annotated[int, typer.Option(help="Most forcing periods of transient per point "
+                                                "(each ends when settled; --fixed-transient: "
+                                                "all).")]
     = 40,
     record: Annotated[int, typer.Option(help="Forcing periods analysed per point.")] = 30,
+    settle: SettleOpt = True,
     steps_per_mesh: Annotated[int, typer.Option(help="0: default step.")] = 0,
     lyapunov: Annotated[bool, typer.Option(help="Largest exponent at each point.")] = False,
     segments: SegmentsOpt = 1,
@@ -110,7 +114,7 @@ def bifurcation(
     spec = build_spec(model, [axis], gather_values(config, set_), direction=direction,
                       initial_conditions=initial_conditions, transient=transient,
                       record=record, steps_per_mesh=steps_per_mesh, section=section,
-                      lyapunov=lyapunov, omega_h=omega_h, segments=segments,
+                      lyapunov=lyapunov, omega_h=omega_h, segments=segments, settle=settle,
                       name=f"orbit diagram over {param}")
     out, plot = default_or_new(out, plot, Path("results") / f"bifurcation_{param}.h5", as_json)
     open_cluster(scheduler, cluster, workers)
@@ -228,9 +232,12 @@ def limit(
         help="With --sample: the fraction of samples whose limit lies below this speed.")]
     = None,
     seed: Annotated[int, typer.Option(help="With --sample: seed of the Sobol sequence.")] = 0,
-    transient: Annotated[int, typer.Option(help="Forcing periods of transient per trial.")]
+    transient: Annotated[int, typer.Option(help="Most forcing periods of transient per trial "
+                                                "(each ends when settled; --fixed-transient: "
+                                                "all).")]
     = 40,
     record: Annotated[int, typer.Option(help="Forcing periods examined per trial.")] = 20,
+    settle: SettleOpt = True,
     out: Annotated[Path | None, typer.Option(help="HDF5 of a limit chart (default "
                                                   "results/limit_chart.h5) or of a tolerance "
                                                   "study (results/limit_samples.h5).")] = None,
@@ -268,7 +275,7 @@ def limit(
                                  "--range: it takes neither --over nor --range-rpm")
         _tolerance_study(model, gather_values(config, set_), sample, samples, seed, below_rpm,
                          tuple(range_), tol, method, transient, record, out, plot, workers,
-                         scheduler, cluster, quiet, as_json)
+                         scheduler, cluster, quiet, as_json, settle)
         return
     over_axes = [parse_over(o) for o in over or []]
     names = [a["name"] for a in over_axes]
@@ -293,7 +300,7 @@ def limit(
         axes = over_axes
         spec = build_spec(model, axes, values, task="limit", direction="up",
                           transient=transient, record=record, limit_range=tuple(range_),
-                          limit_tol=tol, limit_method=method,
+                          limit_tol=tol, limit_method=method, settle=settle,
                           name="reverse-contact limit chart")
         out, plot = default_or_new(out, plot, Path("results") / "limit_chart.h5", as_json)
         open_cluster(scheduler, cluster, workers)
@@ -339,7 +346,7 @@ def limit(
     instance = make_model(model, **values)
     res = find_limit(instance, omega_range=tuple(range_), tol=tol,
                      transient=transient, record=record, method=method, accuracy=accuracy,
-                     rpm_range=None if range_rpm is None else tuple(range_rpm))
+                     rpm_range=None if range_rpm is None else tuple(range_rpm), settle=settle)
     if plot is not None:
         from ..plotting.captions import model_caption
         from ..plotting.limits import plot_limit_bands
@@ -392,7 +399,7 @@ def limit(
 
 def _tolerance_study(model, values, sample, samples, seed, below_rpm, omega_range, tol,
                      method, transient, record, out, plot, workers, scheduler, cluster,
-                     quiet, as_json):
+                     quiet, as_json, settle=True):
     """``cfdyn limit --sample NAME=KIND:A:B ... --samples N``: the limits of N quasi-random
     samples of the stated distributions (``cfdyn.sampling``), a campaign over the axis
     ``sample``; their quantiles, the fraction below ``--below-rpm``, sensitivity indices."""
@@ -417,7 +424,7 @@ def _tolerance_study(model, values, sample, samples, seed, below_rpm, omega_rang
     spec = build_spec(model, [{"name": "sample", "values": list(range(samples))}], values,
                       task="limit", direction="up", transient=transient, record=record,
                       limit_range=omega_range, limit_tol=tol, limit_method=method, seed=seed,
-                      sampling=sampling, segments=min(samples, 64),
+                      sampling=sampling, segments=min(samples, 64), settle=settle,
                       name="tolerance study of the limit speed")
     out, plot = default_or_new(out, plot, Path("results") / "limit_samples.h5", as_json)
     open_cluster(scheduler, cluster, workers)
@@ -518,9 +525,12 @@ def regime_map(
     set_: SetOpt = None,
     config: ConfigOpt = None,
     direction: Annotated[str, typer.Option(help="up, down or both.")] = "up",
-    transient: Annotated[int, typer.Option(help="Forcing periods of transient per point.")]
+    transient: Annotated[int, typer.Option(help="Most forcing periods of transient per point "
+                                                "(each ends when settled; --fixed-transient: "
+                                                "all).")]
     = 40,
     record: Annotated[int, typer.Option(help="Forcing periods analysed per point.")] = 20,
+    settle: SettleOpt = True,
     out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/map.h5).")]
     = None,
     plot: PlotOpt = None,
@@ -548,7 +558,7 @@ def regime_map(
     validate.integer("--segments", segments, 1, 10_000)
     spec = build_spec(model, [parse_over(x, "--x"), parse_over(y, "--y")], values,
                       direction=direction, transient=transient, record=record,
-                      segments=segments, name="regime map")
+                      segments=segments, settle=settle, name="regime map")
     out, plot = default_or_new(out, plot, Path("results") / "map.h5", as_json)
     if grazing and (spec.axes[0].name != "omega_h" or len(spec.axes[1].values) < 2):
         from ..errors import ParameterError
