@@ -226,7 +226,9 @@ def run_transient(system, y: np.ndarray, j0: int, max_periods: int,
     section has settled, the rule's test asked after each block on the section points so
     far and each state's range over the block; without, in one driver call (the fixed
     transient).  Either way the blocks continue one step counter, so a transient that never
-    settles is, bit for bit, the fixed one."""
+    settles is, bit for bit, the fixed one; one that settles onto a period-n orbit runs on to
+    a length that leaves the same remainder modulo n as ``max_periods`` (the record then
+    starts at the orbit's phase the fixed transient ends in)."""
     n_per = system.steps_per_period
     if rule is None or max_periods == 0:
         seg = advance(system, y, j0, max_periods * n_per, record=False)
@@ -251,8 +253,12 @@ def run_transient(system, y: np.ndarray, j0: int, max_periods: int,
             return Transient(done, True, None, 0.0, 0.0, STATUS_OK, steps)
         chk = rule.check(points, extent)
         if chk.settled:
-            return Transient(done, True, chk.period, chk.contraction, chk.distance, STATUS_OK,
-                             steps)
+            # on to the phase of the orbit the full transient would end in, so that the
+            # record's sections come in the same order as after it
+            extra = (max_periods - done) % chk.period
+            seg = advance(system, y, j0 + steps, extra * n_per, record=False)
+            return Transient(done + extra, True, chk.period, chk.contraction, chk.distance,
+                             seg.status, steps + seg.steps)
         if done >= max_periods:
             return Transient(done, False, None, math.nan, math.nan, STATUS_OK, steps)
         # the last point was appended after the block's samples: drop it before the next

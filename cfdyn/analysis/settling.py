@@ -25,9 +25,11 @@ of the orbit.  The contraction is the largest ratio seen over the last c n-perio
 q = max_{j < c} D_j / D_{j+1}, so that one fast step does not stand for a slow approach.  The
 section has settled at period n when
 
-    q <= max_contraction  and  D_0 / (1 - q) <= tol,
+    q <= max_contraction^n  and  D_0 / (1 - q) <= tol,
 
-or when every D_j <= tol / 1000 (the section repeats to rounding, where the ratios are noise).
+(the contraction bound per forcing period, whatever n), or when every D_j <= tol / 1000 (the
+section repeats to rounding, where the ratios are noise; what is left is then below tol for any
+q <= 0.999 a period).
 A response whose last block moves by less than ``rest`` times the problem's scale is at rest
 (the classification's fixed point).  An approach slower than ``max_contraction`` per n periods
 (next to a bifurcation), a quasi-periodic or a chaotic response never passes, and runs to the
@@ -65,7 +67,7 @@ class SettleRule:
     tol: float = 1e-8  # distance left to the orbit, relative to its extent per state
     max_period: int = 32  # largest n of a period-n orbit (the classification's max_period)
     checks: int = 3  # n-period contractions seen before the geometric tail is trusted
-    max_contraction: float = 0.95  # q above this: too slow an approach to extrapolate
+    max_contraction: float = 0.95  # per forcing period: a slower approach is not extrapolated
     rest: float = 1e-9  # the classification's fixed point: motion below this x the scale
 
     def __post_init__(self):
@@ -118,7 +120,7 @@ def check_settled(points: np.ndarray, extent: np.ndarray, rule: SettleRule) -> C
             return Check(True, int(n), 0.0, 0.0)
         with np.errstate(divide="ignore", invalid="ignore"):
             q = float(np.max(D[:-1] / D[1:]))
-        if not q <= rule.max_contraction:  # NaN (0/0) or too slow
+        if not q <= rule.max_contraction ** n:  # NaN (0/0), or slower than the bound a period
             continue
         bound = float(D[0] / (1.0 - q))
         if bound <= rule.tol:
