@@ -12,6 +12,9 @@ Reports, for the default gear at omega_h = 0.3 (every ratio from timings of the 
 * the ensemble kernel of attractor searches against the one-trajectory kernel
   (trajectory-steps per second), and the basin targets (``ensemble_speed``);
 * the cost of the per-point physical quantities and spectra of a sweep (``quantities_cost``);
+* the settled transient against the fixed one: the 1,000-value up-and-down orbit diagram and
+  the default ``cfdyn bifurcation`` command, each both ways in the same run
+  (``settled_transients``);
 * the peak memory of serial campaigns of growing size (``memory_points``);
 * cold start-up (a new process with an empty numba cache: compile) and warm start-up (a new
   process reusing the on-disk cache), each for ``cfdyn simulate`` on the defaults.
@@ -375,6 +378,56 @@ def quantities_cost(points: int = 141, repeats: int = 2) -> dict:
             "bytes_with": size[True]}
 
 
+def settled_transients(points: int = 1000, repeats_default: int = 2) -> dict:
+    """The settled transient against the fixed one (issue 27), in the same run:
+
+    * the paper's gear over omega_h 0.1-1.5, ``points`` values up and down, a transient of at
+      most 180 forcing periods and 20 recorded (the issue's diagram), on 2 workers, once with
+      every transient run whole and once settled: wall times of the campaign, their ratio,
+      the settled lengths' quantiles and histogram, the points that ran the whole transient;
+    * ``cfdyn bifurcation --param omega_h`` at its defaults as a command (new processes,
+      figures and all), with ``--fixed-transient`` and without, alternated ``repeats_default``
+      times, best of each."""
+    import dataclasses
+
+    import h5py
+
+    from .campaign import build_spec
+
+    spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.1, "stop": 1.5,
+                                           "points": points}], {}, direction="both",
+                      transient=180, record=20)
+    out = {"points": 2 * points, "max_transient": 180, "record": 20}
+    with tempfile.TemporaryDirectory() as folder:
+        for settle in (False, True):
+            name = "settled" if settle else "fixed"
+            out[f"seconds_{name}"] = _timed_campaign(
+                folder, f"{name}.h5", dataclasses.replace(spec, settle=settle), workers=2)
+        with h5py.File(os.path.join(folder, "settled.h5"), "r") as f:
+            periods = f["points/transient_periods"][()].ravel()
+        out["speedup"] = out["seconds_fixed"] / out["seconds_settled"]
+        out["settled_periods_quantiles"] = {f"{q:g}": float(np.quantile(periods, q))
+                                            for q in (0.0, 0.5, 0.9, 0.99, 1.0)}
+        values, counts = np.unique(periods, return_counts=True)
+        out["settled_periods_histogram"] = {int(v): int(c)
+                                            for v, c in zip(values, counts, strict=True)}
+        out["points_full_transient"] = int(np.sum(periods >= 180))
+        best = {False: np.inf, True: np.inf}
+        for k in range(repeats_default):
+            for settle in (False, True):
+                h5 = os.path.join(folder, f"default_{int(settle)}_{k}.h5")
+                cmd = [sys.executable, "-m", "cfdyn.cli", "bifurcation", "--param", "omega_h",
+                       "--out", h5, "--plot", h5.replace(".h5", ".png"), "--quiet",
+                       "--settle" if settle else "--fixed-transient"]
+                t0 = time.perf_counter()
+                subprocess.run(cmd, check=True, capture_output=True)
+                best[settle] = min(best[settle], time.perf_counter() - t0)
+    out["default_command_seconds_fixed"] = best[False]
+    out["default_command_seconds_settled"] = best[True]
+    out["default_command_speedup"] = best[False] / best[True]
+    return out
+
+
 def campaign_peak_memory(sizes=(1000, 10000)) -> dict:
     """Peak resident memory (MiB) of a serial campaign process for growing point counts (sdof,
     80 forcing periods a point, 30 section points each), with its time and file size."""
@@ -502,6 +555,7 @@ def run_all(startup: bool = True, sweeps: bool = True,
     if sweeps:
         res["sweep"] = sweep_throughput()
         res["quantities"] = quantities_cost()
+        res["settled"] = settled_transients()
         res["dask"] = dask_overhead()
         res["segmented_branch"] = segmented_branch()
         res["memory"] = campaign_peak_memory(memory_points)

@@ -198,8 +198,9 @@ class Quantities:
                                  "static_mesh_force_N": self.static_mesh_force, **self.attrs})
 
 
-def quantities(record) -> Quantities:
-    """The physical observables of ``record`` (a ``Record`` of a gear model)."""
+def quantities(record, rates: np.ndarray | None = None) -> Quantities:
+    """The physical observables of ``record`` (a ``Record`` of a gear model); ``rates`` its
+    ``rates_at_samples`` if computed."""
     system = record.system
     if not physical_names(system):
         raise ParameterError(f"option 'model' = {system.name} has no physical observables: "
@@ -221,7 +222,8 @@ def quantities(record) -> Quantities:
         states = np.asarray(record.states, dtype=float)
         x, v = states[:, pos], states[:, vel]
         blocks = {"disp_": x * (b * 1e6), "vel_": v * (b * wn * 1e3),
-                  "a": rates_at_samples(record)[:, vel] * (b * wn * wn),
+                  "a": (rates_at_samples(record) if rates is None else rates)[:, vel]
+                  * (b * wn * wn),
                   "F": x * stiff + v * damp}
         for j, d in enumerate(SUPPORTS):
             for prefix, block in blocks.items():
@@ -232,10 +234,11 @@ def quantities(record) -> Quantities:
                              "rpm": float(system.rpm)}, blocks=blocks)
 
 
-def record_summary(record) -> dict:
+def record_summary(record, rates: np.ndarray | None = None) -> dict:
     """``quantities(record).summary()`` without the series: the figures a sweep stores at
     every point, the supports' in one pass over the record (``_support_figures``) instead of
-    a dozen arrays of the record's length each."""
+    a dozen arrays of the record's length each; ``rates`` the record's
+    ``rates_at_samples`` if computed."""
     system = record.system
     if not physical_names(system):
         raise ParameterError(f"option 'model' = {system.name} has no physical observables: "
@@ -252,7 +255,7 @@ def record_summary(record) -> dict:
         rows = list(SUPPORTS.values())
         fig = np.empty((len(rows), 3))
         _support_figures(np.ascontiguousarray(record.states, dtype=float),
-                         rates_at_samples(record),
+                         rates_at_samples(record) if rates is None else rates,
                          np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
                          np.array([getattr(p, r[2]) for r in rows]) * b,
                          np.array([p.damping(r[3]) for r in rows]) * b * wn, fig)
@@ -268,26 +271,28 @@ def record_summary(record) -> dict:
 def _support_figures(states, rates, pos, vel, stiff, damp, out):
     """``out[j] = (max |a|, rms of a about its mean, max |F|)`` of support ``j``: ``a`` the
     rate of its velocity state (``rates[:, vel[j]]``, dimensionless), ``F = stiff x + damp v``
-    with ``x, v`` its displacement and velocity states (two passes: the mean, then the
-    spread, as numpy's two-pass variance)."""
+    with ``x, v`` its displacement and velocity states (two passes over the rows: the mean,
+    then the spread, as numpy's two-pass variance)."""
     n = states.shape[0]
-    for j in range(pos.size):
-        peak = 0.0
-        total = 0.0
-        force = 0.0
-        for i in range(n):
+    k = pos.size
+    total = np.zeros(k)
+    for j in range(k):
+        out[j, 0] = 0.0
+        out[j, 2] = 0.0
+    for i in range(n):
+        for j in range(k):
             a = rates[i, vel[j]]
-            peak = max(peak, abs(a))
-            total += a
-            force = max(force, abs(stiff[j] * states[i, pos[j]] + damp[j] * states[i, vel[j]]))
-        mean = total / n
-        spread = 0.0
-        for i in range(n):
-            d = rates[i, vel[j]] - mean
-            spread += d * d
-        out[j, 0] = peak
-        out[j, 1] = np.sqrt(spread / n)
-        out[j, 2] = force
+            out[j, 0] = max(out[j, 0], abs(a))
+            total[j] += a
+            out[j, 2] = max(out[j, 2], abs(stiff[j] * states[i, pos[j]]
+                                           + damp[j] * states[i, vel[j]]))
+    spread = np.zeros(k)
+    for i in range(n):
+        for j in range(k):
+            d = rates[i, vel[j]] - total[j] / n
+            spread[j] += d * d
+    for j in range(k):
+        out[j, 1] = np.sqrt(spread[j] / n)
 
 
 def record_tail(record, samples: int):

@@ -22,10 +22,19 @@ def journal_path(path: Path) -> Path:
 
 def append_journal(path: Path, result: dict) -> None:
     """Append one point's result and fsync: after this returns, the point is safe."""
-    payload = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
-    rec = MAGIC + struct.pack("<QI", len(payload), zlib.crc32(payload)) + payload
+    append_journal_batch(path, [result])
+
+
+def append_journal_batch(path: Path, results: list[dict]) -> None:
+    """Append the results of several points (one record each, as ``append_journal``) in one
+    write and one fsync: after this returns, every one is safe; a kill during it leaves a
+    torn tail that ``read_journal`` ignores, the points before it intact."""
+    recs = []
+    for result in results:
+        payload = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
+        recs.append(MAGIC + struct.pack("<QI", len(payload), zlib.crc32(payload)) + payload)
     with open(journal_path(path), "ab") as f:
-        f.write(rec)
+        f.write(b"".join(recs))
         f.flush()
         os.fsync(f.fileno())
 

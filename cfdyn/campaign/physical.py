@@ -27,6 +27,7 @@ from ..quantities import (
     model_physical_names,
     physical_names,
     quantities,
+    rates_at_samples,
     record_summary,
     record_tail,
     series,
@@ -68,15 +69,20 @@ def point_physics(spec, system, seg, j0: int, stride: int, final_state) -> dict:
                  final_state=final_state, final_step=j0 + n * stride)
     spec = for_points(spec)
     out = {}
+    # the model's rates at every sample, once, for the summary and the spectra
+    rates = rates_at_samples(rec) if "disp_x1" in physical_names(system) else None
     if spec.quantities and _has_quantities(spec, system):
-        summary = record_summary(rec)
+        summary = record_summary(rec, rates)
         out.update({k: summary[k] for k in SUMMARY_FIELDS if k in summary})
     names = spec.spectrum_observables or ()
     if names:
         bins, _ = spectrum_bins(spec)
         # the series of the spectra over their window alone (not the whole record)
-        tail = record_tail(rec, spectrum_window(spec) * (system.steps_per_period // stride))
-        known = quantities(tail) if any(n in physical_names(system) for n in names) else None
+        window = spectrum_window(spec) * (system.steps_per_period // stride)
+        tail = record_tail(rec, window)
+        known = None
+        if any(n in physical_names(system) for n in names):
+            known = quantities(tail, None if rates is None else rates[-window:])
         amp = amplitude_lines(np.stack([series(tail, name, known=known)[0]
                                         for name in names], axis=1))
         for k, name in enumerate(names):

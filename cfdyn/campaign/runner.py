@@ -42,7 +42,7 @@ from .. import interrupts
 from ..errors import ExecutorLost, Interrupted, ParameterError
 from ..interrupts import deferred, sigint_blocked
 from ..provenance import provenance
-from .journal import append_journal, journal_path, read_journal
+from .journal import append_journal_batch, journal_path, read_journal
 from .lock import WriterLock
 from .point import (
     STATUS_DONE,
@@ -424,8 +424,8 @@ class _Writer:
         # one landing inside the journal's open() left an unclosed file and, with warnings as
         # errors, an "Exception ignored" report before the one line
         with deferred():
+            append_journal_batch(self.path, results)  # one fsync for a task's points
             for r in results:
-                append_journal(self.path, r)
                 self.data.apply(r)
             if (time.monotonic() - self.last > self.every
                     or len(self.data.pending) >= CHECKPOINT_POINTS):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 from typing import Annotated
 
@@ -68,11 +69,22 @@ def report(camp, as_json: bool, plot: Path | None):
 
 
 def run_and_report(path, data, workers, quiet, as_json, plot):
-    """Run a campaign with progress, then report it."""
+    """Run a campaign with progress, then report it (the figure modules imported meanwhile,
+    on a thread of their own: this process only waits for its workers while they run)."""
     from ..campaign import open_campaign
 
+    if plot is not None:
+        threading.Thread(target=_import_figure_modules, daemon=True).start()
     run_with_progress(path, data, workers, quiet or as_json)
     report(open_campaign(path), as_json, plot)
+
+
+def _import_figure_modules() -> None:
+    """Import what ``report`` draws with (matplotlib: most of a second)."""
+    import contextlib
+
+    with contextlib.suppress(Exception):  # report imports them again and says what failed
+        from ..plotting import campaign_figures, quantities, sweeps  # noqa: F401
 
 
 @campaign_app.command("run")

@@ -91,6 +91,18 @@ def bench(as_json: JsonOpt = False,
                    f"worker): {q['seconds_without']:.2f} s without, {q['seconds_with']:.2f} s "
                    f"with ({q['ratio']:.2f}x); file {q['bytes_without'] / 1e6:.2f} MB and "
                    f"{q['bytes_with'] / 1e6:.2f} MB")
+    if "settled" in res:
+        st = res["settled"]
+        q = st["settled_periods_quantiles"]
+        typer.echo(f"  orbit diagram of {st['points']} points (at most {st['max_transient']} "
+                   f"+ {st['record']} forcing periods, 2 workers): fixed transient "
+                   f"{st['seconds_fixed']:.1f} s, settled {st['seconds_settled']:.1f} s "
+                   f"({st['speedup']:.1f}x); settled lengths min/median/90%/99%/max "
+                   f"{q['0']:.0f}/{q['0.5']:.0f}/{q['0.9']:.0f}/{q['0.99']:.0f}/{q['1']:.0f} "
+                   f"periods, {st['points_full_transient']} points ran the whole transient")
+        typer.echo(f"  cfdyn bifurcation at its defaults: {st['default_command_seconds_fixed']:.1f}"
+                   f" s with --fixed-transient, {st['default_command_seconds_settled']:.1f} s "
+                   f"settled ({st['default_command_speedup']:.2f}x)")
     if "continuation" in res:
         c = res["continuation"]
         typer.echo(f"  cfdyn continue, default gear over omega_h 0.1-1.5: "
