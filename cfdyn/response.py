@@ -230,6 +230,10 @@ def run_transient(system, y: np.ndarray, j0: int, max_periods: int,
     a length that leaves the same remainder modulo n as ``max_periods`` (the record then
     starts at the orbit's phase the fixed transient ends in)."""
     n_per = system.steps_per_period
+    if isinstance(rule, bool):
+        raise ParameterError(f"option 'settle' = {rule!r} is not allowed here: allowed is a "
+                             "settling rule (cfdyn.analysis.settling.SettleRule) or None; "
+                             "cfdyn.simulate(..., settle=True) makes one")
     if rule is None or max_periods == 0:
         seg = advance(system, y, j0, max_periods * n_per, record=False)
         return Transient(max_periods, False, None, math.nan, math.nan, seg.status, seg.steps)
@@ -258,8 +262,8 @@ def run_transient(system, y: np.ndarray, j0: int, max_periods: int,
             # record's sections come in the same order as after it
             extra = (max_periods - done) % chk.period
             seg = advance(system, y, j0 + steps, extra * n_per, record=False)
-            return Transient(done + extra, True, chk.period, chk.contraction, chk.distance,
-                             seg.status, steps + seg.steps)
+            return Transient(done + -(-seg.steps // n_per), True, chk.period, chk.contraction,
+                             chk.distance, seg.status, steps + seg.steps)
         if done >= max_periods:
             return Transient(done, False, None, math.nan, math.nan, STATUS_OK, steps)
         # the last point was appended after the block's samples: drop it before the next

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 from collections.abc import Callable
 from pathlib import Path
 
@@ -89,9 +90,10 @@ def run_study(spec_file: Path, results: Path, workers=None, force: bool = False,
     out = results / "data" / f"{spec_file.stem}.h5"
     if out.exists():
         data = load_campaign(out)
-        # the transient rule changes no result (cfdyn.analysis.settling): a file of the
-        # same study computed with fixed transients is the study's
-        if dataclasses.replace(data.spec, settle=spec.settle) != spec:
+        # the transient rule changes no result (cfdyn.analysis.settling): where the study's
+        # text does not name it, a file of the study computed by the other rule is the study's
+        named = re.search(r"^\s*settle\s*=", text, re.M) is not None
+        if (data.spec if named else dataclasses.replace(data.spec, settle=spec.settle)) != spec:
             if not force:
                 raise ParameterError(
                     f"campaign file '{out}' holds another spec than '{spec_file}': remove it "

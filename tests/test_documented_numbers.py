@@ -673,8 +673,8 @@ def test_lorenz_spectrum():
 def test_seams_of_the_light_damping_sdof_pair(tmp_path):
     """docs/campaigns.md: the light-damping sdof pair over 0.4-0.8 (41 values, up and down) in
     6 segments: 4 of the 10 seam checks fail (up at 0.72; down at 0.63, 0.56 and 0.50), and
-    the recomputed result agrees with the sequential sweeps, sections to 5e-14 of the
-    extent."""
+    the recomputed result agrees with the sequential sweeps, sections to 3e-10 of the extent
+    (settled transients: each ends within 1e-8 of its orbit)."""
     from cfdyn.campaign.seams import section_set_distance
 
     m = cfdyn.model("sdof", **LIGHT)
@@ -694,4 +694,4 @@ def test_seams_of_the_light_damping_sdof_pair(tmp_path):
                 extent = seq["max_delta"][b, i] - seq["min_delta"][b, i]
                 worst = max(worst, section_set_distance(seq["sections"][b, i],
                                                         seg["sections"][b, i]) / extent)
-    _printed(worst, ".0e", "5e-14", "docs/campaigns.md")
+    _printed(worst, ".0e", "3e-10", "docs/campaigns.md")

@@ -110,3 +110,29 @@ def test_a_range_beyond_the_record_is_refused_before_integrating():
     for rng in (("0", "700"), ("10", "5")):
         r = run_cli("spectrum", "--orders", "pinion", "--range", *rng)
         assert r.returncode == 2 and "'--range'" in r.stderr and "576 pinion orders" in r.stderr
+
+
+@pytest.mark.parametrize("rpm", [3000.0, 23600.0])
+def test_sweep_summary_fast_path_has_the_definitions_of_the_series(rpm):
+    """A sweep point's figures (``record_summary``, one pass over the record) are the
+    definitions applied to the series of ``cfdyn.physical_quantities`` here: the dynamic
+    factor max F / F_s, DTE peak to peak and rms about its mean, peak |a| and rms of a about
+    its mean, peak |F| of every support; to rounding (no impact at 3,000 rpm, double-sided
+    impact at 23,600)."""
+    from cfdyn.quantities import record_summary
+
+    rec = cfdyn.simulate(cfdyn.model("bending-torsion"), rpm=rpm, transient=30, periods=3,
+                         samples_per_mesh=32)
+    q = cfdyn.physical_quantities(rec)
+    want = {"dynamic_factor": q["mesh_force"].max() / q.static_mesh_force,
+            "dte_peak_to_peak_um": np.ptp(q["dte"]),
+            "dte_rms_um": np.sqrt(np.mean((q["dte"] - q["dte"].mean()) ** 2))}
+    for d in DIRECTIONS:
+        a = q[f"a{d}"]
+        want[f"a{d}_peak_m_s2"] = np.max(np.abs(a))
+        want[f"a{d}_rms_m_s2"] = np.sqrt(np.mean((a - a.mean()) ** 2))
+        want[f"F{d}_peak_N"] = np.max(np.abs(q[f"F{d}"]))
+    got = record_summary(rec)
+    assert set(want) <= set(got)
+    for k, v in want.items():
+        assert got[k] == pytest.approx(v, rel=1e-12), k

@@ -84,14 +84,39 @@ def test_slow_algebraic_and_quasi_periodic_sequences_never_settle():
     slow = 1.0 + 0.97 ** k * np.ones((1, 2))
     m, chk = _first_settled(slow, np.ones(2))
     # not at n = 2 or 4 either (0.97^n is above 0.95^n): only once every change is below
-    # tol / 1000, the tail then below that over 1 - q
-    assert m is not None and chk.distance == 0.0
+    # tol / 1000 (a repeat to rounding: no contraction read), the tail then below that over
+    # 1 - q
+    assert m is not None and np.isnan(chk.contraction)
     assert np.max(np.abs(slow[m - 1] - 1.0)) <= RULE.tol * 1e-3 / 0.03 * 1.01
     algebraic = 1.0 + 1.0 / k * np.ones((1, 2))
     assert _first_settled(algebraic, np.ones(2)) == (None, None)
     theta = 2 * np.pi * (np.sqrt(5) - 1) / 2 * k[:, 0]
     circle = np.stack([np.cos(theta), np.sin(theta)], axis=1)
     assert _first_settled(circle, np.ones(2)) == (None, None)
+
+
+@pytest.mark.parametrize("mu, amplitude", [(0.95, 1e-3), (0.9, 1e-2), (0.999, 1e-6)])
+def test_slow_mode_hidden_behind_a_fast_one(mu, amplitude):
+    """A fast mode (0.1 a period) over a slow one of small amplitude: the contraction seen
+    first is the fast one's, yet the reported bound holds, since it is taken at the slowest
+    contraction allowed (0.95 a period); a mode slower than that is never extrapolated."""
+    k = np.arange(3000)[:, None]
+    pts = 0.1 ** k * np.array([1.0, 0.5]) + amplitude * mu ** k * np.array([0.3, 1.0])
+    m, chk = _first_settled(pts, np.ones(2))
+    if mu > RULE.max_contraction:
+        assert m is None
+    else:
+        assert np.max(np.abs(pts[m - 1])) <= chk.distance <= RULE.tol
+
+
+def test_bad_rule_values_are_one_line_errors():
+    for kw in ({"tol": 0.0}, {"tol": 2.0}, {"max_period": 0}, {"max_period": 2.5},
+               {"checks": 0}, {"max_contraction": 1.0}, {"rest": -1.0}):
+        with pytest.raises(cfdyn.ParameterError, match=f"'{next(iter(kw))}'"):
+            SettleRule(**kw)
+    s = _duffing_system(0.25)
+    with pytest.raises(cfdyn.ParameterError, match="'settle'"):
+        run_transient(s, s.static_state.copy(), 0, 10, True)
 
 
 def test_period_two_sequence_settles_at_two():
@@ -107,15 +132,43 @@ def _duffing_system(gamma):
                                                                         "gamma": gamma}))
 
 
-def test_unsettled_transient_is_the_fixed_one_bit_for_bit():
-    """Duffing at gamma 0.30 is chaotic: the rule never passes, and the blocks end in the very
-    state one driver call of 300 periods ends in."""
-    s = _duffing_system(0.30)
+@pytest.mark.parametrize("case", ["duffing 0.30", "gear 0.8", "gear 1.235"])
+def test_unsettled_transient_is_the_fixed_one_bit_for_bit(case):
+    """A transient that never settles ends in the very state one driver call of the whole
+    transient ends in: the chaotic Duffing point (the rule never passes), and the gears with
+    double-sided impacts (kinks split inside steps) under a rule too strict to pass (tol
+    1e-300), in the blocks the rule asks for."""
+    name, w = case.split()
+    if name == "duffing":
+        s, rule, periods = _duffing_system(float(w)), RULE, 300
+    else:
+        values = HALF_DAMPED if w == "1.235" else {}
+        s = cfdyn.model("bending-torsion", **values).at(float(w))
+        rule, periods = SettleRule(tol=1e-300), 60
     y1, y2 = s.static_state.copy() + 0.1, s.static_state.copy() + 0.1
-    tr = run_transient(s, y1, 0, 300, RULE)
-    advance(s, y2, 0, 300 * s.steps_per_period, record=False)
-    assert not tr.settled and tr.periods == 300
+    tr = run_transient(s, y1, 0, periods, rule)
+    advance(s, y2, 0, periods * s.steps_per_period, record=False)
+    assert not tr.settled and tr.periods == periods
     assert np.array_equal(y1, y2)
+
+
+@pytest.mark.parametrize("periods", [1, 2, 3, 4, 5, 7, 12])
+def test_short_maximum(periods):
+    """A maximum below the first test's four periods runs whole, bit for bit, and so does any
+    that ends before the section settles; one that settles (the paper's gear from rest, by
+    12) ends early at the maximum's phase."""
+    s = cfdyn.model("bending-torsion").at(0.8)
+    y1, y2 = s.static_state.copy(), s.static_state.copy()
+    tr = run_transient(s, y1, 0, periods, RULE)
+    advance(s, y2, 0, periods * s.steps_per_period, record=False)
+    if tr.settled:
+        assert periods >= 4 and (periods - tr.periods) % tr.period == 0
+    else:
+        assert tr.periods == periods and np.array_equal(y1, y2)
+    if periods < 4:
+        assert not tr.settled
+    if periods == 12:
+        assert tr.settled
 
 
 @pytest.mark.parametrize("case", ["paper 0.8", "bubble 1.235", "sdof 0.6"])
@@ -135,9 +188,13 @@ def test_settled_state_is_on_the_shot_orbit(case):
     assert (399 - tr.periods) % tr.period == 0
     orbit = cfdyn.periodic_orbit(inst, omega_h=float(w), period=tr.period, y0=y)
     seg = advance(s, orbit.state.copy(), 0, tr.period * s.steps_per_period, 4)
-    extent = np.ptp(seg.states, axis=0)
-    distance = np.max(np.abs(y - orbit.state) / np.where(extent > 0, extent, 1.0))
-    assert distance <= max(tr.distance, 1e-11) * 10 + 1e-9, (distance, tr)
+    extent = np.where(np.ptp(seg.states, axis=0) > 0, np.ptp(seg.states, axis=0), 1.0)
+    # within tol of the orbit, less the shooting's own 1e-10
+    assert np.max(np.abs(y - orbit.state) / extent) <= RULE.tol + 1e-9, tr
+    # and of where the whole transient ends, at the same phase of the orbit
+    y_fixed = s.static_state.copy()
+    advance(s, y_fixed, 0, 399 * s.steps_per_period, record=False)
+    assert np.max(np.abs(y - y_fixed) / extent) <= RULE.tol, tr
 
 
 # ------------------------------------------------------------ the rule changes no result
@@ -179,11 +236,11 @@ def _cycle_distance(a, b, n):
 @pytest.mark.slow
 def test_settled_sweep_has_the_fixed_labels_periods_regimes_and_sections(pair):
     """Every point: the same label, period and contact regime as after the full transient;
-    at periodic points the same sections within 1e-5 of the attractor's extent in delta/b
-    (the classification tolerance; a chaotic attractor's samples depend on every rounding
-    before them).  The paper's gear settles within a few periods everywhere; the bubble, the
-    folds and the cascade need longer near their bifurcations, and chaotic points run the
-    whole transient."""
+    at periodic points the same sections within 1e-7 of the attractor's extent in delta/b
+    (each settled transient ends within 1e-8; the classification tolerance is 1e-5; a chaotic
+    attractor's samples depend on every rounding before them).  The paper's gear settles
+    within a few periods everywhere; the bubble, the folds and the cascade need longer near
+    their bifurcations, and chaotic points run the whole transient."""
     name, fixed, settled = pair
     for k in ("label", "period", "regime"):
         assert (fixed[k] == settled[k]).all(), (name, k)
@@ -192,9 +249,12 @@ def test_settled_sweep_has_the_fixed_labels_periods_regimes_and_sections(pair):
         n = int(fixed.period.values[idx])
         if n > 0:  # the same cycle, entered at any of its phases (see _cycle_distance)
             d = _cycle_distance(fixed.sections.values[idx], settled.sections.values[idx], n)
-            assert d <= 1e-5 * extent[idx], (name, idx, d / extent[idx])
+            assert d <= 1e-7 * extent[idx], (name, idx, d / extent[idx])
     periods = settled.transient_periods.values
-    assert (fixed.settled.values == 0).all() and (settled.settled.values >= 0).all()
+    assert (fixed.settled.values == 0).all()
+    # a point that ran less than the whole transient settled (and the others did not, or
+    # settled exactly at the maximum)
+    assert (settled.settled.values[periods < fixed.transient_periods.values] == 1).all()
     chaotic = settled.label.values == "chaotic"
     # the fixed run's own transient: the case's, or the floor of 400 mesh periods
     assert (periods[chaotic] == fixed.transient_periods.values[chaotic]).all()
@@ -225,7 +285,8 @@ def test_a_record_that_disagrees_runs_the_full_transient(monkeypatch, tmp_path):
 
 def test_file_before_the_rule_resumes_with_fixed_transients(tmp_path):
     """A campaign file without the rule's attribute (written before it) is read with
-    ``settle`` off, so a resume continues it as it was computed; a new file has it on."""
+    ``settle`` off, so a resume continues it as it was computed (the point it computes runs
+    the whole transient); a new file has it on."""
     from cfdyn.campaign.runner import SETTLE_ATTR, load_campaign
 
     inst = cfdyn.model("sdof", **LIGHT)
@@ -241,10 +302,15 @@ def test_file_before_the_rule_resumes_with_fixed_transients(tmp_path):
         f.attrs["spec_sha256"] = hashlib.sha256(text.encode()).hexdigest()
         for name in ("transient_periods", "settled"):
             del f[f"points/{name}"]
+        f["points/status"][0, 1] = 0  # its last point still to do
     old = load_campaign(path)
     assert not old.spec.settle
     ds = cfdyn.open_campaign(path).to_xarray()
     assert (ds.transient_periods.values == -1).all() and (ds.settled.values == -1).all()
+    cfdyn.resume(path, workers=1)  # the point computed on resume: fixed, as the file began
+    ds = cfdyn.open_campaign(path).to_xarray()
+    assert int(ds.settled.values[0, 1]) == 0 and int(ds.transient_periods.values[0, 1]) == 400
+    assert int(ds.transient_periods.values[0, 0]) == -1
 
 
 def test_sweep_method_limits_agree_with_and_without_settling():
@@ -278,3 +344,6 @@ def test_cli_settle_options(tmp_path):
     assert (ds.settled.values == 0).all()
     assert (ds.transient_periods.values == 400).all()  # the floor of 400 mesh periods
     assert not dataclasses.asdict(cfdyn.open_campaign(h5).spec)["settle"]
+    show = run_cli("campaign", "show", h5)
+    assert "fixed transients: 400 to 400 forcing periods (median 400), 0 of 3 points " \
+        "settled" in show.stdout, show.stdout

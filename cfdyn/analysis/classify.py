@@ -252,11 +252,15 @@ def classify(system: System, transient: int = 200, periods: int = 300,
              lyapunov: bool = True, samples_per_mesh: int = 32, seed: int = 0,
              y0=None, settle=None) -> Classification:
     """Classify the steady response of ``system`` after ``transient`` forcing periods
-    (``settle``: a ``settling.SettleRule`` that ends the transient when the response has
-    settled, ``transient`` its maximum; a record that disagrees with it is classified after
-    the full transient instead, as the campaign points do)."""
-    from .settling import record_agrees
+    (``settle``: True or a ``settling.SettleRule``, which ends the transient when the
+    response has settled, ``transient`` its maximum; a record that disagrees with it is
+    classified after the full transient instead, as the campaign points do)."""
+    from .settling import SettleRule, record_agrees
 
+    if settle is True:
+        settle = SettleRule(max_period=max_period)
+    elif settle is False:
+        settle = None
     policy = Policy(max_period=max_period, tol=tol)
     stride = stride_for(system, samples_per_mesh)
     try:

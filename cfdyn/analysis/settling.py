@@ -15,21 +15,23 @@ every forcing period, newest last), for n = 1, 2, ... while m >= (c + 2) n, c =
 
 (the section's change over the j-th last n periods, every phase of the orbit, each state s
 over its extent w_s in the last block: the size the classification's repeat test uses too).
-Near a stable period-n orbit the section converges geometrically, D_{j} ~ q D_{j+1} with q
+Near a stable period-n orbit the section converges geometrically, D_j ~ q D_{j+1} with q
 the modulus of the dominant multiplier of the n-th return map, so that the newest point lies
 within the geometric tail
 
     |P_{m-1} - P_inf| / w <= sum_{l >= 1} D_0 q^l <= D_0 / (1 - q)
 
-of the orbit.  The contraction is the largest ratio seen over the last c n-period steps,
-q = max_{j < c} D_j / D_{j+1}, so that one fast step does not stand for a slow approach.  The
-section has settled at period n when
+of the orbit.  The contraction seen, q = max_{j < c} D_j / D_{j+1} over the last c n-period
+steps, need not be the dominant one: a slow mode of small amplitude hides behind fast ones
+while they decay.  So the bound is taken at the slowest contraction allowed,
+Q = max_contraction^n (0.95 a forcing period), whatever q is:
 
-    q <= max_contraction^n  and  D_0 / (1 - q) <= tol,
+    q <= Q  and  D_0 / (1 - Q) <= tol,
 
-(the contraction bound per forcing period, whatever n), or when every D_j <= tol / 1000 (the
-section repeats to rounding, where the ratios are noise; what is left is then below tol for any
-q <= 0.999 a period).
+which holds for every mode whose multiplier is at most 0.95 in modulus a period, seen or not
+(a mode slower than that is a bifurcation's neighbourhood: a sweep there needs the whole
+transient, and gets it as soon as the slow mode shows in q).  The section also counts as
+settled when every D_j <= tol / 1000 (a repeat to rounding, where the ratios are noise).
 A response whose last block moves by less than ``rest`` times the problem's scale is at rest
 (the classification's fixed point).  An approach slower than ``max_contraction`` per n periods
 (next to a bifurcation), a quasi-periodic or a chaotic response never passes, and runs to the
@@ -41,10 +43,10 @@ default blocks of about 8 000 steps), so that a point that settles is checked a 
 
 ``tol`` is 1e-8, a thousandth of the classification's repeat tolerance (1e-5 of the
 attractor's size): the record that follows repeats within the classification tolerance from
-its first period on, and its section values differ from those after a longer transient by
-about 1e-8 of the attractor's size (at most, as long as the contraction estimate holds; where
-it does not, the callers check the record against the period the test settled on and run the
-full transient: ``cfdyn.campaign.point``).
+its first period on, and its section values differ from those after a longer transient by at
+most 1e-8 of the attractor's size wherever the dominant multiplier is at most 0.95 a period.
+Where the record still disagrees with the period the section settled on (a transient passing
+a saddle), the callers run the full transient (``cfdyn.campaign.point``).
 """
 
 from __future__ import annotations
@@ -71,13 +73,25 @@ class SettleRule:
     rest: float = 1e-9  # the classification's fixed point: motion below this x the scale
 
     def __post_init__(self):
-        if not 0.0 < self.tol < 1.0:
-            raise ParameterError(f"option 'settle_tol' = {self.tol!r} is out of range: allowed "
-                                 "is a number with 0 < tol < 1 (relative to the response's "
-                                 "extent)")
-        if not 1 <= int(self.max_period) <= 10_000:
-            raise ParameterError(f"option 'max_period' = {self.max_period!r} is out of range: "
-                                 "allowed is an integer from 1 to 10000 (forcing periods)")
+        import numbers
+
+        def bad(name, allowed):
+            raise ParameterError(f"settling rule: '{name}' = {getattr(self, name)!r} is out of "
+                                 f"range: allowed is {allowed}")
+
+        def real(v):
+            return isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+
+        if not (real(self.tol) and 0.0 < self.tol < 1.0):
+            bad("tol", "a number with 0 < tol < 1 (relative to the response's extent)")
+        for name, lo, hi in (("max_period", 1, 10_000), ("checks", 1, 100)):
+            v = getattr(self, name)
+            if not (isinstance(v, numbers.Integral) and not isinstance(v, bool) and lo <= v <= hi):
+                bad(name, f"an integer from {lo} to {hi}")
+        if not (real(self.max_contraction) and 0.0 < self.max_contraction < 1.0):
+            bad("max_contraction", "a number with 0 < max_contraction < 1 (per forcing period)")
+        if not (real(self.rest) and 0.0 <= self.rest < 1.0):
+            bad("rest", "a number with 0 <= rest < 1 (times the problem's scale)")
 
     def check(self, points: np.ndarray, extent: np.ndarray) -> Check:
         """The test on the section ``points`` (``check_settled``): what
@@ -116,16 +130,17 @@ def check_settled(points: np.ndarray, extent: np.ndarray, rule: SettleRule) -> C
         idx = m - 1 - np.arange(c + 2)[:, None] * n - np.arange(n)[None, :]
         blocks = pts[idx] / w  # (c + 2, n, n_states)
         D = np.max(np.abs(blocks[:-1] - blocks[1:]), axis=(1, 2))  # D_0 .. D_c
-        if np.all(D <= rule.tol * ROUNDING):
-            return Check(True, int(n), 0.0, 0.0)
+        slowest = rule.max_contraction ** n  # the slowest n-period contraction allowed
+        bound = float(D[0] / (1.0 - slowest))
+        if np.all(D <= rule.tol * ROUNDING):  # a repeat to rounding: the ratios are noise
+            return Check(True, int(n), math.nan, bound)
         with np.errstate(divide="ignore", invalid="ignore"):
             q = float(np.max(D[:-1] / D[1:]))
-        if not q <= rule.max_contraction ** n:  # NaN (0/0), or slower than the bound a period
+        if not q <= slowest:  # NaN (0/0), or slower than the bound a period
             continue
-        bound = float(D[0] / (1.0 - q))
         if bound <= rule.tol:
             return Check(True, int(n), q, bound)
-        if q > 0.0:
+        if q > 0.0:  # periods until D_0 / (1 - slowest) reaches tol at the rate seen
             need = int(n) * math.ceil(math.log(rule.tol / bound) / math.log(q))
             best_need = need if best_need is None else min(best_need, need)
     return Check(False, periods_needed=best_need)

@@ -73,7 +73,9 @@ class SweepEvaluator:
         if tr.status != STATUS_OK:
             return None
         n = s.steps_per_period
-        check = rule is not None and tr.settled and tr.periods < self.transient
+        # the record can show the period settled on only with 2 n + 1 section points
+        check = rule is not None and tr.settled and tr.periods < self.transient and \
+            self.record >= 2 * (tr.period or 1)
         stride = math.gcd(stride_for(s, 4), n) if check else n
         seg = advance(s, y, tr.steps, self.record * n, stride, record=check)
         if seg.status != STATUS_OK:

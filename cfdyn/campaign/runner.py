@@ -464,7 +464,9 @@ def _submission(spec, data):
     instead of the whole axis); the tag is the campaign's digest."""
     from .spec import for_points
 
-    return dataclasses.replace(for_points(spec), axes=()), spec_digest(data.spec_text)[:16]
+    # the transient rule is part of what a point computes, and a study's text need not say it
+    tag = spec_digest(f"{data.spec_text}\nsettle = {int(spec.settle)}")[:16]
+    return dataclasses.replace(for_points(spec), axes=()), tag
 
 
 def _drive(spec, data, path, executor, lanes: list[_Lane], writer: _Writer):

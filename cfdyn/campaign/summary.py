@@ -43,9 +43,30 @@ def campaign_summary(camp) -> dict:
         if with_rpm:
             out["branches"][-1]["first_double_sided_rpm"] = (float(rpm[b, back[0]])
                                                              if back.size else None)
+    transients = transient_summary(camp)
+    if transients is not None:
+        out["transients"] = transients
     from .seams import seam_record
 
     record = seam_record(camp.attrs)
     if record is not None:
         out["seams"] = record
     return out
+
+
+def transient_summary(camp) -> dict | None:
+    """How the finished points' transients ended (``cfdyn.analysis.settling``): the spread of
+    the periods run, how many settled, how many ran the whole transient (the most any point
+    ran), how many were computed again because the record disagreed; None for a file before
+    the rule or a campaign of limit searches."""
+    periods = camp["transient_periods"]
+    settled = camp["settled"]
+    done = (camp["status"] == 1) & (periods >= 0)
+    if not done.any():
+        return None
+    p = periods[done]
+    again = int(sum("ran the full" in str(r) for r in np.ravel(camp["reason"][done])))
+    return {"settle": bool(camp.spec.settle), "points": int(done.sum()),
+            "settled": int(np.sum(settled[done] == 1)), "min": int(p.min()),
+            "median": float(np.median(p)), "max": int(p.max()),
+            "at_most": int(np.sum(p == p.max())), "run_again": again}

@@ -57,6 +57,13 @@ def report(camp, as_json: bool, plot: Path | None):
                                          ("ax1_peak_m_s2", "ax1", " m/s^2"),
                                          ("ay1_peak_m_s2", "ay1", " m/s^2")) if key in q]
         typer.echo(f"  quantities, branch {q['direction']}: " + "; ".join(parts))
+    tr = summary.get("transients")
+    if tr:
+        how = ("settled transients" if tr["settle"] else "fixed transients")
+        typer.echo(f"  {how}: {tr['min']} to {tr['max']} forcing periods (median "
+                   f"{tr['median']:g}), {tr['settled']} of {tr['points']} points settled"
+                   + (f", {tr['run_again']} computed again with the whole transient (their "
+                      "record disagreed)" if tr["run_again"] else ""))
     seams = summary.get("seams")
     if seams:
         typer.echo(f"  {seams['segments']} segments a branch; {seams['checked']} seam checks, "
@@ -74,7 +81,10 @@ def run_and_report(path, data, workers, quiet, as_json, plot):
     from ..campaign import open_campaign
 
     if plot is not None:
-        threading.Thread(target=_import_figure_modules, daemon=True).start()
+        from ..interrupts import sigint_blocked
+
+        with sigint_blocked():  # the thread inherits the mask: a Ctrl-C is the main thread's
+            threading.Thread(target=_import_figure_modules, daemon=True).start()
     run_with_progress(path, data, workers, quiet or as_json)
     report(open_campaign(path), as_json, plot)
 

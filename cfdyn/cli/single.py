@@ -373,7 +373,9 @@ def classify(
     if plot is not None:
         from ..response import simulate as run
 
-        response_panel(system, run(system, transient=transient, periods=2), plot, c)
+        response_panel(system, run(system, transient=transient, periods=2,
+                                   settle=SettleRule(max_period=max_period) if settle else None),
+                       plot, c)
     out = {"model": system.name, **c.as_dict()}
     if c.label == "diverged":
         from ..errors import RunFailed
