@@ -91,7 +91,8 @@ def simulate(target, omega_h: float | None = None, transient: int = DEFAULT_TRAN
         rpm: the pinion speed in rpm (rev/min) instead of ``omega_h``, the gear models
             (``omega_h = rpm / rpm_per_omega_h`` of ``cfdyn info``, ``cfdyn.units``).
         settle: end the transient when the response has settled onto a periodic orbit
-            (``cfdyn.analysis.settling``; ``transient`` is then the maximum).
+            (``cfdyn.analysis.settling``; ``transient`` is then the most forcing periods it
+            runs).
 
     Returns:
         Record: ``tau`` (dimensionless time omega_n t), the dimensionless states, ``delta``
@@ -162,8 +163,8 @@ def classify(target, omega_h: float | None = None, transient: int = 200, periods
         rpm: the pinion speed in rpm (rev/min) instead of ``omega_h``, the gear models
             (``omega_h = rpm / rpm_per_omega_h`` of ``cfdyn info``, ``cfdyn.units``).
         settle: end the transient when the response has settled onto a periodic orbit
-            (``cfdyn.analysis.settling``; ``transient`` is then the maximum; the periods
-            run are ``transient_periods`` of the result).
+            (``cfdyn.analysis.settling``; ``transient`` is then the most forcing periods it
+            runs; those run are ``transient_periods`` of the result).
 
     Returns:
         Classification: the label (period-n counted in forcing periods, quasi-periodic,
@@ -526,7 +527,8 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
         rpm_range: ``(A, B)``: the range searched as pinion speeds in rpm (rev/min) instead
             of ``omega_range`` (the gear models, each end at ``rpm / rpm_per_omega_h``).
         settle: with ``"sweep"``, end each trial's transient when the response has settled
-            (``cfdyn.analysis.settling``; ``transient`` is then the maximum).
+            (``cfdyn.analysis.settling``; ``transient`` is then the most forcing periods it
+            runs).
 
     Returns:
         LimitResult: ``bands`` (``Band``: kind, direction, ``enter`` and ``leave`` ends, each
