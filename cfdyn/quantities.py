@@ -271,28 +271,30 @@ def record_summary(record, rates: np.ndarray | None = None) -> dict:
 def _support_figures(states, rates, pos, vel, stiff, damp, out):
     """``out[j] = (max |a|, rms of a about its mean, max |F|)`` of support ``j``: ``a`` the
     rate of its velocity state (``rates[:, vel[j]]``, dimensionless), ``F = stiff x + damp v``
-    with ``x, v`` its displacement and velocity states (two passes over the rows: the mean,
-    then the spread, as numpy's two-pass variance)."""
+    with ``x, v`` its displacement and velocity states.  One pass over the rows; the spread
+    is summed about the first sample (a shift that keeps the sums of squares from cancelling:
+    rms^2 = mean((a - a_0)^2) - (mean(a) - a_0)^2)."""
     n = states.shape[0]
     k = pos.size
+    shift = np.empty(k)
     total = np.zeros(k)
+    squares = np.zeros(k)
     for j in range(k):
+        shift[j] = rates[0, vel[j]]
         out[j, 0] = 0.0
         out[j, 2] = 0.0
     for i in range(n):
         for j in range(k):
             a = rates[i, vel[j]]
             out[j, 0] = max(out[j, 0], abs(a))
-            total[j] += a
+            d = a - shift[j]
+            total[j] += d
+            squares[j] += d * d
             out[j, 2] = max(out[j, 2], abs(stiff[j] * states[i, pos[j]]
                                            + damp[j] * states[i, vel[j]]))
-    spread = np.zeros(k)
-    for i in range(n):
-        for j in range(k):
-            d = rates[i, vel[j]] - total[j] / n
-            spread[j] += d * d
     for j in range(k):
-        out[j, 1] = np.sqrt(spread[j] / n)
+        mean = total[j] / n
+        out[j, 1] = np.sqrt(max(squares[j] / n - mean * mean, 0.0))
 
 
 def record_tail(record, samples: int):

@@ -243,8 +243,9 @@ def run_transient(system, y: np.ndarray, j0: int, max_periods: int,
     keep = (rule.checks + 2) * rule.max_period + 1
     points = np.empty((0, system.n_states))
     done = steps = 0
-    # the first test needs (checks + 2) section points: checks + 1 periods
-    block = min(max_periods, max(rule.checks + 1, default_block))
+    # the first test needs (checks + 2) section points: checks + 1 periods, whatever a
+    # period costs (a continued point has often settled by then)
+    block = min(max_periods, rule.checks + 1)
     while True:
         seg = advance(system, y, j0 + steps, block * n_per, stride)
         steps += seg.steps
