@@ -63,8 +63,12 @@ def campaign_caption(spec) -> str:
                f"{spec.limit_tol:g} in omega_h (by the sweep where the sweep leaves the "
                "continued orbits)")
     else:
-        how = (f"{spec.transient} forcing periods of transient{floor}, {spec.record} recorded "
-               "per point")
+        if getattr(spec, "settle", False) and spec.task in ("orbit", "limit"):
+            how = (f"transient until settled, at most {spec.transient} forcing periods{floor}, "
+                   f"{spec.record} recorded per point")
+        else:
+            how = (f"{spec.transient} forcing periods of transient{floor}, {spec.record} "
+                   "recorded per point")
         if spec.task == "limit":
             how += f"; limits by bisection over sweeps to {spec.limit_tol:g} in omega_h"
     return f"{spec.model} model{fixed}, {vals}; {how}" + (ASSUMED_NOTE if starred else "")
