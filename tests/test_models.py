@@ -218,3 +218,35 @@ def test_autonomous_model_has_no_ensemble_driver():
 
     with pytest.raises(ParameterError, match="lorenz"):
         run_ensemble(_build("lorenz"), np.ones((2, 3)), 1)
+
+
+@pytest.mark.parametrize("values", [{}, {"k": 0.3}, {"n1": 2}, {"mesh_phase": "arc-length"},
+                                    {"eps_amp": (0.1,), "eps_phase": (0.3,)},
+                                    {"stiffness_wave": "rectangular"}])
+def test_coefficient_table_evaluates_each_half_step_once_bit_for_bit(values):
+    """The table holds the coefficients at the 3 stage points of every step; a step's stage 2
+    is the next step's stage 0 (the same half-step), so each half-step is evaluated once for
+    the series wave: the table is, bit for bit, the one of every stage point evaluated
+    (``gear_point`` at each, here), for several gears; the rectangular wave, whose stage 2
+    takes the left limit, is evaluated at every stage point."""
+    from cfdyn.models import gear_coefficients as gc
+    from cfdyn.models.base import phase_grid
+    from cfdyn.models.gear_build import _tabulate, gear_scales, mesh_phase
+    from cfdyn.params import make_params
+
+    params = make_params("bending-torsion", values)
+    table = _tabulate(params, 70)
+    scales = gear_scales(params)
+    g = gc.constants_vector(scales.geometry, params, scales.omega_n, scales.me0)
+    phi1, frac, left = phase_grid(70, scales.mesh_per_period, params.z1)
+    if params.mesh_phase == "arc-length":
+        frac, dth, ddth = mesh_phase(params, phi1)
+    else:
+        dth, ddth = np.full(phi1.shape, float(params.z1)), np.zeros(phi1.shape)
+    out = np.zeros(gc.N_TABLE)
+    n = phi1.shape[0]
+    for j in [*range(0, n, 7), n - 1]:  # every 7th row and the last, all three stages
+        for st in range(3):
+            gc.gear_point(phi1[j, st], frac[j, st], dth[j, st], ddth[j, st], left[j, st], g,
+                          out)
+            assert np.array_equal(out[:gc.N_COEF], table[j, st, :gc.N_COEF]), (j, st)

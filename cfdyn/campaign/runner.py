@@ -159,6 +159,7 @@ class ProcessExecutor:
         previous = os.environ.get("PYTHONWARNINGS")
         os.environ["PYTHONWARNINGS"] = ",".join(
             w for w in (previous, "ignore:resource_tracker:UserWarning") if w)
+        self.workers = workers
         try:
             self.pool = self._make_pool(workers)
         finally:
@@ -175,6 +176,12 @@ class ProcessExecutor:
 
     def submit(self, fn, *args, key=None):
         return self.pool.submit(fn, *args)
+
+    def start_workers(self) -> None:
+        """Spawn every worker now (the pool spawns one a task otherwise), each importing
+        cfdyn and touching no kernel; returns at once."""
+        for _ in range(self.workers):
+            self.pool.submit(_started)
 
     def shutdown(self):
         self.pool.shutdown(wait=True, cancel_futures=True)
@@ -401,14 +408,27 @@ def load_kernels(spec: CampaignSpec) -> None:
 
 
 def _default_executor(spec, workers, active: int):
-    """A pool of worker processes when there are several workers and several active lanes
-    (kernels compiled here first, so the workers load them from the cache), else the serial
-    executor."""
+    """A pool of worker processes when there are several workers and several active lanes,
+    else the serial executor.  The workers are started first and import cfdyn while this
+    process loads (or compiles) the kernels; they call no kernel before the first task, which
+    is handed out once the kernels are in the cache, so a cold cache is compiled once, here
+    (a warm one saves the 0.5-0.7 s this process takes to load them)."""
     workers = workers or min(2, os.cpu_count() or 1)
     if workers > 1 and active > 1:
-        load_kernels(spec)
-        return ProcessExecutor(min(workers, active))
+        executor = ProcessExecutor(min(workers, active))
+        try:
+            executor.start_workers()
+            load_kernels(spec)
+        except BaseException:
+            executor.terminate()
+            raise
+        return executor
     return SerialExecutor()
+
+
+def _started() -> int:
+    """A worker's first task: nothing but its start (the import of this module)."""
+    return os.getpid()
 
 
 class _Writer:

@@ -526,26 +526,40 @@ def spectrum_bins(spec: CampaignSpec) -> tuple[int, float] | None:
     """(bins, resolution in mesh orders) of the stored spectra: ``spectrum_periods`` forcing
     periods of ``P`` mesh periods put bins at multiples of ``1 / (spectrum_periods P)`` mesh
     orders, up to ``spectrum_max_order``; None when ``P`` differs between points."""
+    swept = tuple((a.name, a.values) for a in spec.axes if a.name in PERIOD_PARAMS)
+    key = repr((spec.model, sorted(spec.params.items()), swept))
+    if key not in _PERIODS:  # a sweep asks at every point
+        if len(_PERIODS) > 32:
+            _PERIODS.clear()
+        _PERIODS[key] = _forcing_period(spec.model, spec.params, swept)
+    P = _PERIODS[key]
+    if P is None:
+        return None
+    window = spectrum_window(spec) * P
+    return math.floor(spec.spectrum_max_order * window + 1e-9) + 1, 1.0 / window
+
+
+_PERIODS: dict = {}
+
+
+def _forcing_period(model: str, params: dict, swept: tuple) -> int | None:
+    """The forcing period in mesh periods of every point of a campaign (None when it differs
+    between points)."""
     import itertools
 
     from ..excitation import forcing_period_in_mesh_periods
     from ..models import get_model
 
-    P = 1
-    if get_model(spec.model).gear_geometry:
-        base = make_params(spec.model, spec.params)
-        swept = [a for a in spec.axes if a.name in PERIOD_PARAMS]
-        periods = set()
-        for combo in itertools.product(*(a.values for a in swept)):
-            v = {n: getattr(base, n) for n in ("z1", "n1", "k", "eps_amp")}
-            v.update({a.name: x for a, x in zip(swept, combo, strict=True)})
-            periods.add(forcing_period_in_mesh_periods(int(v["z1"]), int(v["n1"]),
-                                                       float(v["k"]), v["eps_amp"]))
-        if len(periods) > 1:
-            return None
-        P = periods.pop()
-    window = spectrum_window(spec) * P
-    return math.floor(spec.spectrum_max_order * window + 1e-9) + 1, 1.0 / window
+    if not get_model(model).gear_geometry:
+        return 1
+    base = make_params(model, params)
+    periods = set()
+    for combo in itertools.product(*(values for _, values in swept)):
+        v = {n: getattr(base, n) for n in ("z1", "n1", "k", "eps_amp")}
+        v.update({name: x for (name, _), x in zip(swept, combo, strict=True)})
+        periods.add(forcing_period_in_mesh_periods(int(v["z1"]), int(v["n1"]),
+                                                   float(v["k"]), v["eps_amp"]))
+    return periods.pop() if len(periods) == 1 else None
 
 
 def spectrum_window(spec: CampaignSpec) -> int:

@@ -89,11 +89,25 @@ def _tabulate(params, steps_per_mesh: int) -> np.ndarray:
     else:
         dth = np.full(phi1.shape, float(params.z1))
         ddth = np.zeros(phi1.shape)
-    tab = np.empty((phi1.size, gc.N_COEF))
-    gc.fill_table(phi1.ravel(), np.ascontiguousarray(frac).ravel(), dth.ravel(), ddth.ravel(),
-                  np.ascontiguousarray(left).ravel(), g, tab)
-    table = np.zeros((phi1.shape[0], 3, gc.N_TABLE))
-    table[..., :gc.N_COEF] = tab.reshape(phi1.shape[0], 3, gc.N_COEF)
+    rows = phi1.shape[0]
+    table = np.zeros((rows, 3, gc.N_TABLE))
+    if params.stiffness_wave == "rectangular":  # stage 2 takes the wave's left limit
+        tab = np.empty((phi1.size, gc.N_COEF))
+        gc.fill_table(phi1.ravel(), np.ascontiguousarray(frac).ravel(), dth.ravel(),
+                      ddth.ravel(), np.ascontiguousarray(left).ravel(), g, tab)
+        table[..., :gc.N_COEF] = tab.reshape(rows, 3, gc.N_COEF)
+        return table
+    # a step's stage 2 is the next step's stage 0 (the same half-step h = 2 j + 2, the same
+    # numbers): each half-step once, h = 0 .. 2 rows, a third fewer evaluations, the same
+    # table bit for bit
+    def half_steps(a):
+        return np.ascontiguousarray(np.concatenate([a[:, :2].ravel(), a[-1:, 2]]))
+
+    tab = np.empty((2 * rows + 1, gc.N_COEF))
+    gc.fill_table(half_steps(phi1), half_steps(np.asarray(frac)), half_steps(dth),
+                  half_steps(ddth), np.zeros(2 * rows + 1, dtype=np.bool_), g, tab)
+    for stage in range(3):
+        table[:, stage, :gc.N_COEF] = tab[stage:stage + 2 * rows:2]
     return table
 
 
