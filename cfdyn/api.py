@@ -432,9 +432,10 @@ def sweep(target, param: str, values, out, direction: str = "both", omega_h=None
             (stroboscopic) or ``"max"`` (the maxima of delta/b).
         lyapunov: whether each point gets its largest Lyapunov exponent, per forcing period
             (slower).
-        workers: worker processes (None: min(2, CPU count)).
+        workers: workers (None: min(2, CPU count)): threads of this process for a sweep's
+            points, processes for limit searches.
         progress: None or a function ``progress(done, total)``, counted in points.
-        executor: where the points run (default the process pool; e.g. a ``DaskExecutor``,
+        executor: where the points run (default those workers; e.g. a ``DaskExecutor``,
             shut down by the caller).
         **options: any other option of a campaign spec by name (docs/campaigns.md), e.g.
             ``segments=4``, ``steps_per_mesh`` (RK4 steps per mesh period), ``max_period``
@@ -476,9 +477,10 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
         transient: the most forcing periods dropped at each point (it ends when the response
             has settled, ``cfdyn.analysis.settling``).
         record: forcing periods analysed at each point.
-        workers: worker processes (None: min(2, CPU count)).
+        workers: workers (None: min(2, CPU count)): threads of this process for a sweep's
+            points, processes for limit searches.
         progress: None or a function ``progress(done, total)``, counted in points.
-        executor: where the points run (default the process pool; e.g. a ``DaskExecutor``,
+        executor: where the points run (default those workers; e.g. a ``DaskExecutor``,
             shut down by the caller).
 
     Returns:
@@ -1185,9 +1187,10 @@ def resume(path, workers: int | None = None, progress=None, executor=None):
 
     Args:
         path: the campaign's HDF5 file (a str or ``pathlib.Path``).
-        workers: worker processes (None: min(2, CPU count)).
+        workers: workers (None: min(2, CPU count)): threads of this process for a sweep's
+            points, processes for limit searches.
         progress: None or a function ``progress(done, total)``, counted in points.
-        executor: where the points run (default the process pool; e.g. a ``DaskExecutor``,
+        executor: where the points run (default those workers; e.g. a ``DaskExecutor``,
             shut down by the caller).
 
     Returns:

@@ -378,13 +378,30 @@ def quantities_cost(points: int = 141, repeats: int = 2) -> dict:
             "bytes_with": size[True]}
 
 
+def _timed_on_processes(folder, name: str, spec) -> float:
+    """Wall seconds of a new campaign on a 2-process pool made as the runner made it for
+    sweeps before the thread executor: the kernels loaded here, then the pool."""
+    from .campaign.runner import ProcessExecutor, load_kernels
+
+    t0 = time.perf_counter()
+    load_kernels(spec)
+    pool = ProcessExecutor(2)
+    try:
+        _timed_campaign(folder, name, spec, executor=pool)
+    finally:
+        pool.shutdown()
+    return time.perf_counter() - t0
+
+
 def settled_transients(points: int = 1000, repeats_default: int = 2) -> dict:
     """The settled transient against the fixed one (issue 27), in the same run:
 
     * the paper's gear over omega_h 0.1-1.5, ``points`` values up and down, a transient of at
       most 180 forcing periods and 20 recorded (the issue's diagram), on 2 workers, once with
-      every transient run whole and once settled: wall times of the campaign, their ratio,
-      the settled lengths' quantiles and histogram, the points that ran the whole transient;
+      every transient run whole and once settled (on the default executor, threads): wall
+      times of the campaign, their ratio, the settled lengths' quantiles and histogram, the
+      points that ran the whole transient; the settled one once more on 2 worker processes,
+      as sweeps ran before the thread executor (their start and the kernels' load timed);
     * ``cfdyn bifurcation --param omega_h`` at its defaults as a command (new processes,
       figures and all), with ``--fixed-transient`` and without, alternated ``repeats_default``
       times, best of each."""
@@ -403,9 +420,13 @@ def settled_transients(points: int = 1000, repeats_default: int = 2) -> dict:
             name = "settled" if settle else "fixed"
             out[f"seconds_{name}"] = _timed_campaign(
                 folder, f"{name}.h5", dataclasses.replace(spec, settle=settle), workers=2)
+        out["seconds_settled_processes"] = _timed_on_processes(
+            folder, "settled_processes.h5", dataclasses.replace(spec, settle=True))
         with h5py.File(os.path.join(folder, "settled.h5"), "r") as f:
             periods = f["points/transient_periods"][()].ravel()
         out["speedup"] = out["seconds_fixed"] / out["seconds_settled"]
+        out["threads_against_processes"] = (out["seconds_settled_processes"]
+                                            / out["seconds_settled"])
         out["settled_periods_quantiles"] = {f"{q:g}": float(np.quantile(periods, q))
                                             for q in (0.0, 0.5, 0.9, 0.99, 1.0)}
         values, counts = np.unique(periods, return_counts=True)

@@ -267,7 +267,7 @@ def record_summary(record, rates: np.ndarray | None = None) -> dict:
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _support_figures(states, rates, pos, vel, stiff, damp, out):
     """``out[j] = (max |a|, rms of a about its mean, max |F|)`` of support ``j``: ``a`` the
     rate of its velocity state (``rates[:, vel[j]]``, dimensionless), ``F = stiff x + damp v``

@@ -9,20 +9,20 @@ in flight at a time, so the result does not depend on the number of workers.  Wi
 ``segments = N`` each branch is cut into N lanes that run in parallel too, their seams checked
 afterwards (``seams.py``).
 
-Executors.  ``SerialExecutor`` runs points in this process; ``ProcessExecutor`` on a pool of
-worker processes (both cores); ``DaskExecutor`` (``dask_executor.py``) on a Dask cluster.  The
-contract: ``submit(fn, *args, key=None) -> concurrent.futures.Future`` (``key``: the task's
-deterministic name: campaign digest, branch, point and start state), ``shutdown()``, optionally
-``terminate()`` (an interrupt), ``warm_up(fn, *args)`` (run once on every worker) and
-``points_per_task`` (consecutive points of a branch sent as one task, the state carried along
-by the worker: a cluster pays its round trip once for several points; the results are those
-of one point per task) and ``check()`` (raise ``ExecutorLost`` when the executor is gone:
-asked every ``HEALTH_SECONDS`` while the runner waits).  A fault of the executor (``check``,
-``ExecutorLost`` from a future, a broken process pool) ends the run as an interrupt does:
-what is done is saved, and the error names ``cfdyn campaign resume``.  Workers
-only return results; this process is the single writer.  An executor handed to
-``run_campaign`` is shut down by its owner (so several campaigns can share a cluster).
-"""
+Executors. ``SerialExecutor`` runs points in this process; ``ThreadExecutor``
+(``thread_executor.py``) on threads of this process (a sweep's points by default);
+``ProcessExecutor`` on a pool of worker processes (limit searches); ``DaskExecutor``
+(``dask_executor.py``) on a Dask cluster. The contract: ``submit(fn, *args, key=None) ->
+concurrent.futures.Future`` (``key``: the task's deterministic name: campaign digest, branch, point
+and start state), ``shutdown()``, optionally ``terminate()`` (an interrupt), ``warm_up(fn, *args)``
+(run once on every worker) and ``points_per_task`` (consecutive points of a branch sent as one
+task, the state carried along by the worker: a cluster pays its round trip once for several points;
+the results are those of one point per task) and ``check()`` (raise ``ExecutorLost`` when the
+executor is gone: asked every ``HEALTH_SECONDS`` while the runner waits). A fault of the executor
+(``check``, ``ExecutorLost`` from a future, a broken process pool) ends the run as an interrupt
+does: what is done is saved, and the error names ``cfdyn campaign resume``. Workers only return
+results; this process is the single writer. An executor handed to ``run_campaign`` is shut down by
+its owner (so several campaigns can share a cluster)."""
 
 from __future__ import annotations
 
@@ -159,7 +159,6 @@ class ProcessExecutor:
         previous = os.environ.get("PYTHONWARNINGS")
         os.environ["PYTHONWARNINGS"] = ",".join(
             w for w in (previous, "ignore:resource_tracker:UserWarning") if w)
-        self.workers = workers
         try:
             self.pool = self._make_pool(workers)
         finally:
@@ -176,12 +175,6 @@ class ProcessExecutor:
 
     def submit(self, fn, *args, key=None):
         return self.pool.submit(fn, *args)
-
-    def start_workers(self) -> None:
-        """Spawn every worker now (the pool spawns one a task otherwise), each importing
-        cfdyn and touching no kernel; returns at once."""
-        for _ in range(self.workers):
-            self.pool.submit(_started)
 
     def shutdown(self):
         self.pool.shutdown(wait=True, cancel_futures=True)
@@ -408,27 +401,22 @@ def load_kernels(spec: CampaignSpec) -> None:
 
 
 def _default_executor(spec, workers, active: int):
-    """A pool of worker processes when there are several workers and several active lanes,
-    else the serial executor.  The workers are started first and import cfdyn while this
-    process loads (or compiles) the kernels; they call no kernel before the first task, which
-    is handed out once the kernels are in the cache, so a cold cache is compiled once, here
-    (a warm one saves the 0.5-0.7 s this process takes to load them)."""
+    """With several workers and several active lanes: threads of this process for the points
+    of a sweep or map (``thread_executor.py``: the kernels release the GIL, and no worker has
+    to start, import cfdyn and load the kernels first), a pool of worker processes for limit
+    searches (a search is long and much of it Python: it would hold the GIL, and an
+    interrupted one would run on in its thread); else the serial executor.  The kernels are
+    loaded (or compiled) here first, so that the workers share them (a pool's through the
+    cache)."""
     workers = workers or min(2, os.cpu_count() or 1)
-    if workers > 1 and active > 1:
-        executor = ProcessExecutor(min(workers, active))
-        try:
-            executor.start_workers()
-            load_kernels(spec)
-        except BaseException:
-            executor.terminate()
-            raise
-        return executor
-    return SerialExecutor()
+    if workers <= 1 or active <= 1:
+        return SerialExecutor()
+    load_kernels(spec)
+    if spec.task == "orbit":
+        from .thread_executor import ThreadExecutor
 
-
-def _started() -> int:
-    """A worker's first task: nothing but its start (the import of this module)."""
-    return os.getpid()
+        return ThreadExecutor(min(workers, active))
+    return ProcessExecutor(min(workers, active))
 
 
 class _Writer:

@@ -528,11 +528,11 @@ def spectrum_bins(spec: CampaignSpec) -> tuple[int, float] | None:
     orders, up to ``spectrum_max_order``; None when ``P`` differs between points."""
     swept = tuple((a.name, a.values) for a in spec.axes if a.name in PERIOD_PARAMS)
     key = repr((spec.model, sorted(spec.params.items()), swept))
-    if key not in _PERIODS:  # a sweep asks at every point
+    P = _PERIODS.get(key, _UNKNOWN)  # a sweep asks at every point, from several threads
+    if P is _UNKNOWN:
         if len(_PERIODS) > 32:
             _PERIODS.clear()
-        _PERIODS[key] = _forcing_period(spec.model, spec.params, swept)
-    P = _PERIODS[key]
+        P = _PERIODS[key] = _forcing_period(spec.model, spec.params, swept)
     if P is None:
         return None
     window = spectrum_window(spec) * P
@@ -540,6 +540,7 @@ def spectrum_bins(spec: CampaignSpec) -> tuple[int, float] | None:
 
 
 _PERIODS: dict = {}
+_UNKNOWN = object()
 
 
 def _forcing_period(model: str, params: dict, swept: tuple) -> int | None:

@@ -290,7 +290,7 @@ def check_workers(workers):
         return None
     from .. import validate
 
-    return validate.integer("--workers", workers, 1, 1024, "worker processes")
+    return validate.integer("--workers", workers, 1, 1024, "workers")
 
 
 def gather_values(config: Path | None, assignments: list[str] | None) -> dict:
@@ -349,8 +349,10 @@ class ResultLines:
 
     def warning(self, text: str) -> None:
         typer.echo(text, err=self.quiet)
-WorkersOpt = Annotated[int | None, typer.Option(help="Worker processes (default: all cores, "
-                                                     "at most one per branch).")]
+WorkersOpt = Annotated[int | None, typer.Option(help="Workers: threads of this process for "
+                                                     "a sweep's points, processes for limit "
+                                                     "searches (default: all cores, at most "
+                                                     "one per branch).")]
 SegmentsOpt = Annotated[int, typer.Option(
     help="Split each continued branch into N segments that run in parallel, each started "
          "from rest; every seam is checked and a segment whose start settled onto another "

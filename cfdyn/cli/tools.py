@@ -100,6 +100,9 @@ def bench(as_json: JsonOpt = False,
                    f"({st['speedup']:.1f}x); settled lengths min/median/90%/99%/max "
                    f"{q['0']:.0f}/{q['0.5']:.0f}/{q['0.9']:.0f}/{q['0.99']:.0f}/{q['1']:.0f} "
                    f"periods, {st['points_full_transient']} points ran the whole transient")
+        typer.echo(f"  the settled diagram on 2 worker processes instead of 2 threads: "
+                   f"{st['seconds_settled_processes']:.1f} s "
+                   f"({st['threads_against_processes']:.2f}x slower)")
         typer.echo(f"  cfdyn bifurcation at its defaults: {st['default_command_seconds_fixed']:.1f}"
                    f" s with --fixed-transient, {st['default_command_seconds_settled']:.1f} s "
                    f"settled ({st['default_command_speedup']:.2f}x)")

@@ -26,7 +26,8 @@ What a model provides
 ``gear_geometry``
     True for the curve-face gear models: rpm, mesh orders, the geometry checks and the pitch
     curve apply.
-Kernels (numba; the drivers are ``cache=True`` and inline the generic loops)
+Kernels (numba; the drivers are ``cache=True, nogil=True`` and inline the generic loops:
+    a sweep's points run on threads of one process, ``cfdyn.campaign.thread_executor``)
     ``rhs(y, tab, row, stage, prm, dydt) -> delta`` in place (cached, for Python callers such as
     the scipy reference); ``jvp(y, v, tab, row, stage, prm, out)``, the Jacobian-vector product;
     ``observe(y, tab, row, stage, prm) -> (delta/b, d(delta/b)/dtau, force)``;
@@ -35,7 +36,7 @@ Kernels (numba; the drivers are ``cache=True`` and inline the generic loops)
     exponents, ``cfdyn.integrate.tangent.tangent_run``) and ``integrate_variational(...)`` the
     one without (monodromy matrices, ``variational_run``); a forced model also has
     ``integrate_ensemble(...)``, the stroboscopic map of many starts at once
-    (``cfdyn.integrate.ensemble.ensemble_run``, ``nogil``: attractor searches); a gear model
+    (``cfdyn.integrate.ensemble.ensemble_run``: attractor searches); a gear model
     with dimensional scales also has ``rates_at_samples(states, tab, j0, stride, prm, out)``,
     ``dy/dtau`` at recorded states (``cfdyn.integrate.rates``: accelerations of
     ``cfdyn.quantities``).

@@ -29,7 +29,7 @@ def first_state(y, tab, row, stage, prm):
     return y[0], y[1], 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def observe_first_state(y, tab, row, stage, prm):
     """Jitted wrapper of ``first_state`` for Python callers."""
     return first_state(y, tab, row, stage, prm)

@@ -30,7 +30,7 @@ def rhs_inline(y, tab, row, stage, prm, dydt):
     return y[0]
 
 
-rhs = njit(cache=True)(rhs_inline.py_func)
+rhs = njit(cache=True, nogil=True)(rhs_inline.py_func)
 
 
 @njit(inline="always")
@@ -45,7 +45,7 @@ def tangent(Y, tab, row, stage, prm, dY):
     return tangent_rhs(rhs_inline, jvp, 2, Y, tab, row, stage, prm, dY)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
               sec_level, sec_dir, out_sec, out_range):
     """Cached RK4 driver (``cfdyn.integrate.rk4.rk4_run``), no kinks to split."""
@@ -64,14 +64,14 @@ def integrate_ensemble(Y, tab, n_periods, steps_per_period, prm, dt, bound, out_
                  done)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, history):
     """Cached driver of the variational equations (``cfdyn.integrate.tangent``)."""
     return tangent_run(tangent, first_state, False, Y, tab, j0, n_blocks, renorm, prm, dt,
                        bound, 2, log_sums, history)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_variational(Y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs,
                           sec_index, sec_level, sec_dir, out_sec, out_range):
     """Cached driver of the variational equations without re-orthonormalisation (monodromy

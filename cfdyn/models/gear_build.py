@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from collections import OrderedDict
 from functools import lru_cache
 
@@ -44,7 +45,8 @@ def gear_summary(params) -> dict:
 
 
 _TABLES: OrderedDict = OrderedDict()
-CACHED_TABLES = 2
+_TABLES_LOCK = threading.Lock()
+CACHED_TABLES = 4  # a table for each of the branches a sweep runs at once
 CACHED_TABLE_BYTES = 64 * 2**20  # a larger table is rebuilt, not held
 
 
@@ -67,16 +69,18 @@ def checked_table(params, steps_per_mesh: int) -> tuple[np.ndarray, bool, float]
     value.  Shared between systems: nothing may write into it (the kernels write side hints
     into their own scratch rows, not into the table)."""
     key = (params, steps_per_mesh)
-    if key in _TABLES:
-        _TABLES.move_to_end(key)
-        return _TABLES[key]
+    with _TABLES_LOCK:  # a sweep's threads share the cache (``cfdyn.campaign.thread_executor``)
+        if key in _TABLES:
+            _TABLES.move_to_end(key)
+            return _TABLES[key]
     table = _tabulate(params, steps_per_mesh)
     entry = (table, bool(np.all(np.isfinite(table))),
              float(np.max(np.abs(table[..., gc.C_E]))))
     if table.nbytes <= CACHED_TABLE_BYTES:
-        _TABLES[key] = entry
-        while len(_TABLES) > CACHED_TABLES:
-            _TABLES.popitem(last=False)
+        with _TABLES_LOCK:
+            _TABLES[key] = entry
+            while len(_TABLES) > CACHED_TABLES:
+                _TABLES.popitem(last=False)
     return entry
 
 

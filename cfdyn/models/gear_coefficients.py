@@ -47,10 +47,10 @@ G_FIXED = 18  # contact-ratio harmonic amplitudes then phases follow
 WAVE_SERIES = 0.0
 WAVE_RECTANGULAR = 1.0
 
-_pitch = njit(cache=True)(pitch_radius_derivatives)
+_pitch = njit(cache=True, nogil=True)(pitch_radius_derivatives)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def gear_point(phi1, mesh_frac, dth, ddth, left, g, out):
     """Fill ``out[:N_COEF]`` with the coefficients at pinion angle ``phi1``.
 
@@ -111,7 +111,7 @@ def gear_point(phi1, mesh_frac, dth, ddth, left, g, out):
     out[C_E2] = -erb * (math.cos(arg) * dth * dth + math.sin(arg) * ddth)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fill_table(phi1, mesh_frac, dth, ddth, left, g, tab):
     """Evaluate ``gear_point`` on flat arrays of points into ``tab`` (points, N_COEF)."""
     for i in range(phi1.shape[0]):

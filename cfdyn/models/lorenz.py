@@ -41,7 +41,7 @@ def rhs_inline(y, tab, row, stage, prm, dydt):
     return y[0]
 
 
-rhs = njit(cache=True)(rhs_inline.py_func)
+rhs = njit(cache=True, nogil=True)(rhs_inline.py_func)
 
 
 @njit(inline="always")
@@ -57,7 +57,7 @@ def tangent(Y, tab, row, stage, prm, dY):
     return tangent_rhs(rhs_inline, jvp, 3, Y, tab, row, stage, prm, dY)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
               sec_level, sec_dir, out_sec, out_range):
     """Cached RK4 driver (``cfdyn.integrate.rk4.rk4_run``)."""
@@ -66,14 +66,14 @@ def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_i
                    out_range)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, history):
     """Cached driver of the variational equations (``cfdyn.integrate.tangent``)."""
     return tangent_run(tangent, observables, False, Y, tab, j0, n_blocks, renorm, prm, dt,
                        bound, 3, log_sums, history)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_variational(Y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs,
                           sec_index, sec_level, sec_dir, out_sec, out_range):
     """Cached driver of the variational equations without re-orthonormalisation (monodromy
@@ -83,7 +83,7 @@ def integrate_variational(Y, tab, j0, n_steps, stride, prm, dt, bound, out_y, ou
                            sec_dir, out_sec, out_range)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def observe(y, tab, row, stage, prm):
     """Jitted wrapper of ``observables`` for Python callers."""
     return observables(y, tab, row, stage, prm)

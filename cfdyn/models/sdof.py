@@ -60,7 +60,7 @@ def _rhs(y, tab, row, stage, prm, dydt):
 # inlined into the drivers (a called rhs costs reference counting of its array arguments on
 # every stage); the cached twin serves Python callers such as the scipy reference
 rhs_inline = njit(inline="always")(_rhs)
-rhs = njit(cache=True)(_rhs)
+rhs = njit(cache=True, nogil=True)(_rhs)
 
 
 @njit(inline="always")
@@ -76,14 +76,14 @@ def tangent(Y, tab, row, stage, prm, dY):
     return tangent_rhs(rhs_inline, jvp, 2, Y, tab, row, stage, prm, dY)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_tangent(Y, tab, j0, n_blocks, renorm, prm, dt, bound, log_sums, history):
     """Cached driver of the variational equations (``cfdyn.integrate.tangent``)."""
     return tangent_run(tangent, mesh, True, Y, tab, j0, n_blocks, renorm, prm, dt, bound, 2,
                        log_sums, history)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_variational(Y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs,
                           sec_index, sec_level, sec_dir, out_sec, out_range):
     """Cached driver of the variational equations without re-orthonormalisation (monodromy
@@ -93,13 +93,13 @@ def integrate_variational(Y, tab, j0, n_steps, stride, prm, dt, bound, out_y, ou
                            sec_dir, out_sec, out_range)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def observe(y, tab, row, stage, prm):
     """Jitted wrapper of ``mesh`` for Python callers."""
     return mesh(y, tab, row, stage, prm)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate(y, tab, j0, n_steps, stride, prm, dt, bound, out_y, out_obs, sec_index,
               sec_level, sec_dir, out_sec, out_range):
     """Cached RK4 driver of this model (see ``cfdyn.integrate.rk4.rk4_run``)."""

@@ -120,9 +120,10 @@ def plot_orbit_diagram(camp, path=None, title: str | None = None, rpm_per_unit: 
     regimes = set(np.ravel(camp["regime"][branches]).astype(int))
     leg += [Patch(color=REGIME_COLORS[i], label=REGIME_LABELS[i]) for i in range(3)
             if i in regimes]
-    fig.legend(handles=leg, loc="lower center", ncol=min(6, len(leg)), fontsize=8,
-               bbox_to_anchor=(0.5, -0.06), frameon=False)
+    # "outside": the constrained layout makes room for it, so the figure is drawn once
+    fig.legend(handles=leg, loc="outside lower center", ncol=min(6, len(leg)), fontsize=8,
+               frameon=False)
     if path is not None:
-        fig.savefig(path, dpi=150, bbox_inches="tight")
+        fig.savefig(path, dpi=150)
         plt.close(fig)
     return fig
