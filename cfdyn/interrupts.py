@@ -73,20 +73,20 @@ def _main_thread() -> bool:
 
 
 @contextlib.contextmanager
-def sigint_blocked():
-    """SIGINT blocked in this thread while the block runs (in the main thread; elsewhere a
-    no-op).  Processes started inside inherit the blocked mask and so never see a Ctrl-C (nor
-    do threads started inside, such as Dask's event loop, and the processes they start); one
-    that arrives meanwhile for this process is not lost: it is delivered when the block
-    ends."""
+def sigint_blocked(signals: frozenset = frozenset({signal.SIGINT})):
+    """SIGINT (or ``signals``) blocked in this thread while the block runs (in the main
+    thread; elsewhere a no-op).  Processes started inside inherit the blocked mask and so never
+    see a Ctrl-C (nor do threads started inside, such as Dask's event loop or a campaign's
+    worker threads, and the processes they start); one that arrives meanwhile for this process
+    is not lost: it is delivered when the block ends."""
     if not _main_thread():
         yield
         return
-    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    signal.pthread_sigmask(signal.SIG_BLOCK, signals)
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, signals)
 
 
 @contextlib.contextmanager

@@ -1,20 +1,27 @@
 """The thread executor (``cfdyn.campaign.thread_executor``): a sweep's points on threads of one
-process give the serial campaign bit for bit (a light-damping pair with coexisting branches in
-segments whose seams fail, the paper's gear with its quantities and spectra sharing the
-coefficient tables between threads); it is the default for sweeps, processes for limit
-searches; an interrupt cancels what has not started without waiting for what has; every
-driver a point calls releases the GIL."""
+process, computed side by side, give the serial campaign bit for bit (a light-damping pair with
+coexisting branches in segments whose seams fail, the half-damped gear with its quantities and
+spectra, the threads building the coefficient tables they share); it is the default for
+sweeps, processes for limit searches; a stop cancels what has not started, asks the running
+tasks to stop after their point and waits for nothing; a stopped executor refuses work with the
+runner's one line; the kernels run while the GIL is free."""
 
+import importlib
+import pkgutil
 import threading
 import time
+from collections import OrderedDict
 
 import h5py
 import numpy as np
 import pytest
 
-from cfdyn.campaign import build_spec, new_campaign, run_campaign
+import cfdyn
+from cfdyn.campaign import build_spec, new_campaign, run_campaign, runner
 from cfdyn.campaign.runner import ProcessExecutor, SerialExecutor, _default_executor
-from cfdyn.campaign.thread_executor import ThreadExecutor
+from cfdyn.campaign.thread_executor import ThreadExecutor, stop_requested
+from cfdyn.errors import ExecutorLost
+from cfdyn.models import gear_build
 
 SKIP = {"seconds"}  # wall time per point is the only field allowed to differ
 
@@ -32,9 +39,28 @@ def _run(path, spec, executor):
     return _arrays(path)
 
 
+def _timed_tasks(monkeypatch):
+    """Wrap the runner's point functions: (thread, start, end) of every task."""
+    spans = []
+
+    def timed(fn):
+        def run(*args):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args)
+            finally:
+                spans.append((threading.get_ident(), t0, time.perf_counter()))
+        return run
+
+    monkeypatch.setattr(runner, "compute_points", timed(runner.compute_points))
+    monkeypatch.setattr(runner, "compute_point", timed(runner.compute_point))
+    return spans
+
+
 @pytest.mark.parametrize("case", ["sdof-hysteresis-segments", "gear-quantities"])
-def test_threads_give_the_serial_campaign_bit_for_bit(tmp_path, case):
-    """Every stored field of every point, NaNs included, equal to the serial run's."""
+def test_threads_give_the_serial_campaign_bit_for_bit(tmp_path, monkeypatch, case):
+    """Every stored field of every point, NaNs included, equal to the serial run's; the tasks
+    ran on several threads at once."""
     if case == "sdof-hysteresis-segments":
         # the light-damping sdof pair across its folds, up and down in 4 segments: the seams
         # of the upper branch fail and are computed again, as tasks of their own
@@ -43,13 +69,16 @@ def test_threads_give_the_serial_campaign_bit_for_bit(tmp_path, case):
                           {"zeta": 0.02, "F_m": 0.1, "e_r": 0.1, "kappa": "", "psi": ""},
                           segments=4, transient=300, record=20)
     else:
-        # the half-damped gear (its period-doubling bubble near omega_h 1.26), up and down
-        # and random starts, with the per-speed quantities and spectra: three threads'
-        # points share the coefficient-table cache, each value its own step and table
-        spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 1.1, "stop": 1.4,
-                                               "points": 13}],
+        # the half-damped gear up to its period-doubling bubble near omega_h 1.26, up and down
+        # and random starts, with the per-speed quantities and spectra; 10 step counts over
+        # the range, more than the table cache holds, and the threads start with it empty,
+        # so they build tables side by side and share them
+        spec = build_spec("bending-torsion", [{"name": "omega_h", "start": 0.3, "stop": 1.4,
+                                               "points": 12}],
                           {"c_scale": 0.5}, initial_conditions=2, transient=60, record=16)
     serial = _run(tmp_path / "serial.h5", spec, SerialExecutor())
+    monkeypatch.setattr(gear_build, "_TABLES", OrderedDict())
+    spans = _timed_tasks(monkeypatch)
     threads = _run(tmp_path / "threads.h5", spec, ThreadExecutor(3))
     assert serial.keys() == threads.keys()
     for k, x in serial.items():
@@ -57,6 +86,9 @@ def test_threads_give_the_serial_campaign_bit_for_bit(tmp_path, case):
         same = np.array_equal(x, y, equal_nan=True) if x.dtype.kind == "f" else \
             np.array_equal(x, y)
         assert same, k
+    assert len({t for t, _, _ in spans}) >= 2
+    assert any(a0 < b1 and b0 < a1 for i, (ta, a0, a1) in enumerate(spans)
+               for tb, b0, b1 in spans[i + 1:] if ta != tb), "no two tasks overlapped"
     if case == "sdof-hysteresis-segments":
         with h5py.File(tmp_path / "threads.h5") as f:
             assert '"failed": [{' in f.attrs["seams"]  # the recomputation was exercised
@@ -82,30 +114,37 @@ def test_threads_are_the_default_for_sweeps_processes_for_limit_searches():
 
 
 def test_terminate_cancels_what_has_not_started_and_waits_for_nothing():
-    """Two tasks hold both threads; three wait.  ``terminate`` returns at once, the waiting
-    three are cancelled and never run, the running two finish on their own; an exception of a
-    task (a KeyboardInterrupt too) reaches its future."""
-    release = threading.Event()
-    ran = []
+    """Two tasks hold both threads; three wait.  ``terminate`` returns at once; the waiting
+    three are cancelled; the running two see ``stop_requested`` and end; the threads exit; a
+    task submitted afterwards fails with ``ExecutorLost`` and so does ``check``; an exception
+    of a task (a KeyboardInterrupt too) reaches its future."""
+    started = threading.Barrier(3)
 
-    def hold(k):
-        release.wait(30)
-        ran.append(k)
-        return k
+    def hold():
+        started.wait(30)
+        deadline = time.monotonic() + 30
+        while not stop_requested() and time.monotonic() < deadline:
+            time.sleep(0.002)
+        return stop_requested()
 
     ex = ThreadExecutor(2)
-    running = [ex.submit(hold, k) for k in range(2)]
-    deadline = time.monotonic() + 30
-    while not all(f.running() for f in running) and time.monotonic() < deadline:
-        time.sleep(0.005)
-    waiting = [ex.submit(hold, k) for k in range(2, 5)]
+    ex.check()  # running: nothing to report
+    running = [ex.submit(hold) for _ in range(2)]
+    started.wait(30)  # both are running
+    waiting = [ex.submit(hold) for _ in range(3)]
     t0 = time.monotonic()
     ex.terminate()
     assert time.monotonic() - t0 < 1.0
     assert all(f.cancelled() for f in waiting)
-    release.set()
-    assert sorted(f.result(timeout=30) for f in running) == [0, 1]
-    assert sorted(ran) == [0, 1]
+    assert [f.result(timeout=30) for f in running] == [True, True]  # they saw the stop
+    for thread in ex._threads:
+        thread.join(30)
+        assert not thread.is_alive()
+    with pytest.raises(ExecutorLost, match="stopped"):
+        ex.submit(sum, [1]).result(timeout=1)
+    with pytest.raises(ExecutorLost, match="stopped"):
+        ex.check()
+    assert not stop_requested()  # outside a worker thread
 
     def fail(exc):
         raise exc
@@ -120,20 +159,64 @@ def test_terminate_cancels_what_has_not_started_and_waits_for_nothing():
         ex.shutdown()
 
 
-def test_every_cached_driver_releases_the_gil():
-    """A point's time is in the models' cached drivers, the coefficient tables and the
-    supports' figures; compiled without ``nogil`` one of them would hold the GIL and the
-    threads would run a sweep one at a time."""
-    import importlib
+def test_a_stopped_executor_handed_in_again_ends_the_run_with_the_resume_line(tmp_path):
+    """An executor stopped by an interrupt and handed to ``run_campaign`` again: the run ends
+    at once with ``ExecutorLost`` naming ``cfdyn campaign resume`` (it does not wait forever
+    for tasks nobody runs), and the file is there to resume."""
+    spec = build_spec("sdof", [{"name": "omega_h", "start": 0.5, "stop": 0.9, "points": 4}],
+                      {}, transient=20, record=10)
+    ex = ThreadExecutor(2)
+    ex.terminate()
+    path = tmp_path / "c.h5"
+    t0 = time.monotonic()
+    with pytest.raises(ExecutorLost, match="campaign resume"):
+        run_campaign(path, new_campaign(path, spec), executor=ex)
+    assert time.monotonic() - t0 < 30
+    data = run_campaign(path, cfdyn.campaign.load_campaign(path), executor=SerialExecutor())
+    assert data.done == data.total == 8
 
+
+def test_the_kernels_run_while_the_gil_is_free():
+    """A 5-DOF integration of about half a second in one thread: the main thread runs Python
+    meanwhile (with the GIL held by the kernel it could not run at all inside the call).  And
+    every cached driver of the package is compiled ``nogil`` (found by walking cfdyn's
+    modules)."""
     from numba.core.registry import CPUDispatcher
 
-    modules = [importlib.import_module(f"cfdyn.{name}") for name in (
-        "quantities", "models.gear_coefficients", "models.cosine_forcing",
-        "models.bending_torsion", "models.torsional", "models.sdof", "models.duffing",
-        "models.mathieu", "models.lorenz")]
-    drivers = {f"{mod.__name__}.{name}": obj for mod in modules for name, obj in vars(mod).items()
-               if isinstance(obj, CPUDispatcher) and type(obj._cache).__name__ != "NullCache"}
+    from cfdyn.models import build_system
+    from cfdyn.response import advance
+
+    system = build_system("bending-torsion", 0.45)
+    y = system.static_state.copy()
+    advance(system, y, 0, 10, record=False)  # loaded
+    window = {}
+
+    def integrate():
+        window["start"] = time.perf_counter()
+        advance(system, y, 0, 10_000_000, record=False)
+        window["end"] = time.perf_counter()
+
+    worker = threading.Thread(target=integrate)
+    stamps = []
+    worker.start()
+    while worker.is_alive():
+        stamps.append(time.perf_counter())
+        time.sleep(0.001)
+    worker.join()
+    start, end = window["start"], window["end"]
+    margin = 0.1 * (end - start)
+    inside = [t for t in stamps if start + margin < t < end - margin]
+    assert end - start > 0.1
+    assert len(inside) > 20, (len(inside), end - start)
+
+    drivers = {}
+    for info in pkgutil.walk_packages(cfdyn.__path__, "cfdyn."):
+        if ".cli" in info.name or ".plotting" in info.name:
+            continue
+        mod = importlib.import_module(info.name)
+        for name, obj in vars(mod).items():
+            if isinstance(obj, CPUDispatcher) and type(obj._cache).__name__ != "NullCache":
+                drivers[f"{mod.__name__}.{name}"] = obj
     assert len(drivers) > 30, sorted(drivers)
     held = [name for name, d in drivers.items() if not d.targetoptions.get("nogil")]
     assert not held, held

@@ -6,6 +6,7 @@ resumed and parallel campaigns equal to serial ones bit for bit.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import dataclasses
 from dataclasses import dataclass
 
@@ -21,6 +22,7 @@ from ..models import build_system
 from ..params import make_params
 from ..response import advance, run_transient, stride_for
 from .physical import fine_stride, point_physics, wants_quantities
+from .thread_executor import stop_requested
 
 REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}
 REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
@@ -136,9 +138,13 @@ def compute_limit_point(spec, task: PointTask) -> dict:
 def compute_points(spec, tasks: list[PointTask]) -> list[dict]:
     """Consecutive points of one branch in one task (a cluster's round trip paid once for
     several points): each point after the first starts from the final state of the one before,
-    as the runner would start it, so the results are those of one point per task."""
+    as the runner would start it, so the results are those of one point per task.  On a
+    stopped thread executor (an interrupt) the points after the one in flight are not
+    computed: nobody waits for them."""
     out = []
     for k, task in enumerate(tasks):
+        if k and stop_requested():
+            raise cf.CancelledError("the executor was stopped")
         if k and task.ic == 0:
             prev = out[-1]
             y0 = prev.get("final_state") if prev.get("status") == STATUS_DONE else None
@@ -226,7 +232,7 @@ def _integrate_and_classify(spec, system, y, transient, record, rule) -> dict:
     label, n, K = ev.label, ev.period, ev.zero_one_K
     contact = contact_regime(delta, seg.delta_range)
     extra = point_physics(spec, system, seg, j0, rec_stride, y.copy()) if physics else {}
-    sec = np.asarray(sec, dtype=float)[: spec.max_sections]
+    sec = np.array(sec[: spec.max_sections], dtype=float)  # a copy: not a view pinning the record
     return {
         "transient": tr,
         "label": label[:LABEL_LEN],
