@@ -187,3 +187,29 @@ def test_continuation_in_rpm_is_the_omega_h_branch_with_its_values_in_rpm():
     assert len(r.stderr.strip().splitlines()) == 1
     r = run_cli("continue", "--param", "rpm", "--start", "-5", "--stop", "2000")
     assert r.returncode == 2 and "'--start'" in r.stderr
+
+
+def test_figure_axes_of_a_parameter_carry_its_unit(tmp_path):
+    """A map over omega_h and T2 labels its y axis "T2 [N m]"; an orbit diagram over the
+    backlash labels its x axis "b [m]"; a dimensionless parameter says so."""
+    from cfdyn.campaign import build_spec, new_campaign, open_campaign, run_campaign
+    from cfdyn.campaign.runner import SerialExecutor
+    from cfdyn.plotting.limits import plot_regime_map
+    from cfdyn.plotting.sweeps import plot_orbit_diagram
+
+    def run(name, axes, **options):
+        path = tmp_path / f"{name}.h5"
+        spec = build_spec("bending-torsion", axes, {}, transient=4, record=4, **options)
+        run_campaign(path, new_campaign(path, spec), executor=SerialExecutor())
+        return open_campaign(path)
+
+    chart = run("map", [{"name": "omega_h", "values": [0.3, 0.5]},
+                        {"name": "T2", "values": [500.0, 700.0]}], direction="up")
+    fig = plot_regime_map(chart)
+    assert fig.axes[0].get_ylabel() == "T2 [N m]"
+    sweep = run("b", [{"name": "b", "values": [4e-5, 5e-5]}], direction="up", omega_h=0.4)
+    fig = plot_orbit_diagram(sweep)
+    assert fig.axes[-1].get_xlabel() == "b [m]"
+    from cfdyn.plotting.branches import axis_label
+
+    assert axis_label("sdof", "zeta") == "zeta (dimensionless)"

@@ -38,6 +38,14 @@ def parameter_label(name: str, unit: str | None = None) -> str:
     return f"{name} [{unit}]" if unit and unit != "1" else f"{name} (dimensionless)"
 
 
+def axis_label(model: str, name: str) -> str:
+    """The label of a campaign axis: ``name [unit]`` with the parameter's unit
+    (``cfdyn.params.parameter_label``)."""
+    from ..params import parameter_label as units_of
+
+    return parameter_label(name, units_of(model, name)[1])
+
+
 def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path=None,
                 over=None, value: str = r"$\delta/b$", backlash: bool = True,
                 unit: str | None = None):

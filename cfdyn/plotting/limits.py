@@ -7,6 +7,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
 from ..analysis.motion import motion_class
+from .branches import axis_label
 from .response import plt, wrap_title
 from .sweeps import REGIME_COLORS, REGIME_LABELS
 
@@ -200,7 +201,7 @@ def plot_regime_map(camp, path=None, title="", direction="up", curves=None):
             ax.plot(np.asarray(c.omega_h)[on], np.asarray(c.values)[on], "-", color=color,
                     lw=2.2, label=lab if k == min(seg) else None)
     ax.set_xlabel(r"dimensionless mesh frequency $\omega_h$")
-    ax.set_ylabel(camp.spec.axes[1].name)
+    ax.set_ylabel(axis_label(camp.spec.model, camp.spec.axes[1].name))
     handles = [Patch(color=REGIME_COLORS[i], label=REGIME_LABELS[i]) for i in range(3)]
     h, _ = ax.get_legend_handles_labels()
     ax.legend(handles=handles + h, fontsize=7, loc="upper right", framealpha=0.9)

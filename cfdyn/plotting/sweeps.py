@@ -12,6 +12,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
 from ..analysis.motion import motion_class
+from .branches import axis_label
 from .response import plt, wrap_title
 
 BRANCH_COLORS = {"up": "C0", "down": "C3", "ic": "0.35"}
@@ -113,8 +114,7 @@ def plot_orbit_diagram(camp, path=None, title: str | None = None, rpm_per_unit: 
     if last is not None:
         last.tick_params(labelbottom=True)
         name = spec.axes[0].name
-        last.set_xlabel(r"dimensionless mesh frequency $\omega_h$" if name == "omega_h"
-                        else "pinion speed [rpm]" if name == "rpm" else name)
+        last.set_xlabel(axis_label(spec.model, name))
     present = {motion_class(lbl) for lbl in np.ravel(camp["label"][branches])}
     leg = [Patch(color=MOTION_COLORS[k], label=k) for k in mclasses if k in present]
     regimes = set(np.ravel(camp["regime"][branches]).astype(int))
