@@ -115,9 +115,9 @@ def simulate(target, omega_h: float | None = None, transient: int = DEFAULT_TRAN
 def _settle_rule(settle, max_period: int = 32):
     """The settling rule of ``settle=True`` (``cfdyn.analysis.settling``), None for False."""
     from . import validate
-    from .analysis.settling import SettleRule
+    from .analysis.settling import rule_for
 
-    return SettleRule(max_period=max_period) if validate.flag("settle", settle) else None
+    return rule_for(validate.flag("settle", settle), max_period)
 
 
 def physical_quantities(response):

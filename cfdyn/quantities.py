@@ -146,7 +146,6 @@ class Quantities:
     dynamic_factor: float
     static_mesh_force: float
     attrs: dict = field(default_factory=dict)
-    blocks: dict = field(default_factory=dict)  # prefix -> (samples, supports), when built so
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in self.values:
@@ -157,33 +156,21 @@ class Quantities:
     def summary(self) -> dict:
         """Per-record figures: the dynamic factor, DTE peak to peak and rms of its dynamic
         part [um], and of the 5-DOF model peak and rms of each acceleration [m/s^2] and the
-        peak of each bearing force [N] (over the supports at once: a sweep asks this at every
-        point)."""
+        peak of each bearing force [N] (a sweep stores the same figures without the series,
+        ``record_summary``)."""
         dte = self.values["dte"]
         out = {"dynamic_factor": self.dynamic_factor,
                "static_mesh_force_N": self.static_mesh_force,
                "dte_peak_to_peak_um": float(np.ptp(dte)),
                "dte_rms_um": float(np.sqrt(np.mean(self.values["dte_dynamic"] ** 2)))}
         names = [d for d in SUPPORTS if f"a{d}" in self.values]
-        if names:
-            acc = self.support_matrix("a", names)
-            peak = np.max(np.abs(acc), axis=0)
-            rms = np.sqrt(np.mean((acc - acc.mean(axis=0)) ** 2, axis=0))
-            force = np.max(np.abs(self.support_matrix("F", names)), axis=0)
-            for j, d in enumerate(names):
-                out[f"a{d}_peak_m_s2"] = float(peak[j])
-                out[f"a{d}_rms_m_s2"] = float(rms[j])
-            for j, d in enumerate(names):
-                out[f"F{d}_peak_N"] = float(force[j])
+        for d in names:
+            a = self.values[f"a{d}"]
+            out[f"a{d}_peak_m_s2"] = float(np.max(np.abs(a)))
+            out[f"a{d}_rms_m_s2"] = float(np.sqrt(np.mean((a - a.mean()) ** 2)))
+        for d in names:
+            out[f"F{d}_peak_N"] = float(np.max(np.abs(self.values[f"F{d}"])))
         return out
-
-    def support_matrix(self, prefix: str, names) -> np.ndarray:
-        """``(samples, supports)``: the observables ``prefix + support`` side by side (the
-        block they were computed in where there is one, else stacked)."""
-        block = self.blocks.get(prefix)
-        if block is not None and list(names) == list(SUPPORTS)[: block.shape[1]]:
-            return block
-        return np.stack([self.values[f"{prefix}{d}"] for d in names], axis=1)
 
     def to_xarray(self):
         """The observables over ``time`` [s], with CF ``units`` and ``long_name``."""
@@ -212,13 +199,9 @@ def quantities(record, rates: np.ndarray | None = None) -> Quantities:
               "dte": np.asarray(record.delta) * b * 1e6}
     values["dte_dynamic"] = values["dte"] - values["dte"].mean()
     values["mesh_force"] = np.asarray(record.force) * p.k_mm * b
-    blocks = {}
     if "disp_x1" in physical_names(system):
         # the four supports at once, as (samples, 4) blocks: one pass over the record each
-        pos = [i for i, _, _, _ in SUPPORTS.values()]
-        vel = [iv for _, iv, _, _ in SUPPORTS.values()]
-        stiff = np.array([getattr(p, k) for _, _, k, _ in SUPPORTS.values()]) * b
-        damp = np.array([p.damping(c) for _, _, _, c in SUPPORTS.values()]) * b * wn
+        pos, vel, stiff, damp = _support_arrays(system)
         states = np.asarray(record.states, dtype=float)
         x, v = states[:, pos], states[:, vel]
         blocks = {"disp_": x * (b * 1e6), "vel_": v * (b * wn * 1e3),
@@ -231,7 +214,18 @@ def quantities(record, rates: np.ndarray | None = None) -> Quantities:
     Fs = sc.static_force
     return Quantities(values, float(values["mesh_force"].max() / Fs), float(Fs),
                       attrs={"model": system.name, "omega_h": float(system.omega_h),
-                             "rpm": float(system.rpm)}, blocks=blocks)
+                             "rpm": float(system.rpm)})
+
+
+def _support_arrays(system) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Of the supports in ``SUPPORTS`` order: the indices of their displacement and velocity
+    states, and their stiffness and damping scaled so that ``stiff x + damp v`` is the bearing
+    force in N for dimensionless ``x, v``."""
+    p, b, wn = system.params, system.params.b, system.scales.omega_n
+    rows = list(SUPPORTS.values())
+    return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+            np.array([getattr(p, r[2]) for r in rows]) * b,
+            np.array([p.damping(r[3]) for r in rows]) * b * wn)
 
 
 def record_summary(record, rates: np.ndarray | None = None) -> dict:
@@ -252,13 +246,10 @@ def record_summary(record, rates: np.ndarray | None = None) -> dict:
            "dte_peak_to_peak_um": float(np.ptp(dte)),
            "dte_rms_um": float(np.sqrt(np.mean((dte - dte.mean()) ** 2)))}
     if "disp_x1" in physical_names(system):
-        rows = list(SUPPORTS.values())
-        fig = np.empty((len(rows), 3))
+        fig = np.empty((len(SUPPORTS), 3))
         _support_figures(np.ascontiguousarray(record.states, dtype=float),
                          rates_at_samples(record) if rates is None else rates,
-                         np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
-                         np.array([getattr(p, r[2]) for r in rows]) * b,
-                         np.array([p.damping(r[3]) for r in rows]) * b * wn, fig)
+                         *_support_arrays(system), fig)
         for j, d in enumerate(SUPPORTS):
             out[f"a{d}_peak_m_s2"] = float(fig[j, 0] * b * wn * wn)
             out[f"a{d}_rms_m_s2"] = float(fig[j, 1] * b * wn * wn)

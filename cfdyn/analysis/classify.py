@@ -255,12 +255,9 @@ def classify(system: System, transient: int = 200, periods: int = 300,
     (``settle``: True or a ``settling.SettleRule``, which ends the transient when the
     response has settled, ``transient`` its maximum; a record that disagrees with it is
     classified after the full transient instead, as the campaign points do)."""
-    from .settling import SettleRule, record_agrees
+    from .settling import needs_full_transient, rule_for
 
-    if settle is True:
-        settle = SettleRule(max_period=max_period)
-    elif settle is False:
-        settle = None
+    settle = rule_for(settle, max_period)
     policy = Policy(max_period=max_period, tol=tol)
     stride = stride_for(system, samples_per_mesh)
     try:
@@ -268,8 +265,7 @@ def classify(system: System, transient: int = 200, periods: int = 300,
                        settle=settle)
         c = classify_record(rec, policy, lyapunov=lyapunov, seed=seed)
         tr = rec.transient
-        if settle is not None and tr.settled and tr.periods < transient and \
-                not record_agrees(tr, c.period):
+        if settle is not None and needs_full_transient(tr, transient, c.period):
             rec = simulate(system, transient=transient, periods=periods, y0=y0, stride=stride)
             c = classify_record(rec, policy, lyapunov=lyapunov, seed=seed)
             tr = rec.transient

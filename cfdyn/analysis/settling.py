@@ -146,6 +146,26 @@ def check_settled(points: np.ndarray, extent: np.ndarray, rule: SettleRule) -> C
     return Check(False, periods_needed=best_need)
 
 
+def rule_for(settle, max_period: int = 32) -> SettleRule | None:
+    """The rule an API or CLI ``settle`` option names: None or False (a fixed transient) ->
+    None, True -> ``SettleRule(max_period=max_period)``, a ``SettleRule`` as given."""
+    if settle is None or settle is False:
+        return None
+    if settle is True:
+        return SettleRule(max_period=max_period)
+    if isinstance(settle, SettleRule):
+        return settle
+    raise ParameterError(f"option 'settle' = {settle!r} is not allowed: allowed is True, False "
+                         "or a cfdyn.analysis.settling.SettleRule")
+
+
+def needs_full_transient(transient, max_periods: int, period: int | None) -> bool:
+    """Whether a point must be computed again with the whole transient: its transient settled
+    before ``max_periods`` but its record's ``period`` disagrees (``record_agrees``)."""
+    return transient.settled and transient.periods < max_periods and \
+        not record_agrees(transient, period)
+
+
 def record_agrees(transient, period: int | None) -> bool:
     """Whether a record's period (the classification's, None when it did not repeat) is one
     the settled section allows: a divisor of the n it settled on (a period-1 orbit repeats

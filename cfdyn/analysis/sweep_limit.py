@@ -37,7 +37,7 @@ from ..response import advance, run_transient, stride_for
 from .bands import GRAZING, JUMP, NOT_FOLLOWED, RANGE_END, BandEnd, band_list, edge_messages
 from .classify import DEFAULT_TOL, section_period
 from .limits import DOUBLE, LEVEL, SEPARATION, LimitResult
-from .settling import SettleRule, record_agrees
+from .settling import record_agrees, rule_for
 
 
 class SweepEvaluator:
@@ -49,7 +49,7 @@ class SweepEvaluator:
         self.model, self.params = model, params
         self.transient, self.record = transient, record
         self.steps = steps_per_mesh
-        self.rule = SettleRule() if settle else None
+        self.rule = rule_for(bool(settle))
         self.settled_periods = []  # each trial's transient, in forcing periods
 
     def system(self, w):

@@ -15,7 +15,7 @@ import numpy as np
 from ..analysis.classify import Policy, motion_evidence
 from ..analysis.contact import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED, contact_regime
 from ..analysis.poincare import observables_at
-from ..analysis.settling import SettleRule, record_agrees
+from ..analysis.settling import needs_full_transient, rule_for
 from ..errors import CfdynError, IntegrationError
 from ..integrate.rk4 import STATUS_TEXT
 from ..models import build_system
@@ -28,6 +28,7 @@ REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}
 REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
 STATUS_PENDING, STATUS_DONE, STATUS_FAILED = 0, 1, 2
 LABEL_LEN = 24
+RAN_FULL = "ran the full"  # a point computed again with the whole transient says so
 
 
 @dataclass
@@ -170,15 +171,15 @@ def compute_point(spec, task: PointTask) -> dict:
         y0 = None
     transient, record = periods_for(spec, system)
     start = (system.static_state if y0 is None else np.asarray(y0, dtype=float)).copy()
-    rule = SettleRule(max_period=spec.max_period) if spec.settle else None
+    rule = rule_for(spec.settle, spec.max_period)
     try:
         run = _integrate_and_classify(spec, system, start.copy(), transient, record, rule)
         tr, note = run["transient"], ""
-        if tr.settled and tr.periods < transient and not record_agrees(tr, run["period"]):
+        if needs_full_transient(tr, transient, run["period"]):
             # the section looked settled, the record says otherwise (a saddle passed by, a
             # slow drift the contraction estimate missed): the full transient decides
             note = (f"the transient settled onto period {tr.period or 'rest'} after "
-                    f"{tr.periods} periods but the record is {run['label']}: ran the full "
+                    f"{tr.periods} periods but the record is {run['label']}: {RAN_FULL} "
                     f"{transient}")
             run = _integrate_and_classify(spec, system, start.copy(), transient, record, None)
     except CfdynError as exc:

@@ -65,7 +65,9 @@ def transient_summary(camp) -> dict | None:
     if not done.any():
         return None
     p = periods[done]
-    again = int(sum("ran the full" in str(r) for r in np.ravel(camp["reason"][done])))
+    from .point import RAN_FULL
+
+    again = int(sum(RAN_FULL in str(r) for r in np.ravel(camp["reason"][done])))
     return {"settle": bool(camp.spec.settle), "points": int(done.sum()),
             "settled": int(np.sum(settled[done] == 1)), "min": int(p.min()),
             "median": float(np.median(p)), "max": int(p.max()),

@@ -81,12 +81,12 @@ def simulate(
     system = build_system(model, omega_h, gather_values(config, set_),
                           steps_per_mesh=steps_per_mesh, rpm=rpm)
     try:
-        from ..analysis.settling import SettleRule
+        from ..analysis.settling import rule_for
         from ..response import simulate as run
 
         record = run(system, transient=transient, periods=periods,
                      samples_per_mesh=samples_per_mesh, y0=parse_init(init),
-                     settle=SettleRule() if settle else None)
+                     settle=rule_for(settle))
     except IntegrationError as exc:
         if out is not None and exc.partial is not None:
             from ..io.records import write_record
@@ -362,19 +362,19 @@ def classify(
     say = ResultLines(quiet)
     from ..analysis.classify import Policy
     from ..analysis.classify import classify as run_classify
-    from ..analysis.settling import SettleRule
+    from ..analysis.settling import rule_for
 
     plot = plot_path(plot)
     Policy(max_period=max_period, tol=tol)  # checked before any work
     system = bound_system(model, omega_h, set_, config, steps_per_mesh, rpm)
     c = run_classify(system, transient=transient, periods=periods, max_period=max_period,
                      tol=tol, lyapunov=lyapunov,
-                     settle=SettleRule(max_period=max_period) if settle else None)
+                     settle=rule_for(settle, max_period))
     if plot is not None:
         from ..response import simulate as run
 
         response_panel(system, run(system, transient=transient, periods=2,
-                                   settle=SettleRule(max_period=max_period) if settle else None),
+                                   settle=rule_for(settle, max_period)),
                        plot, c)
     out = {"model": system.name, **c.as_dict()}
     if c.label == "diverged":
