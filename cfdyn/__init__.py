@@ -41,6 +41,7 @@ _PUBLIC = {
     "periodic_orbit": "api", "continuation": "api", "limit_curves": "api",
     "fold_curves": "api", "attractors": "api", "resume_attractors": "api",
     "physical_quantities": "api", "compare": "api", "fit": "api", "read_signal": "rig.signals",
+    "tolerance_study": "api",
     "REGISTRY": "models", "System": "models", "Record": "response",
     "CfdynError": "errors", "ParameterError": "errors", "IntegrationError": "errors",
 }

@@ -577,6 +577,69 @@ def limit(target, omega_range: tuple[float, float] = (0.05, 1.5), tol: float | N
                        settle=validate.flag("settle", settle))
 
 
+def tolerance_study(target, sample: dict, out, samples: int = 64,
+                    omega_range: tuple[float, float] = (0.05, 1.5), tol: float | None = None,
+                    method: str = "grazing", transient: int = 40, record: int = 20,
+                    seed: int = 0, below_rpm: float | None = None, settle: bool = True,
+                    workers: int | None = None, progress=None, executor=None) -> dict:
+    """The limit speeds' spread over manufacturing and service tolerances (``cfdyn limit
+    --sample``, docs/validation.md): ``limit(method=...)`` of each of ``samples`` quasi-random
+    (scrambled Sobol) samples of the ``sample`` distributions, stored as a resumable campaign
+    in ``out``; their quantiles, the fraction below ``below_rpm`` and each sampled
+    parameter's first-order sensitivity index.
+
+    Args:
+        target: a ``ModelInstance`` (``cfdyn.model``), a bound ``System`` or a model name: the
+            nominal gear.
+        sample: parameter -> distribution, ``"normal:mean:sd"``, ``"uniform:lo:hi"``,
+            ``"lognormal:median:sigma"`` or ``"triangular:lo:mode:hi"``, in the parameter's
+            unit (SI for the gear models), e.g. ``{"b": "normal:5e-5:2e-6"}``.
+        out: the campaign's HDF5 file (new).
+        samples: the number of samples (rows 0 .. samples - 1 of the sequence).
+        omega_range: ``(a, b)``: the range of omega_h (dimensionless) each search covers.
+        tol: the location tolerance in omega_h; None: 1e-8 for ``"grazing"``, 1e-3 for
+            ``"sweep"``.
+        method: ``"grazing"`` or ``"sweep"`` (``limit``).
+        transient: forcing periods from rest before the first point, and of a sweep's trial.
+        record: forcing periods recorded by a sweep's trial.
+        seed: seed of the Sobol sequence.
+        below_rpm: a pinion speed in rev/min: the fraction of samples whose limit lies below
+            it is reported; None: not.
+        settle: with ``"sweep"``, end each trial's transient when the response has settled.
+        workers: worker processes (None: min(2, CPU count)).
+        progress: None or a function ``progress(done, total)``, counted in samples.
+        executor: where the searches run (default those workers; e.g. a ``DaskExecutor``,
+            shut down by the caller).
+
+    Returns:
+        dict: ``file``, ``samples``, ``done``, ``failed``, ``sampling``, ``seed``, the
+            sampled ``inputs`` (mean, sd), and per limit (``limit_rpm_up``, ...,
+            ``separation_rpm_down``) its quantiles ``q05`` .. ``q95`` in rev/min, mean, sd,
+            ``found``, ``none_in_range``, ``fraction_below`` (with ``below_rpm``) and
+            ``sensitivity`` (first-order indices by parameter).
+    """
+    from . import validate
+    from .analysis.limits import limit_tolerance
+    from .campaign.tolerance import tolerance_spec, tolerance_summary
+
+    out, workers = _campaign_args(out, workers, progress, executor)
+    inst = _instance(target)
+    if not isinstance(sample, dict) or not sample:
+        raise ParameterError(f"argument 'sample' = {validate.shown(sample)} is not allowed: "
+                             "allowed is a dict parameter -> \"kind:a:b\", e.g. "
+                             "{\"b\": \"normal:5e-5:2e-6\"}")
+    samples = validate.integer("samples", samples, 1, validate.MAX_CAMPAIGN_POINTS, "samples")
+    seed = validate.integer("seed", seed, 0, 2**63 - 1, "a seed")
+    if below_rpm is not None:
+        validate.number("below_rpm", below_rpm, lo=0.0, lo_open=True)
+    omega_range = _omega_range("omega_range", omega_range)
+    tol = limit_tolerance(method, tol, omega_range, "tol")
+    spec = tolerance_spec(inst.name, _fixed_values(inst), sample, samples, omega_range, tol,
+                          method, transient, record, seed, validate.flag("settle", settle))
+    return tolerance_summary(_run_new_campaign(spec, out, workers, progress, executor),
+                             below_rpm)
+
+
 def periodic_orbit(target, omega_h: float | None = None, period: int = 1, y0=None,
                    tol: float = 1e-10, settle: int = 200, steps_per_mesh: int | None = None,
                    rpm: float | None = None):

@@ -75,6 +75,16 @@ def test_the_nominal_sample_gives_the_nominal_limit_exactly(tmp_path):
     assert out["limits"]["limit_rpm_up"]["q50"] == pytest.approx(up.rpm, rel=1e-12)
     assert np.all(camp.to_xarray()["T2"].values == 700.0)
     assert (tmp_path / "t.png").exists()
+    # the API's study is the command's: the same spec, the same limits bit for bit
+    api = cfdyn.tolerance_study(cfdyn.model("bending-torsion"),
+                                {"e_r": "uniform:5e-6:5e-6", "T2": "normal:700:0"},
+                                tmp_path / "api.h5", samples=2)
+    again = cfdyn.open_campaign(tmp_path / "api.h5")
+    assert again.spec == camp.spec
+    assert np.array_equal(again["limit_up"], camp["limit_up"])
+    assert api["limits"]["limit_rpm_up"]["q50"] == out["limits"]["limit_rpm_up"]["q50"]
+    with pytest.raises(cfdyn.ParameterError, match="argument 'sample'"):
+        cfdyn.tolerance_study("bending-torsion", {}, tmp_path / "bad.h5")
 
 
 @pytest.mark.slow

@@ -16,6 +16,23 @@ LIMITS = {"limit_rpm_up": "reverse contact, sweep up", "limit_rpm_down":
           "separation_rpm_down": "separation, sweep down"}
 
 
+def tolerance_spec(model: str, params: dict, sampling: dict, samples: int,
+                   omega_range: tuple[float, float], tol: float, method: str, transient: int,
+                   record: int, seed: int = 0, settle: bool = True):
+    """The campaign of a tolerance study (``cfdyn limit --sample``, ``cfdyn.tolerance_study``):
+    one limit search (``method``, to ``tol`` over ``omega_range``) per sample of the
+    ``sampling`` distributions (parameter -> "kind:a:b"), over the axis ``sample`` 0 ..
+    ``samples`` - 1.  The one branch of independent searches is cut into lanes so that the
+    pool or cluster runs them at once (a limit search carries no state: no seams to check)."""
+    from .spec import build_spec
+
+    return build_spec(model, [{"name": "sample", "values": list(range(samples))}], params,
+                      task="limit", direction="up", transient=transient, record=record,
+                      limit_range=tuple(omega_range), limit_tol=tol, limit_method=method,
+                      seed=seed, sampling=dict(sampling), segments=min(samples, 64),
+                      settle=settle, name="tolerance study of the limit speed")
+
+
 def sampled_inputs(camp) -> dict[str, np.ndarray]:
     """The parameter values of every sample of a tolerance campaign, by name."""
     if camp.axis_name != "sample" or not camp.spec.sampling:

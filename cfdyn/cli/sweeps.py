@@ -403,8 +403,8 @@ def _tolerance_study(model, values, sample, samples, seed, below_rpm, omega_rang
     """``cfdyn limit --sample NAME=KIND:A:B ... --samples N``: the limits of N quasi-random
     samples of the stated distributions (``cfdyn.sampling``), a campaign over the axis
     ``sample``; their quantiles, the fraction below ``--below-rpm``, sensitivity indices."""
-    from ..campaign import build_spec, new_campaign, open_campaign
-    from ..campaign.tolerance import limit_speeds, tolerance_summary
+    from ..campaign import new_campaign, open_campaign
+    from ..campaign.tolerance import limit_speeds, tolerance_spec, tolerance_summary
     from ..errors import ParameterError
     from ..plotting.tolerance import plot_tolerance
 
@@ -419,13 +419,8 @@ def _tolerance_study(model, values, sample, samples, seed, below_rpm, omega_rang
                                  "NAME=KIND:A:B")
         name, text = (t.strip() for t in item.split("=", 1))
         sampling[name] = text
-    # one branch of independent searches: cut into lanes so that the pool or cluster runs
-    # them at once (a limit search carries no state: no seams to check)
-    spec = build_spec(model, [{"name": "sample", "values": list(range(samples))}], values,
-                      task="limit", direction="up", transient=transient, record=record,
-                      limit_range=omega_range, limit_tol=tol, limit_method=method, seed=seed,
-                      sampling=sampling, segments=min(samples, 64), settle=settle,
-                      name="tolerance study of the limit speed")
+    spec = tolerance_spec(model, values, sampling, samples, omega_range, tol, method,
+                          transient, record, seed, settle)
     out, plot = default_or_new(out, plot, Path("results") / "limit_samples.h5", as_json)
     open_cluster(scheduler, cluster, workers)
     run_with_progress(out, new_campaign(out, spec), workers, quiet or as_json)
