@@ -605,7 +605,8 @@ def tolerance_study(target, sample: dict, out, samples: int = 64,
         seed: seed of the Sobol sequence.
         below_rpm: a pinion speed in rev/min: the fraction of samples whose limit lies below
             it is reported; None: not.
-        settle: with ``"sweep"``, end each trial's transient when the response has settled.
+        settle: with ``"sweep"``, end each trial's transient when the response has settled
+            (``transient`` is then the most forcing periods it runs).
         workers: worker processes (None: min(2, CPU count)).
         progress: None or a function ``progress(done, total)``, counted in samples.
         executor: where the searches run (default those workers; e.g. a ``DaskExecutor``,
