@@ -398,7 +398,7 @@ def _run_new_campaign(spec, out, workers, progress=None, executor=None):
 
 
 def sweep(target, param: str, values, out, direction: str = "both", omega_h=None,
-          initial_conditions: int = 1, transient: int = 40, record: int = 30,
+          initial_conditions: int = 1, transient: int | None = None, record: int = 30,
           section: str = "forcing", lyapunov: bool = False, workers: int | None = None,
           progress=None, executor=None, **options):
     """Orbit diagram over ``param`` continued up and/or down (``cfdyn bifurcation``): a
@@ -422,10 +422,10 @@ def sweep(target, param: str, values, out, direction: str = "both", omega_h=None
         initial_conditions: above 1, that many random starts per point (spread 1 in delta/b),
             without continuation.
         transient: the most forcing periods dropped at each point (at least
-            ``min_mesh_periods`` = 400 mesh periods): each point's transient ends when its
-            response has settled (``cfdyn.analysis.settling``; ``settle=False`` in
-            ``options``: always all of them); the periods run are stored per point
-            (``transient_periods``).
+            ``min_mesh_periods`` = 400 mesh periods; None: 400, or 40 with ``settle=False``):
+            each point's transient ends when its response has settled
+            (``cfdyn.analysis.settling``; ``settle=False`` in ``options``: always all of
+            them); the periods run are stored per point (``transient_periods``).
         record: forcing periods analysed at each point (at least a quarter of
             ``min_mesh_periods`` mesh periods).
         section: the section stored per point, in delta/b: ``"forcing"`` or ``"mesh"``
@@ -460,7 +460,7 @@ def sweep(target, param: str, values, out, direction: str = "both", omega_h=None
 
 
 def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: str = "up",
-               transient: int = 40, record: int = 20, workers: int | None = None,
+               transient: int | None = None, record: int = 20, workers: int | None = None,
                progress=None, executor=None):
     """Regime map over two axes (``cfdyn map``): ``x = ("omega_h", values)`` is continued,
     ``y = (name, values)`` has one branch per value; returns the ``Campaign``.
@@ -475,7 +475,7 @@ def regime_map(target, x: tuple[str, Any], y: tuple[str, Any], out, direction: s
         out: the new HDF5 file the campaign is written to (``.h5``).
         direction: ``"up"``, ``"down"`` or ``"both"`` along axis 1.
         transient: the most forcing periods dropped at each point (it ends when the response
-            has settled, ``cfdyn.analysis.settling``).
+            has settled, ``cfdyn.analysis.settling``; None: 400).
         record: forcing periods analysed at each point.
         workers: workers (None: min(2, CPU count)): threads of this process for a sweep's
             points, processes for limit searches.

@@ -347,3 +347,62 @@ def test_cli_settle_options(tmp_path):
     show = run_cli("campaign", "show", h5)
     assert "fixed transients: 400 to 400 forcing periods (median 400), 0 of 3 points " \
         "settled" in show.stdout, show.stdout
+
+
+LIGHT_GEAR = {"c_m": 625.0, "c_x1": 565.0, "c_y1": 527.5, "c_x2": 4000.0, "c_y2": 3875.0,
+              "T2": 1500.0}  # a quarter of the paper's damping, coexisting responses
+
+
+@pytest.mark.parametrize("omega_h", [0.62, 0.83])
+def test_default_maximum_settles_a_light_gear(tmp_path, omega_h):
+    """The sweeps' default most transient (400 forcing periods, settled) gives a lightly
+    damped gear's point the label and sections of a 1200-period fixed transient, where the
+    former default of 40 fixed periods labels the transient instead (from rest, these points
+    approach their orbit at a multiplier near 0.95 a period: 80 to 300 periods)."""
+    m = cfdyn.model("bending-torsion", **LIGHT_GEAR)
+
+    def point(name, **kw):
+        c = cfdyn.sweep(m, "omega_h", [omega_h], tmp_path / f"{name}.h5", direction="up",
+                        workers=1, **kw)
+        sec = np.asarray(c["sections"][0][0])
+        return c, c["label"][0][0], sec[np.isfinite(sec)]
+
+    default, label, sec = point("default")
+    fixed40, label40, _ = point("fixed40", transient=40, settle=False)
+    ref, ref_label, ref_sec = point("long", transient=1200, settle=False)
+    assert default.spec.transient == settling.SETTLED_TRANSIENT == 400
+    assert fixed40.spec.transient == settling.FIXED_TRANSIENT == 40
+    assert label == ref_label == "period-1" and int(default["settled"][0][0]) == 1
+    assert 40 < int(default["transient_periods"][0][0]) < 400
+    assert label40 != ref_label  # the premise: 40 periods were not enough here
+    extent = float(ref["max_delta"][0][0] - ref["min_delta"][0][0])  # of delta/b
+    assert sec.size == ref_sec.size == 30
+    assert np.max(np.abs(sec - ref_sec)) <= 1e-5 * extent
+
+
+def test_cli_default_maximum_and_the_unsettled_warning(tmp_path):
+    """`bifurcation` stores the settled default (400) unless --fixed-transient (40); a spec
+    file without `transient` gets it too; a periodic label on a point that ran its whole
+    maximum without settling is named in the report."""
+    from cfdyn.campaign.spec import spec_from_toml_text
+
+    sets = [a for k, v in LIGHT_GEAR.items() for a in ("--set", f"{k}={v}")]
+    common = ["bifurcation", "--values", "0.83", "--direction", "up", "--workers", "1",
+              "--quiet", *sets]
+    runs = {}
+    for name, extra in (("default", []), ("short", ["--transient", "40"]),
+                        ("fixed", ["--fixed-transient"])):
+        h5 = tmp_path / f"{name}.h5"
+        runs[name] = run_cli(*common, *extra, "--out", h5, "--plot", tmp_path / f"{name}.png")
+        assert runs[name].returncode == 0, runs[name].stderr
+        runs[name].spec = cfdyn.open_campaign(h5).spec
+    assert runs["default"].spec.transient == 400 and runs["default"].spec.settle
+    assert runs["fixed"].spec.transient == 40 and not runs["fixed"].spec.settle
+    assert runs["short"].spec.transient == 40 and runs["short"].spec.settle
+    warning = "1 point labelled periodic ran all 40 periods without settling"
+    assert warning in runs["short"].stdout, runs["short"].stdout
+    assert "without settling" not in runs["default"].stdout, runs["default"].stdout
+    assert "without settling" not in runs["fixed"].stdout  # fixed: nothing was to settle
+    toml = '[[axes]]\nname = "omega_h"\nvalues = [0.5]\n'
+    assert spec_from_toml_text(toml).transient == 400
+    assert spec_from_toml_text(toml + "[integration]\nsettle = false\n").transient == 40

@@ -58,6 +58,14 @@ import numpy as np
 
 from ..errors import ParameterError
 
+# The default most forcing periods of a sweep's or a map's transient: settled, most points
+# end within a few periods, so a long maximum costs only where a response settles slowly (next
+# to a bifurcation), and there it decides the label.  Measured on the lightly damped gear of
+# docs/campaigns.md ("The default maximum"): 24 of 183 labels at a maximum of 40 periods were
+# the transient's, 1 at 400; a chaotic or quasi-periodic point, which never settles, runs all
+# of it.  A fixed transient keeps the sweeps' earlier default.
+SETTLED_TRANSIENT = 400
+FIXED_TRANSIENT = 40
 ROUNDING = 1e-3  # D_j below tol times this: a repeat to rounding, settled whatever q says
 LOOSE = 1e-2  # a period n is examined only where the newest point repeats to this, relative
 
@@ -157,6 +165,13 @@ def rule_for(settle, max_period: int = 32) -> SettleRule | None:
         return settle
     raise ParameterError(f"option 'settle' = {settle!r} is not allowed: allowed is True, False "
                          "or a cfdyn.analysis.settling.SettleRule")
+
+
+def default_transient(settle) -> int:
+    """The default most forcing periods of a sweep's or a map's transient: ``SETTLED_TRANSIENT``
+    when it ends where the response has settled (``settle`` true or a rule), else the
+    whole ``FIXED_TRANSIENT``."""
+    return FIXED_TRANSIENT if settle is None or settle is False else SETTLED_TRANSIENT
 
 
 def needs_full_transient(transient, max_periods: int, period: int | None) -> bool:

@@ -271,10 +271,15 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None,
                                  ">= 0")
     if len(ax) == 2 and ax[0].name == ax[1].name:
         raise ParameterError(f"the two axes sweep the same parameter '{ax[0].name}'")
-    for key, value in options.items():
-        _check_type(key, value)
     if not stored:
         options.setdefault("settle", True)
+        if options.get("transient") is None and options.get("task", "orbit") == "orbit":
+            # a sweep's or a map's default most transient: long when it settles
+            from ..analysis.settling import default_transient
+
+            options["transient"] = default_transient(options["settle"])
+    for key, value in options.items():
+        _check_type(key, value)
     if options.get("sampling"):
         _check_sampling(model, options["sampling"], [a.name for a in ax])
     if options.get("limit_method") == "grazing" and "limit_tol" not in options:

@@ -64,6 +64,12 @@ def report(camp, as_json: bool, plot: Path | None):
                    f"{tr['median']:g}), {tr['settled']} of {tr['points']} points settled"
                    + (f", {tr['run_again']} computed again with the whole transient (their "
                       "record disagreed)" if tr["run_again"] else ""))
+        if tr["settle"] and tr.get("unsettled_periodic"):
+            n = tr["unsettled_periodic"]
+            typer.echo(f"  {n} point{'s' if n > 1 else ''} labelled periodic ran all "
+                       f"{tr['most']} periods without settling (an approach slower than 0.95 "
+                       "a period): a longer --transient may change "
+                       f"{'their labels' if n > 1 else 'its label'}")
     seams = summary.get("seams")
     if seams:
         typer.echo(f"  {seams['segments']} segments a branch; {seams['checked']} seam checks, "

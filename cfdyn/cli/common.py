@@ -109,6 +109,11 @@ OmegaOpt = Annotated[
 ]
 TransientOpt = Annotated[int, typer.Option(help="Forcing periods dropped as transient (with "
                                                 "--settle: the most).")]
+TransientMaxOpt = Annotated[int | None, typer.Option(
+    "--transient", show_default=False,
+    help="Most forcing periods of transient per point: each ends when settled [default: 400]; "
+         "with --fixed-transient all of them run [default: 40] (docs/campaigns.md, \"The "
+         "default maximum\").")]
 SettleFlagOpt = Annotated[bool, typer.Option(
     "--settle", help="End the transient when the response has settled onto a periodic orbit "
                      "(--transient is then the most; docs/campaigns.md, \"Settled "

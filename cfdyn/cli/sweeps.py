@@ -23,6 +23,7 @@ from .common import (
     SegmentsOpt,
     SetOpt,
     SettleOpt,
+    TransientMaxOpt,
     WorkersOpt,
     app,
     check_workers,
@@ -61,10 +62,7 @@ def bifurcation(
     section: Annotated[str, typer.Option(help="forcing | mesh (stroboscopic) | max "
                                               "(maxima of delta/b).")] = "forcing",
     observable: Annotated[str, typer.Option(help="Section observable (delta).")] = "delta",
-    transient: Annotated[int, typer.Option(help="Most forcing periods of transient per point "
-                                                "(each ends when settled; --fixed-transient: "
-                                                "all).")]
-    = 40,
+    transient: TransientMaxOpt = None,
     record: Annotated[int, typer.Option(help="Forcing periods analysed per point.")] = 30,
     settle: SettleOpt = True,
     steps_per_mesh: Annotated[int, typer.Option(help="0: default step.")] = 0,
@@ -520,10 +518,7 @@ def regime_map(
     set_: SetOpt = None,
     config: ConfigOpt = None,
     direction: Annotated[str, typer.Option(help="up, down or both.")] = "up",
-    transient: Annotated[int, typer.Option(help="Most forcing periods of transient per point "
-                                                "(each ends when settled; --fixed-transient: "
-                                                "all).")]
-    = 40,
+    transient: TransientMaxOpt = None,
     record: Annotated[int, typer.Option(help="Forcing periods analysed per point.")] = 20,
     settle: SettleOpt = True,
     out: Annotated[Path | None, typer.Option(help="HDF5 file (default results/map.h5).")]
