@@ -406,3 +406,35 @@ def test_cli_default_maximum_and_the_unsettled_warning(tmp_path):
     toml = '[[axes]]\nname = "omega_h"\nvalues = [0.5]\n'
     assert spec_from_toml_text(toml).transient == 400
     assert spec_from_toml_text(toml + "[integration]\nsettle = false\n").transient == 40
+
+
+def test_settled_transient_is_a_fixed_one_of_its_length():
+    """A transient that settled after P periods is, bit for bit, a fixed transient of P
+    periods (one step counter): what lets a caller run the classified response again."""
+    system = build_system("bending-torsion", 0.45)
+    settled = cfdyn.simulate(system, transient=200, periods=2, settle=True)
+    p = settled.transient.periods
+    assert settled.transient.settled and p < 200
+    fixed = cfdyn.simulate(system, transient=p, periods=2)
+    assert np.array_equal(settled.states, fixed.states)
+    assert np.array_equal(settled.final_state, fixed.final_state)
+
+
+@pytest.mark.parametrize("disagree", [False, True])
+def test_classify_panel_shows_the_classified_transient(tmp_path, monkeypatch, disagree):
+    """`classify --settle --plot`: the response panel is drawn from the transient the
+    classification ran, also where its record disagreed and it ran the whole transient
+    (forced here), not from a transient settled anew."""
+    import cfdyn.cli.single as single
+
+    if disagree:
+        monkeypatch.setattr(settling, "record_agrees", lambda transient, period: False)
+    seen = {}
+    monkeypatch.setattr(single, "response_panel",
+                        lambda system, record, plot, c=None: seen.update(record=record))
+    out = run_cli("classify", "--omega-h", "0.45", "--settle", "--no-lyapunov",
+                  "--transient", "60", "--periods", "40", "--plot", tmp_path / "c.png")
+    assert out.returncode == 0, out.stderr
+    ran = seen["record"].transient.periods
+    assert f"transient {ran} of at most 60 forcing periods" in out.stdout, out.stdout
+    assert (ran == 60) == disagree

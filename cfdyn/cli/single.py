@@ -373,9 +373,11 @@ def classify(
     if plot is not None:
         from ..response import simulate as run
 
-        response_panel(system, run(system, transient=transient, periods=2,
-                                   settle=rule_for(settle, max_period)),
-                       plot, c)
+        # the transient the classification ran (settled, or whole where its record
+        # disagreed), run again as a fixed one: the same steps bit for bit, so the panel
+        # shows the response classified, not one settled anew
+        ran = transient if c.transient_periods is None else c.transient_periods
+        response_panel(system, run(system, transient=ran, periods=2), plot, c)
     out = {"model": system.name, **c.as_dict()}
     if c.label == "diverged":
         from ..errors import RunFailed
