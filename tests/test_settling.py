@@ -399,7 +399,7 @@ def test_cli_default_maximum_and_the_unsettled_warning(tmp_path):
     assert runs["default"].spec.transient == 400 and runs["default"].spec.settle
     assert runs["fixed"].spec.transient == 40 and not runs["fixed"].spec.settle
     assert runs["short"].spec.transient == 40 and runs["short"].spec.settle
-    warning = "1 point labelled periodic ran all 40 periods without settling"
+    warning = "1 point labelled periodic ran all 40 periods of its maximum without settling"
     assert warning in runs["short"].stdout, runs["short"].stdout
     assert "without settling" not in runs["default"].stdout, runs["default"].stdout
     assert "without settling" not in runs["fixed"].stdout  # fixed: nothing was to settle

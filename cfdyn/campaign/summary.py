@@ -57,9 +57,10 @@ def campaign_summary(camp) -> dict:
 def transient_summary(camp) -> dict | None:
     """How the finished points' transients ended (``cfdyn.analysis.settling``): the spread of
     the periods run, how many settled, how many ran the whole transient (the most any point
-    ran), how many were computed again because the record disagreed, how many ran the most
-    allowed (``most``) without settling and yet carry a periodic label; None for a file before
-    the rule or a campaign of limit searches."""
+    ran), how many were computed again because the record disagreed, how many ran their
+    whole maximum without settling and yet carry a periodic label (and the least and most
+    periods they ran: the spec's maximum, or the floor of ``min_mesh_periods``); None for a
+    file before the rule or a campaign of limit searches."""
     periods = camp["transient_periods"]
     settled = camp["settled"]
     done = (camp["status"] == 1) & (periods >= 0)
@@ -72,10 +73,12 @@ def transient_summary(camp) -> dict | None:
     # a periodic label on a transient that ran to its maximum without settling: an approach
     # slower than the rule's bound, whose label a longer transient may still change
     unsettled = done & (settled == 0)
-    periodic = sum(motion_class(str(lab)) in ("period-1", "period-2", "period-n")
-                   for lab in np.ravel(camp["label"][unsettled]))
+    periodic = np.array([motion_class(str(lab)) in ("period-1", "period-2", "period-n")
+                         for lab in np.ravel(camp["label"][unsettled])], dtype=bool)
+    ran = periods[unsettled][periodic]  # each its own maximum (the spec's, or the floor)
     return {"settle": bool(camp.spec.settle), "points": int(done.sum()),
             "settled": int(np.sum(settled[done] == 1)), "min": int(p.min()),
             "median": float(np.median(p)), "max": int(p.max()),
             "at_most": int(np.sum(p == p.max())), "run_again": again,
-            "most": int(camp.spec.transient), "unsettled_periodic": int(periodic)}
+            "unsettled_periodic": int(ran.size),
+            "unsettled_periodic_ran": [int(ran.min()), int(ran.max())] if ran.size else None}

@@ -65,10 +65,11 @@ def report(camp, as_json: bool, plot: Path | None):
                    + (f", {tr['run_again']} computed again with the whole transient (their "
                       "record disagreed)" if tr["run_again"] else ""))
         if tr["settle"] and tr.get("unsettled_periodic"):
-            n = tr["unsettled_periodic"]
+            n, (lo, hi) = tr["unsettled_periodic"], tr["unsettled_periodic_ran"]
             typer.echo(f"  {n} point{'s' if n > 1 else ''} labelled periodic ran all "
-                       f"{tr['most']} periods without settling (an approach slower than 0.95 "
-                       "a period): a longer --transient may change "
+                       f"{lo if lo == hi else f'{lo} to {hi}'} periods of "
+                       f"{'their' if n > 1 else 'its'} maximum without settling (an approach "
+                       "slower than 0.95 a period): a longer --transient may change "
                        f"{'their labels' if n > 1 else 'its label'}")
     seams = summary.get("seams")
     if seams:
