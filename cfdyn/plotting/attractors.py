@@ -8,6 +8,7 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
+from .output import finish
 from .response import plt, wrap_title
 
 COLORS = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9")
@@ -67,10 +68,7 @@ def plot_attractors(res, path=None, title=""):
     ph.legend(handles=handles, fontsize=7, loc="best")
     fig.suptitle(wrap_title(title or f"{res.model}: attractors at omega_h = {res.omega_h:g} "
                             f"from {len(res.starts)} starts", 120), fontsize=9)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)
 
 
 def plot_tracked_attractors(res, path=None, title=""):
@@ -161,10 +159,7 @@ def plot_tracked_attractors(res, path=None, title=""):
     low.set_xlabel(r"$\Omega_h/\omega_n$ (omega_h)")
     low.legend(fontsize=7, loc="best")
     fig.suptitle(wrap_title(title or f"{res.model}: attractors over omega_h", 120), fontsize=9)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)
 
 
 def _rank(regime) -> int:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..orbits.grazing import LEVELS
+from .output import finish
 from .response import plt, wrap_title
 
 MARKERS = {"fold": ("o", "C3"), "period-doubling": ("s", "k"), "neimark-sacker": ("D", "C4"),
@@ -87,10 +88,7 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path
     if title:
         ax.set_title(wrap_title(title, 110), fontsize=8)
     fig = fig or ax.figure
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)
 
 
 def _with_special_points(b):

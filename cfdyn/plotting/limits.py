@@ -8,6 +8,7 @@ from matplotlib.patches import Patch
 
 from ..analysis.motion import motion_class
 from .branches import axis_label
+from .output import finish
 from .response import plt, wrap_title
 from .sweeps import REGIME_COLORS, REGIME_LABELS
 
@@ -95,10 +96,7 @@ def plot_limit_bands(res, path=None, title=""):
         sec.set_xlabel("pinion speed [rpm]")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax.set_title(wrap_title(title, 100), fontsize=8)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)
 
 
 def plot_limit_chart(camp, path=None, title=""):
@@ -146,10 +144,7 @@ def plot_limit_chart(camp, path=None, title=""):
     ax.set_title(wrap_title(title, 110) + note, fontsize=8)
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)
 
 
 def _error_bars(camp, name, direction, b, use_rpm):
@@ -206,10 +201,7 @@ def plot_regime_map(camp, path=None, title="", direction="up", curves=None):
     h, _ = ax.get_legend_handles_labels()
     ax.legend(handles=handles + h, fontsize=7, loc="upper right", framealpha=0.9)
     ax.set_title(wrap_title(title + f" (sweep {direction})", 130), fontsize=8)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)
 
 
 def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = None,
@@ -279,7 +271,4 @@ def plot_limit_curves(curves, labels, path=None, title="", unit: str | None = No
     ax.set_title(wrap_title(title, 120), fontsize=8)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.spectrum import FREQUENCY_LABELS
+from .output import finish
 from .response import (
     GEAR_NAMES,
     AxisNames,
@@ -110,7 +111,4 @@ def plot_panel(record, section, spec, path=None, classification=None, peaks=None
         regime = c.contact.get("regime", "")
         title += f"\nmotion: {c.label} ({c.confidence} confidence){lam}{K}; {regime}"
     fig.suptitle(title, fontsize=9)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import textwrap
 
+from .output import finish
 from .panel import plot_section, plot_spectrum
 from .response import plot_phase_diagram, plot_time_history, plt
 
@@ -40,7 +41,4 @@ def draw_panels(cases: list[dict], axis_name: str, caption: str = "", path=None)
     lines += textwrap.wrap("not shown: " + "; ".join(s[:140] for s in skipped), width) \
         if skipped else []
     fig.suptitle("\n".join(lines), fontsize=9)
-    if path is not None:
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-    return fig
+    return finish(fig, path, dpi=110)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .output import finish
 from .response import axis_names, parameter_caption, plot_phase_diagram, plot_time_history, plt
 
 
@@ -25,10 +26,7 @@ def plot_periodic_orbit(orbit, record, path=None):
     plot_multipliers(orbit.multipliers, axes[2])
     fig.suptitle(parameter_caption(record.system) + f"\nperiod-{orbit.period} orbit by "
                  f"shooting, {verdict}, closes to {orbit.residual:.1e}", fontsize=9)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)
 
 
 LOG_RADIUS_BELOW = 0.05  # largest |mu| under which the plain plane would show a dot at 0

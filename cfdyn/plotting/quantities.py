@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .output import finish
 from .response import plt, wrap_title
 from .sweeps import BRANCH_COLORS
 
@@ -61,7 +62,4 @@ def plot_quantities(data: dict, path=None, title: str = ""):
     fig.suptitle(wrap_title(f"per-speed quantities over the recorded periods; "
                             f"{limits or 'no reverse contact in the range'}\n{title}", 110),
                  fontsize=8)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)

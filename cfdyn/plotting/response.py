@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import matplotlib.pyplot as plt
 
+from .output import finish
+
 BAND_COLOR = "0.88"
 
 
@@ -125,7 +127,4 @@ def plot_response(record, path=None, title: str | None = None):
     if names.band:
         ax1.legend(loc="lower right", fontsize=8, framealpha=0.9)
     fig.suptitle(title or parameter_caption(record.system), fontsize=9)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..quantities import LONG_NAMES, display_unit
+from .output import finish
 from .response import plt, wrap_title
 
 
@@ -49,7 +50,4 @@ def plot_comparison(c, path=None, title: str = ""):
         f"distance {c.distance:.3f} (noise alone {c.noise_distance:.3f}; tolerance "
         f"{c.tolerance:g}: {verdict}), waveform distance {c.waveform_distance:.3f}\n{title}",
         110), fontsize=8)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)

@@ -13,6 +13,7 @@ from matplotlib.patches import Patch
 
 from ..analysis.motion import motion_class
 from .branches import axis_label
+from .output import finish
 from .response import plt, wrap_title
 
 BRANCH_COLORS = {"up": "C0", "down": "C3", "ic": "0.35"}
@@ -123,7 +124,4 @@ def plot_orbit_diagram(camp, path=None, title: str | None = None, rpm_per_unit: 
     # "outside": the constrained layout makes room for it, so the figure is drawn once
     fig.legend(handles=leg, loc="outside lower center", ncol=min(6, len(leg)), fontsize=8,
                frameon=False)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .output import finish
 from .response import plt, wrap_title
 
 
@@ -42,7 +43,4 @@ def plot_tolerance(summary: dict, limits: dict, path=None, title: str = ""):
     fig.suptitle(wrap_title(f"tolerance study: {summary['samples']} quasi-random samples "
                             f"(Sobol, seed {summary['seed']}) of {spread}\n{title}", 110),
                  fontsize=8)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)

@@ -5,6 +5,7 @@ the curve-face gear beside the face gear.  Draws computed cases
 
 from __future__ import annotations
 
+from .output import finish
 from .response import plt, wrap_title
 
 ROWS = (("disp_x1", "displacement x1 [µm]"), ("vel_x1", "velocity x1 [mm/s]"),
@@ -35,7 +36,4 @@ def draw_vibration(cases: list[dict], axis_name: str, caption: str = "", path=No
         axes[0, j].legend(fontsize=7, loc="best")
     fig.suptitle(wrap_title("pinion bearing (housing) vibration in X over one mesh period, "
                             f"as the paper's Fig. 12\n{caption}", 120), fontsize=8)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)

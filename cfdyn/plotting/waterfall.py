@@ -14,6 +14,7 @@ import numpy as np
 from matplotlib.colors import LogNorm
 
 from ..quantities import display_unit
+from .output import finish
 from .response import plt, wrap_title
 from .sweeps import _edges
 
@@ -80,7 +81,4 @@ def plot_waterfall(data: dict, path=None, title: str = ""):
     kind = "Campbell diagram" if data["axis"] == "hz" else "waterfall"
     ax.set_title(wrap_title(f"{kind} of {data['observable']} ({data['long_name']}), branch "
                             f"{data['branch']}; {title}", 110), fontsize=8)
-    if path is not None:
-        fig.savefig(path, dpi=150)
-        plt.close(fig)
-    return fig
+    return finish(fig, path)
