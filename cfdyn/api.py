@@ -1079,7 +1079,7 @@ def continuation(target, parameter: str, start: float, stop: float, omega_h=None
             (arclength steps, in units of the range ``|stop - start|``), ``max_points`` (a
             count), ``tol`` (Newton's, relative to the problem's scale), ``loc_tol`` (special
             points located to it, in the parameter's unit), ``settle`` (forcing periods from
-            rest to the first orbit's start, 40 by default: the sweep's transient),
+            rest to the first orbit's start, 40 by default: the sweep's fixed transient),
             ``steps_per_mesh`` (RK4 steps per mesh period), ``y0`` (a start state at tau = 0,
             dimensionless, or an ``Orbit``), ``fast``, ``max_period`` (of switched branches, in
             forcing periods), ``grid_scale`` (at least 1: a coarser walk grid), ``grid_errors``

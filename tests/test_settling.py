@@ -384,7 +384,7 @@ def test_cli_default_maximum_and_the_unsettled_warning(tmp_path):
     """`bifurcation` stores the settled default (400) unless --fixed-transient (40); a spec
     file without `transient` gets it too; a periodic label on a point that ran its whole
     maximum without settling is named in the report."""
-    from cfdyn.campaign.spec import spec_from_toml_text
+    from cfdyn.campaign.spec import build_spec, spec_from_toml_text
 
     sets = [a for k, v in LIGHT_GEAR.items() for a in ("--set", f"{k}={v}")]
     common = ["bifurcation", "--values", "0.83", "--direction", "up", "--workers", "1",
@@ -403,9 +403,47 @@ def test_cli_default_maximum_and_the_unsettled_warning(tmp_path):
     assert warning in runs["short"].stdout, runs["short"].stdout
     assert "without settling" not in runs["default"].stdout, runs["default"].stdout
     assert "without settling" not in runs["fixed"].stdout  # fixed: nothing was to settle
+    # a spec file without `transient` keeps the field's default (a study stores its own
+    # text and must read back what it ran); the API's None resolves by the task
     toml = '[[axes]]\nname = "omega_h"\nvalues = [0.5]\n'
-    assert spec_from_toml_text(toml).transient == 400
-    assert spec_from_toml_text(toml + "[integration]\nsettle = false\n").transient == 40
+    assert spec_from_toml_text(toml).transient == 60
+    assert spec_from_toml_text(toml + "[integration]\nsettle = false\n").transient == 60
+    axis = [{"name": "omega_h", "values": [0.5]}]
+    assert build_spec("bending-torsion", axis, transient=None).transient == 400
+    assert build_spec("bending-torsion", axis, transient=None, settle=False).transient == 40
+    assert build_spec("bending-torsion", [{"name": "k", "values": [0.1]}], transient=None,
+                      task="limit").transient == 40
+
+
+def test_study_without_transient_runs_again_as_the_same_study(tmp_path):
+    """`cfdyn campaign run` of a spec file that leaves `transient` out stores and reads back
+    the transient it ran, so that running it again is the same study (nothing to do)."""
+    spec = tmp_path / "s.toml"
+    spec.write_text('[campaign]\nmodel = "sdof"\n[[axes]]\nname = "omega_h"\n'
+                    'values = [0.5, 0.6]\n[sweep]\ndirection = "up"\n')
+    results = tmp_path / "results"
+    for _ in range(2):
+        res = run_cli("campaign", "run", spec, "--results", results, "--workers", "1",
+                      "--quiet")
+        assert res.returncode == 0, res.stdout + res.stderr
+    assert cfdyn.open_campaign(results / "data" / "s.h5").spec.transient == 60
+
+
+def test_warning_leaves_out_points_computed_again(tmp_path, monkeypatch):
+    """A point computed again with the whole transient (its record disagreed) is counted as
+    such, not as a periodic point that never settled; a fixed campaign counts none."""
+    from cfdyn.campaign.summary import transient_summary
+
+    m = cfdyn.model("bending-torsion")
+    fixed = cfdyn.sweep(m, "omega_h", [0.45, 0.5], tmp_path / "f.h5", direction="up",
+                        workers=1, settle=False)
+    tr = transient_summary(fixed)
+    assert tr["settled"] == 0 and tr["unsettled_periodic"] == 0
+    monkeypatch.setattr(settling, "record_agrees", lambda transient, period: False)
+    again = cfdyn.sweep(m, "omega_h", [0.45, 0.5], tmp_path / "a.h5", direction="up",
+                        workers=1)
+    tr = transient_summary(again)
+    assert tr["run_again"] == 2 and tr["settled"] == 0 and tr["unsettled_periodic"] == 0
 
 
 def test_settled_transient_is_a_fixed_one_of_its_length():

@@ -171,7 +171,7 @@ def default_transient(settle) -> int:
     """The default most forcing periods of a sweep's or a map's transient: ``SETTLED_TRANSIENT``
     when it ends where the response has settled (``settle`` true or a rule), else the
     whole ``FIXED_TRANSIENT``."""
-    return FIXED_TRANSIENT if settle is None or settle is False else SETTLED_TRANSIENT
+    return SETTLED_TRANSIENT if settle else FIXED_TRANSIENT
 
 
 def needs_full_transient(transient, max_periods: int, period: int | None) -> bool:

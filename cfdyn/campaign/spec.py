@@ -273,11 +273,15 @@ def build_spec(model: str, axes: list[dict], params: dict | None = None,
         raise ParameterError(f"the two axes sweep the same parameter '{ax[0].name}'")
     if not stored:
         options.setdefault("settle", True)
-        if options.get("transient") is None and options.get("task", "orbit") == "orbit":
-            # a sweep's or a map's default most transient: long when it settles
-            from ..analysis.settling import default_transient
+    if "transient" in options and options["transient"] is None:
+        # the commands' and the API's default (a spec file has no None; one without
+        # `transient` keeps the field's default): a sweep's or a map's most transient is
+        # long when it settles, a limit search's trials keep the fixed default
+        from ..analysis.settling import FIXED_TRANSIENT, default_transient
 
-            options["transient"] = default_transient(options["settle"])
+        options["transient"] = (default_transient(options.get("settle", False))
+                                if options.get("task", "orbit") == "orbit"
+                                else FIXED_TRANSIENT)
     for key, value in options.items():
         _check_type(key, value)
     if options.get("sampling"):

@@ -69,10 +69,13 @@ def transient_summary(camp) -> dict | None:
     p = periods[done]
     from .point import RAN_FULL
 
-    again = int(sum(RAN_FULL in str(r) for r in np.ravel(camp["reason"][done])))
+    reran = np.array([RAN_FULL in str(r) for r in np.ravel(camp["reason"])],
+                     dtype=bool).reshape(np.shape(done))
+    again = int(np.sum(done & reran))
     # a periodic label on a transient that ran to its maximum without settling: an approach
-    # slower than the rule's bound, whose label a longer transient may still change
-    unsettled = done & (settled == 0)
+    # slower than the rule's bound, whose label a longer transient may still change (not one
+    # computed again with the whole transient: counted above, for another reason)
+    unsettled = done & (settled == 0) & ~reran & bool(camp.spec.settle)
     periodic = np.array([motion_class(str(lab)) in ("period-1", "period-2", "period-n")
                          for lab in np.ravel(camp["label"][unsettled])], dtype=bool)
     ran = periods[unsettled][periodic]  # each its own maximum (the spec's, or the floor)
