@@ -99,3 +99,39 @@ def test_limit_curve_chart_shows_the_stability_legend_only_with_a_dashed_part():
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "stable orbit" in labels and "unstable orbit" in labels
     plt.close(fig)
+
+
+def test_special_point_labels_neither_overlap_nor_cover_a_marker():
+    """Two special points close in the parameter (the light sdof pair's fold at 0.729117 and
+    its grazing at 0.70739, 0.23 apart in delta/b): after ``separate_labels`` no two labels
+    overlap and no label covers another point's marker; a lone label keeps its place."""
+    import matplotlib.pyplot as plt
+
+    from cfdyn.plotting.branches import LABEL_PLACES, separate_labels
+
+    fig, ax = plt.subplots(figsize=(8.5, 5))
+    ax.plot([0.4, 0.8], [-1.3, 1.9], alpha=0)
+    points = [(0.451085, 1.63), (0.70739, 1.0), (0.729117, 1.23)]
+    labels = [ax.annotate(f"F {x:.6g}", (x, y), xytext=(4, 5), textcoords="offset points",
+                          fontsize=7, rotation=30) for x, y in points]
+    ax.autoscale_view()
+    renderer = fig.canvas.get_renderer()
+
+    def boxes():
+        return [t.get_window_extent(renderer) for t in labels]
+
+    before = boxes()
+    assert before[1].overlaps(before[2])  # the premise: drawn as they were, they collide
+    separate_labels(ax)
+    after = boxes()
+    for i in range(3):
+        for j in range(i + 1, 3):
+            assert not after[i].overlaps(after[j]), (i, j)
+    for i, box in enumerate(after):
+        for j, (x, y) in enumerate(points):
+            if i != j:
+                px, py = ax.transData.transform((x, y))
+                assert not box.contains(px, py), (i, j)
+    first = LABEL_PLACES[0]
+    assert tuple(labels[0].xyann) == first[0] and labels[0].get_rotation() == first[1]
+    plt.close(fig)

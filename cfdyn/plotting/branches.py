@@ -87,8 +87,65 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path
     ax.legend(loc="best", fontsize=7)
     if title:
         ax.set_title(wrap_title(title, 110), fontsize=8)
+    separate_labels(ax)  # last: in the layout of everything else on the figure
     fig = fig or ax.figure
     return finish(fig, path)
+
+
+# where a special point's label may go, in turn: up right (the default), down right, up left,
+# down left of its marker (offset in points, rotation, alignment)
+LABEL_PLACES = (((4, 5), 30, "left", "bottom"), ((4, -5), -30, "left", "top"),
+                ((-4, 5), -30, "right", "bottom"), ((-4, -5), 30, "right", "top"))
+
+
+def separate_labels(ax) -> None:
+    """Move each special point's label that would overlap a label placed before it or a
+    special point's marker, or leave the axes, to the first of ``LABEL_PLACES`` where it does
+    none of these (the least overlap where every place does): two special points close in
+    the parameter but not in delta/b (a fold next to a grazing) keep both labels legible and
+    their markers free.  Measured at the axes' limits as they are now, in the figure's layout
+    (run here once more than at drawing)."""
+    from matplotlib.text import Annotation
+    from matplotlib.transforms import Bbox
+
+    labels = [t for t in ax.texts if isinstance(t, Annotation)]
+    if len(labels) < 2:
+        return
+    ax.autoscale_view()  # the limits the labels are drawn at (else a stale view: no extents)
+    layout = ax.figure.get_layout_engine()
+    if layout is not None:  # the axes where the layout puts them, not where they start
+        layout.execute(ax.figure)
+    renderer = ax.figure.canvas.get_renderer()
+
+    def overlap(a, b):
+        w = min(a.x1, b.x1) - max(a.x0, b.x0)
+        h = min(a.y1, b.y1) - max(a.y0, b.y0)
+        return w * h if w > 0 and h > 0 else 0.0
+
+    frame = ax.get_window_extent(renderer)
+    r = 4.0 * ax.figure.dpi / 72.0  # a marker's half width (6 points wide, and its edge)
+    placed = [Bbox.from_extents(x - r, y - r, x + r, y + r)
+              for x, y in ax.transData.transform([t.xy for t in labels])]
+    for t in labels:
+        best = None
+        for offset, rotation, ha, va in LABEL_PLACES:
+            t.set_position(offset)
+            t.set_rotation(rotation)
+            t.set_ha(ha)
+            t.set_va(va)
+            box = t.get_window_extent(renderer)
+            cost = sum(overlap(box, other) for other in placed) + \
+                box.width * box.height - overlap(box, frame)  # and what leaves the axes
+            if best is None or cost < best[0]:
+                best = (cost, offset, rotation, ha, va, box)
+            if cost == 0.0:
+                break
+        _, offset, rotation, ha, va, box = best
+        t.set_position(offset)
+        t.set_rotation(rotation)
+        t.set_ha(ha)
+        t.set_va(va)
+        placed.append(box)
 
 
 def _with_special_points(b):
