@@ -135,3 +135,38 @@ def test_special_point_labels_neither_overlap_nor_cover_a_marker():
     first = LABEL_PLACES[0]
     assert tuple(labels[0].xyann) == first[0] and labels[0].get_rotation() == first[1]
     plt.close(fig)
+
+
+def test_limit_figure_labels_the_grazings_as_located():
+    """The limit figure's grazing labels print the band ends the command located (solved on
+    the default grid, to the digits of their uncertainty), not the walk grid's values, which
+    differ by that grid's error (some 1e-6): the figure and the printed limits agree."""
+    import matplotlib.pyplot as plt
+    from matplotlib.text import Annotation
+
+    import cfdyn
+    from cfdyn.plotting.limits import plot_limit_bands
+
+    res = cfdyn.limit(cfdyn.model("bending-torsion"), omega_range=(0.35, 0.5),
+                      method="grazing")
+    ends = {(b.kind, round(e.omega_h, 12)): e for b in res.bands for e in (b.enter, b.leave)
+            if e.cause == "grazing"}
+    fig = plot_limit_bands(res)
+    labels = [t.get_text() for t in fig.axes[0].texts if isinstance(t, Annotation)
+              and t.get_text().startswith("G")]
+    plt.close(fig)
+    kinds = {"G+1": "separation", "G-1": "double-sided impact"}
+    assert sorted(x.split()[0] for x in labels) == ["G+1", "G-1"]
+    walk = {sp.kind: sp.parameter for _, b in res.branch.tree() for sp in b.special}
+    for text in labels:
+        short, value = text.split()
+        e = min((e for (k, _), e in ends.items() if k == kinds[short]),
+                key=lambda e: abs(e.omega_h - float(value)))
+        assert abs(float(value) - e.omega_h) <= 0.5 * 10.0 ** -len(value.split(".")[1])
+        assert abs(float(value) - e.omega_h) <= e.uncertainty
+    # the premise: the walk's own values are further from the located ends than that
+    assert any(abs(walk[k] - e.omega_h) > e.uncertainty
+               for (band, _), e in ends.items()
+               for k in ("separation grazing", "reverse-contact grazing")
+               if {"separation grazing": "separation",
+                   "reverse-contact grazing": "double-sided impact"}[k] == band)

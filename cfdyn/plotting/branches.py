@@ -49,10 +49,13 @@ def axis_label(model: str, name: str) -> str:
 
 def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path=None,
                 over=None, value: str = r"$\delta/b$", backlash: bool = True,
-                unit: str | None = None):
+                unit: str | None = None, located=None):
     """A branch and every branch switched from it on ``ax`` (a new figure when None), drawn
     over the brute-force points of the campaign ``over`` when given; returns the Figure.
-    ``value`` names the plotted state (delta/b for the gear models)."""
+    ``value`` names the plotted state (delta/b for the gear models).  ``located``: None, or
+    a function of a special point giving the parameter its label prints instead of the
+    branch's own (``(value, digits)``, or None to keep it): a value solved again on a finer
+    grid than the branch was walked on, as the command prints it."""
     fig = None
     if ax is None:
         fig, ax = plt.subplots(figsize=(8.5, 5), constrained_layout=True)
@@ -64,7 +67,7 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path
     labelled: list[float] = []  # parameters of the special points labelled so far
     for _, b in branch.tree():
         color = BRANCH_COLORS[periods.index(b.period) % len(BRANCH_COLORS)]
-        styles[b.period] |= _draw_one(ax, b, color, 0.03 * span, labelled)
+        styles[b.period] |= _draw_one(ax, b, color, 0.03 * span, labelled, located)
         kinds |= {sp.kind for sp in b.special}
     # one legend entry per line drawn: the period's colour, solid stable and dashed unstable
     for period in periods:
@@ -164,7 +167,7 @@ def _with_special_points(b):
     return np.array(p), np.array(lo), np.array(hi), np.array(st, dtype=bool)
 
 
-def _draw_one(ax, b, color, label_gap, labelled):
+def _draw_one(ax, b, color, label_gap, labelled, located=None):
     """One branch's curves and special points; returns the stabilities drawn."""
     if not len(b):
         return set()
@@ -180,7 +183,9 @@ def _draw_one(ax, b, color, label_gap, labelled):
             y = hi[int(np.argmin(np.abs(p - sp.parameter)))]
         ax.plot([sp.parameter], [y], marker, color=c, ms=6, zorder=5, mfc="none", mew=1.4)
         if all(abs(sp.parameter - x) >= label_gap for x in labelled):  # not over another
-            ax.annotate(f"{SHORT.get(sp.kind, sp.kind)} {sp.parameter:.6g}",
+            shown = None if located is None else located(sp)
+            text = f"{sp.parameter:.6g}" if shown is None else f"{shown[0]:.{shown[1]}f}"
+            ax.annotate(f"{SHORT.get(sp.kind, sp.kind)} {text}",
                         (sp.parameter, y), xytext=(4, 5), textcoords="offset points",
                         fontsize=7, rotation=30)
             labelled.append(sp.parameter)

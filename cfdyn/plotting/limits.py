@@ -28,7 +28,7 @@ def plot_limit_bands(res, path=None, title=""):
                                     gridspec_kw={"height_ratios": [4, 1.2]},
                                     constrained_layout=True)
     if res.method == "grazing":
-        plot_branch(res.branch, ax=ax)
+        plot_branch(res.branch, ax=ax, located=_located_ends(res))
         ax.set_xlabel("")
         for d, p in res.paths.items():
             jumps = [c for c in p.changes if c.cause != "grazing"]
@@ -97,6 +97,32 @@ def plot_limit_bands(res, path=None, title=""):
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax.set_title(wrap_title(title, 100), fontsize=8)
     return finish(fig, path)
+
+
+BAND_OF_GRAZING = {"separation grazing": "separation",
+                   "reverse-contact grazing": "double-sided impact"}
+NEAR_END = 1e-3  # a walk's grazing and the band end solved from it: this close in omega_h
+
+
+def _located_ends(res):
+    """The labels of the walk's grazings: each band end the command located at a grazing
+    (solved again on the default grid, as it prints it), to the digits its uncertainty
+    supports, instead of the walk grid's own value (which differs by the walk grid's error,
+    some 1e-6)."""
+    ends = [(b.kind, e) for b in res.bands for e in (b.enter, b.leave) if e.cause == "grazing"]
+
+    def located(sp):
+        kind = BAND_OF_GRAZING.get(sp.kind)
+        near = [e for k, e in ends if k == kind and abs(e.omega_h - sp.parameter) <= NEAR_END]
+        if not near:
+            return None
+        end = min(near, key=lambda e: abs(e.omega_h - sp.parameter))
+        u = end.uncertainty
+        digits = 6 if not (u and np.isfinite(u) and u > 0) else \
+            int(min(10, max(3, -np.floor(np.log10(u)))))
+        return end.omega_h, digits
+
+    return located
 
 
 def plot_limit_chart(camp, path=None, title=""):
