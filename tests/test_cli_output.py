@@ -170,3 +170,29 @@ def test_limit_figure_labels_the_grazings_as_located():
                for k in ("separation grazing", "reverse-contact grazing")
                if {"separation grazing": "separation",
                    "reverse-contact grazing": "double-sided impact"}[k] == band)
+
+
+def test_branch_figure_keeps_a_long_legend_off_the_curves():
+    """The Duffing cascade's continuation (7 periods, 15 legend entries): the legend stands
+    beside the axes, clear of every curve, and no special point's label overlaps another or
+    the legend."""
+    import matplotlib.pyplot as plt
+    from matplotlib.text import Annotation
+
+    import cfdyn
+    from cfdyn.plotting.branches import LEGEND_INSIDE, plot_branch
+
+    branch = cfdyn.continuation(cfdyn.model("duffing"), "gamma", 0.25, 0.2925, switch=True)
+    fig = plot_branch(branch)
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    legend = ax.get_legend().get_window_extent(renderer)
+    assert len(ax.get_legend().get_texts()) > LEGEND_INSIDE
+    assert legend.x0 >= ax.get_window_extent(renderer).x1  # beside the axes, not on them
+    boxes = [t.get_window_extent(renderer) for t in ax.texts if isinstance(t, Annotation)]
+    assert len(boxes) >= 3
+    for i, a in enumerate(boxes):
+        assert not a.overlaps(legend)
+        assert not any(a.overlaps(b) for b in boxes[i + 1:])
+    plt.close(fig)

@@ -87,7 +87,11 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path
     ax.margins(y=0.12)  # room for the labels of the special points
     ax.set_xlabel(parameter_label(branch.parameter_name, unit))
     ax.set_ylabel(f"max and min of {value} over the orbit")
-    ax.legend(loc="best", fontsize=7)
+    entries = len(ax.get_legend_handles_labels()[1])
+    if entries > LEGEND_INSIDE:  # a long legend beside the axes, where it covers no curve
+        ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7)
+    else:
+        ax.legend(loc="best", fontsize=7)
     if title:
         ax.set_title(wrap_title(title, 110), fontsize=8)
     separate_labels(ax)  # last: in the layout of everything else on the figure
@@ -95,6 +99,7 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path
     return finish(fig, path)
 
 
+LEGEND_INSIDE = 8  # legend entries that still fit inside the axes ("best" place)
 # where a special point's label may go, in turn: up right (the default), down right, up left,
 # down left of its marker (offset in points, rotation, alignment)
 LABEL_PLACES = (((4, 5), 30, "left", "bottom"), ((4, -5), -30, "left", "top"),
@@ -102,12 +107,12 @@ LABEL_PLACES = (((4, 5), 30, "left", "bottom"), ((4, -5), -30, "left", "top"),
 
 
 def separate_labels(ax) -> None:
-    """Move each special point's label that would overlap a label placed before it or a
-    special point's marker, or leave the axes, to the first of ``LABEL_PLACES`` where it does
-    none of these (the least overlap where every place does): two special points close in
-    the parameter but not in delta/b (a fold next to a grazing) keep both labels legible and
-    their markers free.  Measured at the axes' limits as they are now, in the figure's layout
-    (run here once more than at drawing)."""
+    """Move each special point's label that would overlap a label placed before it, a
+    special point's marker or the legend, or leave the axes, to the first of
+    ``LABEL_PLACES`` where it does none of these (the least overlap where every place does):
+    two special points close in the parameter but not in delta/b (a fold next to a grazing)
+    keep both labels legible and their markers free.  Measured at the axes' limits as they
+    are now, in the figure's layout (run here once more than at drawing)."""
     from matplotlib.text import Annotation
     from matplotlib.transforms import Bbox
 
@@ -129,6 +134,8 @@ def separate_labels(ax) -> None:
     r = 4.0 * ax.figure.dpi / 72.0  # a marker's half width (6 points wide, and its edge)
     placed = [Bbox.from_extents(x - r, y - r, x + r, y + r)
               for x, y in ax.transData.transform([t.xy for t in labels])]
+    if ax.get_legend() is not None:  # a legend inside the axes is in the way too
+        placed.append(ax.get_legend().get_window_extent(renderer))
     for t in labels:
         best = None
         for offset, rotation, ha, va in LABEL_PLACES:
