@@ -117,13 +117,14 @@ def separate_labels(ax) -> None:
     from matplotlib.transforms import Bbox
 
     labels = [t for t in ax.texts if isinstance(t, Annotation)]
-    if len(labels) < 2:
+    get_renderer = getattr(ax.figure.canvas, "get_renderer", None)  # Agg-based canvases
+    if len(labels) < 2 or get_renderer is None:
         return
     ax.autoscale_view()  # the limits the labels are drawn at (else a stale view: no extents)
     layout = ax.figure.get_layout_engine()
     if layout is not None:  # the axes where the layout puts them, not where they start
         layout.execute(ax.figure)
-    renderer = ax.figure.canvas.get_renderer()
+    renderer = get_renderer()
 
     def overlap(a, b):
         w = min(a.x1, b.x1) - max(a.x0, b.x0)
