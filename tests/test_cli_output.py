@@ -104,72 +104,74 @@ def test_limit_curve_chart_shows_the_stability_legend_only_with_a_dashed_part():
 def test_special_point_labels_neither_overlap_nor_cover_a_marker():
     """Two special points close in the parameter (the light sdof pair's fold at 0.729117 and
     its grazing at 0.70739, 0.23 apart in delta/b): after ``separate_labels`` no two labels
-    overlap and no label covers another point's marker; a lone label keeps its place."""
+    overlap, no label covers another point's marker or the legend, and none leaves the axes;
+    a lone label keeps its place where it fits, and a caller's own note is not moved."""
     import matplotlib.pyplot as plt
 
-    from cfdyn.plotting.branches import LABEL_PLACES, separate_labels
+    from cfdyn.plotting.branches import LABEL_PLACES, POINT_LABEL, separate_labels
 
-    fig, ax = plt.subplots(figsize=(8.5, 5))
-    ax.plot([0.4, 0.8], [-1.3, 1.9], alpha=0)
-    points = [(0.451085, 1.63), (0.70739, 1.0), (0.729117, 1.23)]
+    fig, ax = plt.subplots(figsize=(8.5, 5), layout="constrained")
+    ax.plot([0.4, 0.8], [-1.3, 1.9], alpha=0, label="an entry")
+    points = [(0.451085, 1.63), (0.70739, 1.0), (0.729117, 1.23), (0.799, 1.85)]
     labels = [ax.annotate(f"F {x:.6g}", (x, y), xytext=(4, 5), textcoords="offset points",
-                          fontsize=7, rotation=30) for x, y in points]
+                          fontsize=7, rotation=30, gid=POINT_LABEL) for x, y in points]
+    note = ax.annotate("a note", (0.02, 0.02), xycoords="axes fraction")
+    ax.legend(loc="lower right")
     ax.autoscale_view()
-    renderer = fig.canvas.get_renderer()
 
     def boxes():
-        return [t.get_window_extent(renderer) for t in labels]
+        return [t.get_window_extent() for t in labels]
 
     before = boxes()
     assert before[1].overlaps(before[2])  # the premise: drawn as they were, they collide
+    assert before[3].x1 > ax.get_window_extent().x1  # and the last leaves the axes
     separate_labels(ax)
-    after = boxes()
-    for i in range(3):
-        for j in range(i + 1, 3):
-            assert not after[i].overlaps(after[j]), (i, j)
+    after, frame = boxes(), ax.get_window_extent()
+    legend = ax.get_legend().get_window_extent()
     for i, box in enumerate(after):
+        assert not any(box.overlaps(other) for other in after[i + 1:]), i
+        assert not box.overlaps(legend), i
+        assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and box.y1 <= frame.y1, i
         for j, (x, y) in enumerate(points):
             if i != j:
-                px, py = ax.transData.transform((x, y))
-                assert not box.contains(px, py), (i, j)
+                assert not box.contains(*ax.transData.transform((x, y))), (i, j)
     first = LABEL_PLACES[0]
     assert tuple(labels[0].xyann) == first[0] and labels[0].get_rotation() == first[1]
+    assert tuple(note.xyann) == (0.02, 0.02) and note.get_rotation() == 0
     plt.close(fig)
 
 
 def test_limit_figure_labels_the_grazings_as_located():
     """The limit figure's grazing labels print the band ends the command located (solved on
-    the default grid, to the digits of their uncertainty), not the walk grid's values, which
-    differ by that grid's error (some 1e-6): the figure and the printed limits agree."""
+    the default grid), with as many decimals as their uncertainty supports, not the walk
+    grid's values, which differ by that grid's error (some 1e-6): the figure shows the
+    limits as the command prints them."""
     import matplotlib.pyplot as plt
-    from matplotlib.text import Annotation
 
     import cfdyn
+    from cfdyn.plotting.branches import POINT_LABEL
     from cfdyn.plotting.limits import plot_limit_bands
 
     res = cfdyn.limit(cfdyn.model("bending-torsion"), omega_range=(0.35, 0.5),
                       method="grazing")
-    ends = {(b.kind, round(e.omega_h, 12)): e for b in res.bands for e in (b.enter, b.leave)
-            if e.cause == "grazing"}
+    kinds = {"G+1": ("separation", "separation grazing"),
+             "G-1": ("double-sided impact", "reverse-contact grazing")}
     fig = plot_limit_bands(res)
-    labels = [t.get_text() for t in fig.axes[0].texts if isinstance(t, Annotation)
-              and t.get_text().startswith("G")]
+    labels = [t.get_text() for t in fig.axes[0].texts if t.get_gid() == POINT_LABEL]
     plt.close(fig)
-    kinds = {"G+1": "separation", "G-1": "double-sided impact"}
     assert sorted(x.split()[0] for x in labels) == ["G+1", "G-1"]
-    walk = {sp.kind: sp.parameter for _, b in res.branch.tree() for sp in b.special}
     for text in labels:
         short, value = text.split()
-        e = min((e for (k, _), e in ends.items() if k == kinds[short]),
-                key=lambda e: abs(e.omega_h - float(value)))
-        assert abs(float(value) - e.omega_h) <= 0.5 * 10.0 ** -len(value.split(".")[1])
-        assert abs(float(value) - e.omega_h) <= e.uncertainty
-    # the premise: the walk's own values are further from the located ends than that
-    assert any(abs(walk[k] - e.omega_h) > e.uncertainty
-               for (band, _), e in ends.items()
-               for k in ("separation grazing", "reverse-contact grazing")
-               if {"separation grazing": "separation",
-                   "reverse-contact grazing": "double-sided impact"}[k] == band)
+        band, special = kinds[short]
+        e = min((e for b in res.bands if b.kind == band for e in (b.enter, b.leave)
+                 if e.cause == "grazing"), key=lambda e: abs(e.omega_h - float(value)))
+        decimals = len(value.split(".")[1])
+        assert decimals == int(-np.floor(np.log10(e.uncertainty)))  # the digits it supports
+        assert abs(float(value) - e.omega_h) <= 0.5 * 10.0 ** -decimals <= e.uncertainty
+        # the premise: the walk's own value of this grazing is further off than that
+        walk = min((sp.parameter for _, b in res.branch.tree() for sp in b.special
+                    if sp.kind == special), key=lambda p: abs(p - e.omega_h))
+        assert abs(walk - e.omega_h) > e.uncertainty
 
 
 def test_branch_figure_keeps_a_long_legend_off_the_curves():
@@ -195,4 +197,12 @@ def test_branch_figure_keeps_a_long_legend_off_the_curves():
     for i, a in enumerate(boxes):
         assert not a.overlaps(legend)
         assert not any(a.overlaps(b) for b in boxes[i + 1:])
+    plt.close(fig)
+    # drawn again on the same axes (the attractors figure draws each branch of a tree): every
+    # special point keeps one label
+    fig, ax = plt.subplots()
+    plot_branch(branch, ax=ax, separate=False)
+    once = [t.get_text() for t in ax.texts]
+    plot_branch(branch, ax=ax, separate=False)
+    assert [t.get_text() for t in ax.texts] == once and len(once) >= 3
     plt.close(fig)

@@ -81,7 +81,7 @@ def plot_tracked_attractors(res, path=None, title=""):
     diverged.  Bottom: the
     probability of double-sided impact (reverse contact) after a random start with two
     standard errors, and the up and down sweep limits of reverse contact where known."""
-    from .branches import plot_branch
+    from .branches import plot_branch, separate_labels
     from .sweeps import REGIME_COLORS, REGIME_LABELS
 
     fig, (top, mid, low) = plt.subplots(3, 1, figsize=(9, 10.5), sharex=True,
@@ -89,7 +89,7 @@ def plot_tracked_attractors(res, path=None, title=""):
                                         gridspec_kw={"height_ratios": [1.3, 1.0, 0.7]})
     w = np.asarray(res.values, float)
     for b in res.branches:
-        plot_branch(b, ax=top)
+        plot_branch(b, ax=top, separate=False)  # the labels moved apart once, at the end
     regime_color = dict(zip(REGIME_LABELS, REGIME_COLORS, strict=True))
     for i, (r, ts) in enumerate(zip(res.results, res.tracks, strict=True)):
         for a, _ in zip(r.attractors, ts, strict=True):
@@ -159,6 +159,7 @@ def plot_tracked_attractors(res, path=None, title=""):
     low.set_xlabel(r"$\Omega_h/\omega_n$ (omega_h)")
     low.legend(fontsize=7, loc="best")
     fig.suptitle(wrap_title(title or f"{res.model}: attractors over omega_h", 120), fontsize=9)
+    separate_labels(top)
     return finish(fig, path)
 
 

@@ -49,13 +49,17 @@ def axis_label(model: str, name: str) -> str:
 
 def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path=None,
                 over=None, value: str = r"$\delta/b$", backlash: bool = True,
-                unit: str | None = None, located=None):
+                unit: str | None = None, located=None, separate: bool = True):
     """A branch and every branch switched from it on ``ax`` (a new figure when None), drawn
     over the brute-force points of the campaign ``over`` when given; returns the Figure.
     ``value`` names the plotted state (delta/b for the gear models).  ``located``: None, or
     a function of a special point giving the parameter its label prints instead of the
     branch's own (``(value, digits)``, or None to keep it): a value solved again on a finer
-    grid than the branch was walked on, as the command prints it."""
+    grid than the branch was walked on, as the command prints it.  ``separate``: move the
+    special points' labels apart (``separate_labels``) here, last; a caller that draws more
+    on the figure afterwards passes False and calls it itself when done.  A special point
+    labelled already on ``ax`` (by an earlier call: branches of one tree) is not labelled
+    again."""
     fig = None
     if ax is None:
         fig, ax = plt.subplots(figsize=(8.5, 5), constrained_layout=True)
@@ -64,7 +68,7 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path
     periods = sorted({b.period for _, b in branch.tree()})
     kinds, styles = set(), {p: set() for p in periods}
     span = np.ptp([p for _, b in branch.tree() for p in b.parameter] or [0.0]) or 1.0
-    labelled: list[float] = []  # parameters of the special points labelled so far
+    labelled = [t.xy[0] for t in _point_labels(ax)]  # the special points labelled so far
     for _, b in branch.tree():
         color = BRANCH_COLORS[periods.index(b.period) % len(BRANCH_COLORS)]
         styles[b.period] |= _draw_one(ax, b, color, 0.03 * span, labelled, located)
@@ -94,7 +98,8 @@ def plot_branch(branch, ax=None, title: str = "", label: str | None = None, path
         ax.legend(loc="best", fontsize=7)
     if title:
         ax.set_title(wrap_title(title, 110), fontsize=8)
-    separate_labels(ax)  # last: in the layout of everything else on the figure
+    if separate:
+        separate_labels(ax)  # last: in the layout of everything else on the figure
     fig = fig or ax.figure
     return finish(fig, path)
 
@@ -113,18 +118,16 @@ def separate_labels(ax) -> None:
     two special points close in the parameter but not in delta/b (a fold next to a grazing)
     keep both labels legible and their markers free.  Measured at the axes' limits as they
     are now, in the figure's layout (run here once more than at drawing)."""
-    from matplotlib.text import Annotation
     from matplotlib.transforms import Bbox
 
-    labels = [t for t in ax.texts if isinstance(t, Annotation)]
-    get_renderer = getattr(ax.figure.canvas, "get_renderer", None)  # Agg-based canvases
-    if len(labels) < 2 or get_renderer is None:
+    labels = _point_labels(ax)
+    if not labels:
         return
     ax.autoscale_view()  # the limits the labels are drawn at (else a stale view: no extents)
     layout = ax.figure.get_layout_engine()
     if layout is not None:  # the axes where the layout puts them, not where they start
         layout.execute(ax.figure)
-    renderer = get_renderer()
+    renderer = None  # the figure's own, whatever the backend
 
     def overlap(a, b):
         w = min(a.x1, b.x1) - max(a.x0, b.x0)
@@ -157,6 +160,14 @@ def separate_labels(ax) -> None:
         t.set_ha(ha)
         t.set_va(va)
         placed.append(box)
+
+
+POINT_LABEL = "special-point label"  # the gid of the labels ``separate_labels`` may move
+
+
+def _point_labels(ax) -> list:
+    """The special points' labels on ``ax`` (not a caller's own annotations)."""
+    return [t for t in ax.texts if t.get_gid() == POINT_LABEL]
 
 
 def _with_special_points(b):
@@ -195,7 +206,7 @@ def _draw_one(ax, b, color, label_gap, labelled, located=None):
             text = f"{sp.parameter:.6g}" if shown is None else f"{shown[0]:.{shown[1]}f}"
             ax.annotate(f"{SHORT.get(sp.kind, sp.kind)} {text}",
                         (sp.parameter, y), xytext=(4, 5), textcoords="offset points",
-                        fontsize=7, rotation=30)
+                        fontsize=7, rotation=30, gid=POINT_LABEL)
             labelled.append(sp.parameter)
     return set(bool(x) for x in stable)
 

@@ -22,13 +22,13 @@ def plot_limit_bands(res, path=None, title=""):
     delta/b, stable solid, unstable dashed, special points marked; the sweeps' jumps as arrows
     from the orbit left to the orbit landed on), the up and down sweeps' smallest delta/b for
     the sweep method; each band end marked where it lies (a grazing at delta/b = +-1)."""
-    from .branches import plot_branch
+    from .branches import plot_branch, separate_labels
 
     fig, (ax, strip) = plt.subplots(2, 1, figsize=(11, 6.6), sharex=True,
                                     gridspec_kw={"height_ratios": [4, 1.2]},
                                     constrained_layout=True)
     if res.method == "grazing":
-        plot_branch(res.branch, ax=ax, located=_located_ends(res))
+        plot_branch(res.branch, ax=ax, located=_located_ends(res), separate=False)
         ax.set_xlabel("")
         for d, p in res.paths.items():
             jumps = [c for c in p.changes if c.cause != "grazing"]
@@ -96,12 +96,14 @@ def plot_limit_bands(res, path=None, title=""):
         sec.set_xlabel("pinion speed [rpm]")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax.set_title(wrap_title(title, 100), fontsize=8)
+    separate_labels(ax)  # in the figure's final layout
     return finish(fig, path)
 
 
 BAND_OF_GRAZING = {"separation grazing": "separation",
                    "reverse-contact grazing": "double-sided impact"}
-NEAR_END = 1e-3  # a walk's grazing and the band end solved from it: this close in omega_h
+NEAR_END = 1e-4  # a walk's grazing and the band end solved from it: this close in omega_h
+# (farther, the command redoes the walk on the default grid: grazing_limits.POLISH_MOVE)
 
 
 def _located_ends(res):
