@@ -28,6 +28,7 @@ from conftest import run_cli, sized
 import cfdyn
 from cfdyn.analysis import settling
 from cfdyn.analysis.settling import SettleRule, check_settled
+from cfdyn.bench import LIGHT_GEAR  # a quarter of the paper's damping, coexisting responses
 from cfdyn.models import build_system
 from cfdyn.params import make_params
 from cfdyn.response import advance, run_transient
@@ -349,8 +350,6 @@ def test_cli_settle_options(tmp_path):
         "settled" in show.stdout, show.stdout
 
 
-LIGHT_GEAR = {"c_m": 625.0, "c_x1": 565.0, "c_y1": 527.5, "c_x2": 4000.0, "c_y2": 3875.0,
-              "T2": 1500.0}  # a quarter of the paper's damping, coexisting responses
 
 
 @pytest.mark.parametrize("omega_h", [0.62, 0.83])

@@ -18,6 +18,7 @@ first grazings of the two sweeps, as before.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 SEPARATION = "separation"  # the regimes
@@ -71,6 +72,14 @@ class BandEnd:
     motion_after: str | None = None
     min_delta_before: float | None = None
     min_delta_after: float | None = None
+
+    def decimals(self, unknown: int = 6) -> int:
+        """Decimals of omega_h its uncertainty supports: the place of the uncertainty's
+        leading digit (1.1e-7 -> 7), between 3 and 10; ``unknown`` without an uncertainty."""
+        u = self.uncertainty
+        if u is None or not math.isfinite(u) or u <= 0:
+            return unknown
+        return int(min(10, max(3, -math.floor(math.log10(u)))))
 
     def describe(self, digits: int) -> str:
         """The end in words: value, uncertainty, grid error, rpm, cause."""

@@ -43,6 +43,7 @@ import math
 import numbers
 import tomllib
 from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -535,26 +536,21 @@ def spectrum_bins(spec: CampaignSpec) -> tuple[int, float] | None:
     """(bins, resolution in mesh orders) of the stored spectra: ``spectrum_periods`` forcing
     periods of ``P`` mesh periods put bins at multiples of ``1 / (spectrum_periods P)`` mesh
     orders, up to ``spectrum_max_order``; None when ``P`` differs between points."""
-    swept = tuple((a.name, a.values) for a in spec.axes if a.name in PERIOD_PARAMS)
-    key = repr((spec.model, sorted(spec.params.items()), swept))
-    P = _PERIODS.get(key, _UNKNOWN)  # a sweep asks at every point, from several threads
-    if P is _UNKNOWN:
-        if len(_PERIODS) > 32:
-            _PERIODS.clear()
-        P = _PERIODS[key] = _forcing_period(spec.model, spec.params, swept)
+    swept = tuple((a.name, tuple(a.values)) for a in spec.axes if a.name in PERIOD_PARAMS)
+    params = tuple(sorted((k, tuple(v) if isinstance(v, list) else v)
+                          for k, v in spec.params.items()))
+    P = _forcing_period(spec.model, params, swept)  # cached: a sweep asks at every point
     if P is None:
         return None
     window = spectrum_window(spec) * P
     return math.floor(spec.spectrum_max_order * window + 1e-9) + 1, 1.0 / window
 
 
-_PERIODS: dict = {}
-_UNKNOWN = object()
-
-
-def _forcing_period(model: str, params: dict, swept: tuple) -> int | None:
+@lru_cache(maxsize=32)
+def _forcing_period(model: str, params: tuple, swept: tuple) -> int | None:
     """The forcing period in mesh periods of every point of a campaign (None when it differs
-    between points)."""
+    between points); ``params`` the fixed values as sorted (name, value) pairs, ``swept``
+    the (name, values) of the axes that change it."""
     import itertools
 
     from ..excitation import forcing_period_in_mesh_periods
@@ -562,7 +558,7 @@ def _forcing_period(model: str, params: dict, swept: tuple) -> int | None:
 
     if not get_model(model).gear_geometry:
         return 1
-    base = make_params(model, params)
+    base = make_params(model, dict(params))
     periods = set()
     for combo in itertools.product(*(values for _, values in swept)):
         v = {n: getattr(base, n) for n in ("z1", "n1", "k", "eps_amp")}

@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import interrupts, validate
+from ..analysis.settling import FIXED_TRANSIENT
 from ..errors import CfdynError, Interrupted, ParameterError
 from ..models import require
 from . import contracting
@@ -51,9 +52,10 @@ REACHED = 1e-4  # a period doubling this close (times the range) to where a swit
 # turned back or rejoined is the other end of that branch's bubble: not switched at again
 RHO_ENTER = 0.2  # a stretch starts where max |mu| is below this (ends above contracting.RHO_FAST)
 STRETCH_COOLDOWN = 3  # and not within this many arclength points of the end of the last one
-START_SETTLE = 40  # forcing periods from rest to the first orbit's start: the fixed transient
-# of cfdyn bifurcation (its default before the settled maximum of 400, and still with
-# --fixed-transient), so that the branch starts on the attractor a sweep's first point shows
+START_SETTLE = FIXED_TRANSIENT  # forcing periods from rest to the first orbit's start: the
+# fixed transient of cfdyn bifurcation (its default before the settled maximum of 400, and
+# still with --fixed-transient), so that the branch starts on the attractor a sweep's first
+# point shows
 GROWTH = 1.5  # the next step after an easy one (no fresh Jacobian, at most EASY iterations)
 EASY = 5
 

@@ -130,9 +130,8 @@ def separate_labels(ax) -> None:
     renderer = None  # the figure's own, whatever the backend
 
     def overlap(a, b):
-        w = min(a.x1, b.x1) - max(a.x0, b.x0)
-        h = min(a.y1, b.y1) - max(a.y0, b.y0)
-        return w * h if w > 0 and h > 0 else 0.0
+        common = Bbox.intersection(a, b)
+        return 0.0 if common is None else common.width * common.height
 
     frame = ax.get_window_extent(renderer)
     r = 4.0 * ax.figure.dpi / 72.0  # a marker's half width (6 points wide, and its edge)
@@ -142,24 +141,26 @@ def separate_labels(ax) -> None:
         placed.append(ax.get_legend().get_window_extent(renderer))
     for t in labels:
         best = None
-        for offset, rotation, ha, va in LABEL_PLACES:
-            t.set_position(offset)
-            t.set_rotation(rotation)
-            t.set_ha(ha)
-            t.set_va(va)
+        for place in LABEL_PLACES:
+            _put(t, place)
             box = t.get_window_extent(renderer)
             cost = sum(overlap(box, other) for other in placed) + \
                 box.width * box.height - overlap(box, frame)  # and what leaves the axes
             if best is None or cost < best[0]:
-                best = (cost, offset, rotation, ha, va, box)
+                best = (cost, place, box)
             if cost == 0.0:
                 break
-        _, offset, rotation, ha, va, box = best
-        t.set_position(offset)
-        t.set_rotation(rotation)
-        t.set_ha(ha)
-        t.set_va(va)
-        placed.append(box)
+        _put(t, best[1])
+        placed.append(best[2])
+
+
+def _put(label, place) -> None:
+    """Put a special point's label at one of ``LABEL_PLACES``."""
+    offset, rotation, ha, va = place
+    label.set_position(offset)
+    label.set_rotation(rotation)
+    label.set_ha(ha)
+    label.set_va(va)
 
 
 POINT_LABEL = "special-point label"  # the gid of the labels ``separate_labels`` may move
@@ -204,9 +205,10 @@ def _draw_one(ax, b, color, label_gap, labelled, located=None):
         if all(abs(sp.parameter - x) >= label_gap for x in labelled):  # not over another
             shown = None if located is None else located(sp)
             text = f"{sp.parameter:.6g}" if shown is None else f"{shown[0]:.{shown[1]}f}"
-            ax.annotate(f"{SHORT.get(sp.kind, sp.kind)} {text}",
-                        (sp.parameter, y), xytext=(4, 5), textcoords="offset points",
-                        fontsize=7, rotation=30, gid=POINT_LABEL)
+            offset, rotation, ha, va = LABEL_PLACES[0]
+            ax.annotate(f"{SHORT.get(sp.kind, sp.kind)} {text}", (sp.parameter, y),
+                        xytext=offset, textcoords="offset points", fontsize=7,
+                        rotation=rotation, ha=ha, va=va, gid=POINT_LABEL)
             labelled.append(sp.parameter)
     return set(bool(x) for x in stable)
 

@@ -119,10 +119,7 @@ def _located_ends(res):
         if not near:
             return None
         end = min(near, key=lambda e: abs(e.omega_h - sp.parameter))
-        u = end.uncertainty
-        digits = 6 if not (u and np.isfinite(u) and u > 0) else \
-            int(min(10, max(3, -np.floor(np.log10(u)))))
-        return end.omega_h, digits
+        return end.omega_h, end.decimals()
 
     return located
 
