@@ -172,10 +172,7 @@ def test_client_killed_then_resumed_gives_the_same_results(tmp_path):
                              "--cluster", "local", "--workers", "2", "--out", str(path)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True, env=env)
-    deadline = time.time() + 120
-    while time.time() < deadline and not (path.exists() and path.with_name(
-            path.name + ".journal").exists()):
-        time.sleep(0.05)
+    _journaled(path)  # a point saved (the journal exists, empty, before the first one)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(30)
     from cfdyn.campaign import load_campaign
